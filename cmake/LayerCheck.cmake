@@ -1,3 +1,4 @@
+cmake_minimum_required(VERSION 3.22)
 # Fails when an #include "sweep/<m>/..." breaks the layering of STYLE.md:
 #   core < geometry < {robot, perception} < {surface, coverage, mission, motion}
 #        < planner < {store, transport, bridge} < {daemon, clients}

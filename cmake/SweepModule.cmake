@@ -12,7 +12,11 @@ function(sweep_add_module)
                                             PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
   set(_deps "")
   foreach(d IN LISTS M_DEPS)
-    list(APPEND _deps sweep::${d})
+    # While the project is being built up, a listed module whose folder does not exist yet is
+    # skipped; once the folder exists its target must exist too (layer order guarantees it).
+    if(EXISTS ${PROJECT_SOURCE_DIR}/modules/${d}/CMakeLists.txt)
+      list(APPEND _deps sweep::${d})
+    endif()
   endforeach()
   target_link_libraries(sweep_${M_NAME} PUBLIC ${_deps} ${M_PUBLIC_LIBS} PRIVATE ${M_PRIVATE_LIBS})
   sweep_set_warnings(sweep_${M_NAME})

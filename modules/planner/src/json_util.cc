@@ -1,0 +1,67 @@
+#include "sweep/planner/json_util.h"
+
+#include <cmath>
+#include <fstream>
+#include <sstream>
+
+#include "sweep/core/check.h"
+
+namespace sweep::planner {
+
+Json LoadJsonFile(const std::string& path) {
+  std::ifstream in(path);
+  SWEEP_THROW_UNLESS(in.good(), "cannot open '{}'", path);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ParseJson(ss.str(), path);
+}
+
+Json ParseJson(std::string_view text, std::string_view what) {
+  try {
+    return Json::parse(text.begin(), text.end());
+  } catch (const Json::parse_error& e) {
+    SWEEP_THROW(Status::kInvalidArgument, "{}: not valid JSON: {}", what, e.what());
+  }
+}
+
+Json ToJson(const geometry::Vec3& v) { return Json::array({v.x(), v.y(), v.z()}); }
+
+geometry::Vec3 Vec3FromJson(const Json& j, std::string_view field) {
+  SWEEP_THROW_UNLESS(j.is_array() && j.size() == 3, "{} must be an array of 3 numbers, got {}",
+                     field, j.dump());
+  geometry::Vec3 v;
+  for (int k = 0; k < 3; ++k) {
+    SWEEP_THROW_UNLESS(j[k].is_number(), "{}[{}] must be a number, got {}", field, k,
+                       j[k].dump());
+    v[k] = j[k].get<double>();
+    SWEEP_THROW_UNLESS(std::isfinite(v[k]), "{}[{}] must be finite, got {}", field, k, v[k]);
+  }
+  return v;
+}
+
+double NumberField(const Json& obj, std::string_view key, std::string_view where) {
+  SWEEP_THROW_UNLESS(obj.is_object(), "{} must be an object", where);
+  auto it = obj.find(std::string(key));
+  SWEEP_THROW_UNLESS(it != obj.end(), "{}.{} is missing", where, key);
+  SWEEP_THROW_UNLESS(it->is_number(), "{}.{} must be a number, got {}", where, key, it->dump());
+  const double v = it->get<double>();
+  SWEEP_THROW_UNLESS(std::isfinite(v), "{}.{} must be finite, got {}", where, key, v);
+  return v;
+}
+
+double NumberField(const Json& obj, std::string_view key, std::string_view where, double dflt) {
+  if (!obj.is_object() || !obj.contains(std::string(key))) return dflt;
+  return NumberField(obj, key, where);
+}
+
+std::string StringField(const Json& obj, std::string_view key, std::string_view where) {
+  SWEEP_THROW_UNLESS(obj.is_object(), "{} must be an object", where);
+  auto it = obj.find(std::string(key));
+  SWEEP_THROW_UNLESS(it != obj.end(), "{}.{} is missing", where, key);
+  SWEEP_THROW_UNLESS(it->is_string(), "{}.{} must be a string, got {}", where, key, it->dump());
+  return it->get<std::string>();
+}
+
+std::string Dump(const Json& j, bool pretty) { return pretty ? j.dump(2) : j.dump(); }
+
+}  // namespace sweep::planner
