@@ -37,6 +37,9 @@ endif()
 # Where tests find the real, external data (never copied into the project).
 set(SWEEP_SHARED_DATA "${CMAKE_CURRENT_SOURCE_DIR}/../shared/data" CACHE PATH "External test data")
 
+# The wire contract (generated C types), used by transport only.
+add_subdirectory(idl)
+
 # Modules in layer order (STYLE.md). A module folder that does not exist yet is skipped.
 set(SWEEP_MODULES core geometry robot perception surface coverage mission motion planner
                   store transport bridge)
@@ -46,7 +49,7 @@ foreach(m IN LISTS SWEEP_MODULES)
   endif()
 endforeach()
 
-foreach(d idl daemon clients tests bench)
+foreach(d daemon clients tests bench)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${d}/CMakeLists.txt)
     if(d STREQUAL "bench" AND NOT SWEEP_BUILD_BENCH)
       continue()

@@ -30,7 +30,7 @@ function(sweep_add_module)
 endfunction()
 
 function(sweep_set_warnings target)
-  target_compile_options(${target} PRIVATE -Wall -Wextra -Wpedantic -Wno-unused-parameter -Wno-maybe-uninitialized)
+  target_compile_options(${target} PRIVATE -Wall -Wextra -Wpedantic -Wno-unused-parameter -Wno-maybe-uninitialized -Wno-missing-field-initializers)
   if(SWEEP_WERROR)
     target_compile_options(${target} PRIVATE -Werror)
   endif()
