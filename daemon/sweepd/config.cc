@@ -1,0 +1,96 @@
+#include "config.h"
+
+#include <sstream>
+
+#include "sweep/core/check.h"
+#include "sweep/core/ids.h"
+#include "yaml_config.h"
+
+namespace sweep::daemon {
+
+namespace {
+void Apply(const YAML::Node& n, const std::string& where, SweepdConfig& c,
+           std::vector<std::string>& problems) {
+  ConfigReader r(n, where);
+  r.Read("robot", c.robot);
+  r.Read("domain", c.domain);
+  r.Read("dds_config", c.dds_config);
+  r.Read("store_dir", c.store_dir);
+  r.Read("workers", c.workers);
+  r.Read("log_level", c.log_level);
+  r.Read("status_period_s", c.status_period_s);
+  r.Read("liveliness_lease_s", c.liveliness_lease_s);
+  r.Read("upload_idle_timeout_s", c.upload_idle_timeout_s);
+  r.Read("max_upload_mb", c.max_upload_mb);
+  r.Read("reply_cache", c.reply_cache);
+  r.Read("mission_time_limit_s", c.mission_time_limit_s);
+  r.Read("robot_urdf", c.robot_urdf);
+  r.Read("robot_ee", c.robot_ee);
+  r.Finish();
+  for (auto& p : r.problems()) problems.push_back(std::move(p));
+}
+}  // namespace
+
+std::vector<std::string> SweepdConfig::Validate() const {
+  std::vector<std::string> p;
+  if (!IsValidId(robot)) p.push_back("robot must be 1..64 of [A-Za-z0-9_.-], got '" + robot + "'");
+  if (domain < 0 || domain > 230) p.push_back("domain must be in [0, 230], got " + std::to_string(domain));
+  if (store_dir.empty()) p.push_back("store_dir must not be empty");
+  if (workers < 1 || workers > 256) p.push_back("workers must be in [1, 256], got " + std::to_string(workers));
+  if (log_level != "trace" && log_level != "debug" && log_level != "info" && log_level != "warn" &&
+      log_level != "error" && log_level != "off")
+    p.push_back("log_level must be trace|debug|info|warn|error|off, got '" + log_level + "'");
+  if (!(status_period_s >= 0.05 && status_period_s <= 60))
+    p.push_back("status_period_s must be in [0.05, 60], got " + std::to_string(status_period_s));
+  if (!(liveliness_lease_s > status_period_s))
+    p.push_back("liveliness_lease_s must exceed status_period_s, got " + std::to_string(liveliness_lease_s));
+  if (!(upload_idle_timeout_s >= 1)) p.push_back("upload_idle_timeout_s must be >= 1, got " + std::to_string(upload_idle_timeout_s));
+  if (max_upload_mb < 1) p.push_back("max_upload_mb must be >= 1");
+  if (reply_cache < 16) p.push_back("reply_cache must be >= 16, got " + std::to_string(reply_cache));
+  if (!(mission_time_limit_s > 0)) p.push_back("mission_time_limit_s must be > 0, got " + std::to_string(mission_time_limit_s));
+  return p;
+}
+
+SweepdConfig LoadSweepdConfig(const std::string& file) {
+  SweepdConfig c;
+  std::vector<std::string> problems;
+  if (!file.empty()) {
+    try {
+      Apply(LoadYamlFile(file), file, c, problems);
+      for (const auto& d : DropIns(file)) Apply(LoadYamlFile(d), d, c, problems);
+    } catch (const Error& e) {
+      problems.push_back(e.what());
+    }
+  }
+  for (auto& p : c.Validate()) problems.push_back(std::move(p));
+  if (!problems.empty()) {
+    std::string msg = fmt::format("invalid configuration ({} problem{}):", problems.size(),
+                                  problems.size() == 1 ? "" : "s");
+    for (const auto& p : problems) msg += "\n  " + p;
+    SWEEP_THROW(Status::kInvalidArgument, "{}", msg);
+  }
+  return c;
+}
+
+std::string ToYaml(const SweepdConfig& c) {
+  YAML::Emitter e;
+  e << YAML::Flow << YAML::BeginMap;
+  e << YAML::Key << "robot" << YAML::Value << c.robot;
+  e << YAML::Key << "domain" << YAML::Value << c.domain;
+  e << YAML::Key << "dds_config" << YAML::Value << c.dds_config;
+  e << YAML::Key << "store_dir" << YAML::Value << c.store_dir;
+  e << YAML::Key << "workers" << YAML::Value << c.workers;
+  e << YAML::Key << "log_level" << YAML::Value << c.log_level;
+  e << YAML::Key << "status_period_s" << YAML::Value << c.status_period_s;
+  e << YAML::Key << "liveliness_lease_s" << YAML::Value << c.liveliness_lease_s;
+  e << YAML::Key << "upload_idle_timeout_s" << YAML::Value << c.upload_idle_timeout_s;
+  e << YAML::Key << "max_upload_mb" << YAML::Value << c.max_upload_mb;
+  e << YAML::Key << "reply_cache" << YAML::Value << c.reply_cache;
+  e << YAML::Key << "mission_time_limit_s" << YAML::Value << c.mission_time_limit_s;
+  e << YAML::Key << "robot_urdf" << YAML::Value << c.robot_urdf;
+  e << YAML::Key << "robot_ee" << YAML::Value << c.robot_ee;
+  e << YAML::EndMap;
+  return e.c_str();
+}
+
+}  // namespace sweep::daemon

@@ -1,0 +1,37 @@
+#pragma once
+// sweepd's configuration: defaults, then the file, then conf.d/*.yaml beside it, then flags.
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace sweep::daemon {
+
+struct SweepdConfig {
+  std::string robot = "robot1";         ///< this daemon's robot id (topics rq/<robot>/...)
+  int domain = 0;                       ///< DDS domain id; SWEEP_DOMAIN overrides, --domain wins
+  std::string dds_config;               ///< Cyclone config (file URI/XML); "" = CYCLONEDDS_URI
+  std::string store_dir = "/var/lib/sweep";  ///< SQLite store and blobs
+  int workers = 4;                      ///< request handler threads
+  std::string log_level = "info";
+  double status_period_s = 1.0;         ///< robot_status publication period
+  double liveliness_lease_s = 3.0;      ///< robot_status liveliness lease
+  double upload_idle_timeout_s = 60.0;  ///< discard an upload with no chunk for this long
+  std::uint64_t max_upload_mb = 2048;   ///< largest accepted scan bundle
+  int reply_cache = 512;                ///< answered requests kept per service for retries
+  double mission_time_limit_s = 10.0;   ///< default for mission requests that give none
+  std::string robot_urdf;               ///< whole-body model; "" = the default robot
+  std::string robot_ee = "probe";       ///< end-effector link of robot_urdf
+
+  /// Every problem at once, one line each; empty when valid.
+  std::vector<std::string> Validate() const;
+};
+
+/// Loads `file` (may be empty: defaults only) and its conf.d drop-ins over the defaults.
+/// Collects all problems of all files; throws sweep::Error listing them.
+SweepdConfig LoadSweepdConfig(const std::string& file);
+
+/// The effective configuration as YAML, for the start-up log.
+std::string ToYaml(const SweepdConfig& c);
+
+}  // namespace sweep::daemon

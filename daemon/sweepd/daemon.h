@@ -1,0 +1,63 @@
+#pragma once
+// What sweepd's request handlers share: config, store, start time, job state.
+
+#include <atomic>
+#include <chrono>
+#include <functional>
+#include <mutex>
+#include <string>
+#include <vector>
+
+#include "config.h"
+#include "sweep/store/store.h"
+#include "sweep/transport/host.h"
+
+namespace sweep::daemon {
+
+struct Daemon {
+  SweepdConfig config;
+  store::Store* store = nullptr;
+  std::chrono::steady_clock::time_point started = std::chrono::steady_clock::now();
+  std::atomic<int> jobs{0};              ///< long jobs in progress
+  std::mutex job_mu;
+  std::string job_name;                  ///< the plan/execution in progress for the fleet view
+  double job_progress = -1;
+
+  double uptime_s() const {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+  }
+  std::string state() const { return jobs.load() > 0 ? "busy" : "idle"; }
+};
+
+/// Marks a long job for the fleet status while it lives.
+class JobScope {
+ public:
+  JobScope(Daemon& d, const std::string& name) : d_(d) {
+    ++d_.jobs;
+    std::lock_guard<std::mutex> lk(d_.job_mu);
+    d_.job_name = name;
+    d_.job_progress = 0;
+  }
+  void Progress(double p) {
+    std::lock_guard<std::mutex> lk(d_.job_mu);
+    d_.job_progress = p;
+  }
+  ~JobScope() {
+    --d_.jobs;
+    std::lock_guard<std::mutex> lk(d_.job_mu);
+    if (d_.jobs.load() == 0) {
+      d_.job_name.clear();
+      d_.job_progress = -1;
+    }
+  }
+
+ private:
+  Daemon& d_;
+};
+
+/// Each handler file registers its services here (called once before Start).
+using HandlerRegistrar = std::function<void(Daemon&, transport::ServiceHost&)>;
+std::vector<HandlerRegistrar>& HandlerRegistry();
+bool RegisterHandlers(HandlerRegistrar r);
+
+}  // namespace sweep::daemon
