@@ -69,3 +69,4 @@ add_custom_target(layer_check ALL
   VERBATIM)
 
 install(DIRECTORY config/ DESTINATION share/sweep/config)
+install(DIRECTORY systemd/ DESTINATION share/sweep/systemd)
