@@ -20,6 +20,7 @@ const bool kRegistered = sweep::cli::Register(10, [](CLI::App& root, const sweep
                                 {"surfaces", s->surfaces}, {"plans", s->plans},
                                 {"trajectories", s->trajectories}, {"executions", s->executions},
                                 {"workers", s->workers},   {"requests_served", s->requests_served},
+                                {"uploads_in_progress", s->uploads_in_progress},
                                 {"store", s->store_path}};
       std::cout << j.dump() << "\n";
     } else {

@@ -32,8 +32,9 @@ std::future<Expected<StatusInfo>> Client::StatusAsync() {
 Expected<std::vector<PlanSummary>> Client::Plans() { return client_->ListPlans(); }
 
 std::vector<RobotStatusInfo> Client::Fleet(double settle_s) {
-  transport::FleetMonitor monitor(*participant_);
-  return monitor.Snapshot(settle_s);
+  std::lock_guard<std::mutex> lock(fleet_mu_);
+  if (!fleet_) fleet_ = std::make_unique<transport::FleetMonitor>(*participant_);
+  return fleet_->Snapshot(settle_s);
 }
 
 Expected<std::string> Client::UploadScan(const std::string& kind, const std::string& path,

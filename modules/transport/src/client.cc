@@ -39,10 +39,13 @@ const ClientOptions& ServiceClient::options() const { return impl_->options; }
 
 Expected<StatusInfo> ServiceClient::GetStatus(double timeout_s) {
   Sample<sweep_v1_StatusRequest> req;
+  req->nonce = impl_->nonce.fetch_add(0x9E3779B97F4A7C15ull);
   Failure f;
   ReplyGuard<sweep_v1_StatusReply> rep{
       impl_->Call<sweep_v1_StatusRequest, sweep_v1_StatusReply>("Status", *req, timeout_s, &f)};
   if (!rep.r || rep.r->result.code != sweep_v1_STATUS_OK) return f;
+  if (rep.r->nonce != req->nonce)
+    return Failure{Status::kInternal, "status reply carries another request's nonce (crossed reply)"};
   return FromIdl(*rep.r);
 }
 

@@ -1,4 +1,7 @@
 #pragma once
+#include <unistd.h>
+
+#include <atomic>
 #include <map>
 #include <memory>
 #include <mutex>
@@ -13,6 +16,7 @@ struct ServiceClient::Impl {
   ClientOptions options;
   detail::ClientEnv env;
   std::mutex mu;
+  std::atomic<std::uint64_t> nonce{0x243F6A8885A308D3ull ^ static_cast<std::uint64_t>(::getpid())};
   std::map<std::string, std::shared_ptr<void>> clients;  // service -> RpcClient<Req, Rep>
 
   template <typename Req, typename Rep>

@@ -15,6 +15,7 @@ void ToIdl(const StatusInfo& d, sweep_v1_StatusReply& m) {
   m.executions = d.executions;
   m.workers = d.workers;
   m.requests_served = d.requests_served;
+  m.uploads_in_progress = d.uploads_in_progress;
   dds_free(m.store_path);
   m.store_path = DupString(d.store_path);
 }
@@ -33,6 +34,7 @@ StatusInfo FromIdl(const sweep_v1_StatusReply& m) {
   d.executions = m.executions;
   d.workers = m.workers;
   d.requests_served = m.requests_served;
+  d.uploads_in_progress = m.uploads_in_progress;
   d.store_path = Str(m.store_path);
   return d;
 }

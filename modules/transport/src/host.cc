@@ -32,8 +32,11 @@ ServiceHost::~ServiceHost() { Stop(); }
 
 void ServiceHost::OnStatus(std::function<StatusInfo(const CallContext&)> fn) {
   impl_->Add<sweep_v1_StatusRequest, sweep_v1_StatusReply>(
-      "Status", [fn](const sweep_v1_StatusRequest&, sweep_v1_StatusReply& rep, CallContext& ctx) {
-        ToIdl(fn(ctx), rep);
+      "Status", [this, fn](const sweep_v1_StatusRequest& rq, sweep_v1_StatusReply& rep, CallContext& ctx) {
+        StatusInfo s = fn(ctx);
+        s.uploads_in_progress = static_cast<std::uint32_t>(uploads_in_progress());
+        ToIdl(s, rep);
+        rep.nonce = rq.nonce;
       });
 }
 

@@ -4,11 +4,13 @@
 
 #include <future>
 #include <memory>
+#include <mutex>
 #include <string>
 #include <vector>
 
 #include "sweep/core/expected.h"
 #include "sweep/transport/client.h"
+#include "sweep/transport/fleet.h"
 #include "sweep/transport/messages.h"
 
 namespace sweep::client {
@@ -41,6 +43,8 @@ class Client {
   Expected<std::vector<PlanSummary>> Plans();
 
   /// Every robot on the domain (daemons and bridges), waiting up to `settle_s` for discovery.
+  /// The monitor behind it lives as long as this Client, so a robot seen once and then lost
+  /// (its liveliness lease ran out) stays in the list with `alive == false`.
   std::vector<RobotStatusInfo> Fleet(double settle_s = 1.5);
 
   /// Uploads a scan (`kind` tum|rgbd: a directory; cloud: a file); returns the scan id.
@@ -55,6 +59,8 @@ class Client {
   Options options_;
   std::unique_ptr<transport::Participant> participant_;
   std::unique_ptr<transport::ServiceClient> client_;
+  std::mutex fleet_mu_;
+  std::unique_ptr<transport::FleetMonitor> fleet_;
 };
 
 }  // namespace sweep::client

@@ -14,6 +14,7 @@ struct StatusInfo {
   std::uint32_t scans = 0, scenes = 0, surfaces = 0, plans = 0, trajectories = 0, executions = 0;
   std::uint32_t workers = 0;
   std::uint64_t requests_served = 0;
+  std::uint32_t uploads_in_progress = 0;
   std::string store_path;
 };
 
