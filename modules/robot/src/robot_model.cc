@@ -1,0 +1,336 @@
+#include "sweep/robot/robot_model.h"
+
+#include <console_bridge/console.h>
+#include <urdf_parser/urdf_parser.h>
+
+#include <algorithm>
+#include <fstream>
+#include <functional>
+#include <map>
+#include <set>
+#include <sstream>
+
+#include "sweep/core/check.h"
+#include "sweep/core/log.h"
+
+namespace sweep::robot {
+
+using geometry::Iso3;
+using geometry::Vec3;
+
+std::vector<std::string> RobotModelConfig::Validate() const {
+  std::vector<std::string> p;
+  if (!(default_velocity > 0)) p.push_back(fmt::format("default_velocity must be > 0, got {}", default_velocity));
+  if (!(default_acceleration > 0))
+    p.push_back(fmt::format("default_acceleration must be > 0, got {}", default_acceleration));
+  if (!(max_sphere_radius_m > 0))
+    p.push_back(fmt::format("max_sphere_radius_m must be > 0, got {}", max_sphere_radius_m));
+  return p;
+}
+
+namespace {
+
+Iso3 ToIso(const urdf::Pose& pose) {
+  Iso3 X = Iso3::Identity();
+  double qx, qy, qz, qw;
+  pose.rotation.getQuaternion(qx, qy, qz, qw);
+  X.linear() = geometry::Quat(qw, qx, qy, qz).normalized().toRotationMatrix();
+  X.translation() = Vec3(pose.position.x, pose.position.y, pose.position.z);
+  return X;
+}
+
+/// Spheres covering a URDF collision geometry, in the collision frame C.
+void CoverGeometry(const urdf::Geometry& g, double rmax, std::vector<std::pair<Vec3, double>>& out,
+                   bool& skipped) {
+  switch (g.type) {
+    case urdf::Geometry::SPHERE:
+      out.push_back({Vec3::Zero(), static_cast<const urdf::Sphere&>(g).radius});
+      return;
+    case urdf::Geometry::CYLINDER: {
+      const auto& c = static_cast<const urdf::Cylinder&>(g);
+      // Spheres of the cylinder's radius (or rings of smaller ones) along its z axis.
+      const double r = std::min(c.radius, rmax);
+      const int rings = c.radius > rmax ? static_cast<int>(std::ceil(c.radius / r)) : 1;
+      const int along = std::max(1, static_cast<int>(std::ceil(c.length / r)));
+      for (int a = 0; a < along; ++a) {
+        const double z = -c.length / 2 + (a + 0.5) * c.length / along;
+        if (rings == 1) {
+          out.push_back({Vec3(0, 0, z), std::hypot(c.radius, c.length / (2.0 * along))});
+          continue;
+        }
+        for (int i = -rings; i <= rings; ++i)
+          for (int j = -rings; j <= rings; ++j) {
+            Vec3 p(i * c.radius / rings, j * c.radius / rings, z);
+            if (p.head<2>().norm() <= c.radius) out.push_back({p, r * 1.5});
+          }
+      }
+      return;
+    }
+    case urdf::Geometry::BOX: {
+      const auto& b = static_cast<const urdf::Box&>(g);
+      const Vec3 d(b.dim.x, b.dim.y, b.dim.z);
+      // A grid of cells no larger than 2 rmax a side, each covered by its circumscribed sphere.
+      int cnt[3];
+      Vec3 cell;
+      for (int k = 0; k < 3; ++k) {
+        cnt[k] = std::max(1, static_cast<int>(std::ceil(d[k] / (2 * rmax))));
+        cell[k] = d[k] / cnt[k];
+      }
+      const double r = cell.norm() / 2;
+      for (int i = 0; i < cnt[0]; ++i)
+        for (int j = 0; j < cnt[1]; ++j)
+          for (int k = 0; k < cnt[2]; ++k)
+            out.push_back({Vec3(-d[0] / 2 + (i + 0.5) * cell[0], -d[1] / 2 + (j + 0.5) * cell[1],
+                                -d[2] / 2 + (k + 0.5) * cell[2]),
+                           r});
+      return;
+    }
+    case urdf::Geometry::MESH:
+      skipped = true;
+      return;
+  }
+}
+
+}  // namespace
+
+class RobotModelBuilder {
+ public:
+  static RobotModel Build(const urdf::ModelInterface& urdf, const RobotModelConfig& config,
+                          const std::string& what) {
+    const auto problems = config.Validate();
+    SWEEP_THROW_UNLESS(problems.empty(), "{}: bad robot model config: {}", what,
+                       fmt::join(problems, "; "));
+    RobotModel m;
+    m.name_ = urdf.getName();
+    SWEEP_THROW_UNLESS(urdf.getRoot() != nullptr, "{}: URDF has no root link", what);
+    m.root_link_ = config.root_link.empty() ? urdf.getRoot()->name : config.root_link;
+    SWEEP_THROW_UNLESS(urdf.getLink(m.root_link_) != nullptr, "{}: root link '{}' not found", what,
+                       m.root_link_);
+    m.ee_link_ = config.ee_link.empty() ? DefaultEe(urdf, m.root_link_, what) : config.ee_link;
+    auto ee = urdf.getLink(m.ee_link_);
+    SWEEP_THROW_UNLESS(ee != nullptr, "{}: end-effector link '{}' not found (links: {})", what,
+                       m.ee_link_, fmt::join(LinkNames(urdf), ", "));
+
+    // The chain from the ee up to the root.
+    std::vector<urdf::JointConstSharedPtr> chain;
+    for (urdf::LinkConstSharedPtr l = ee; l->name != m.root_link_;) {
+      auto pj = l->parent_joint;
+      SWEEP_THROW_UNLESS(pj != nullptr, "{}: link '{}' is not below root link '{}'", what,
+                         m.ee_link_, m.root_link_);
+      chain.push_back(pj);
+      l = urdf.getLink(pj->parent_link_name);
+      SWEEP_THROW_UNLESS(l != nullptr, "{}: joint '{}' has unknown parent link", what, pj->name);
+    }
+    std::reverse(chain.begin(), chain.end());
+    std::set<std::string> chain_joints;
+    Iso3 acc = Iso3::Identity();
+    for (const auto& j : chain) {
+      chain_joints.insert(j->name);
+      const Iso3 origin = ToIso(j->parent_to_joint_origin_transform);
+      if (j->type == urdf::Joint::FIXED) {
+        acc = acc * origin;
+        continue;
+      }
+      SWEEP_THROW_UNLESS(j->type == urdf::Joint::REVOLUTE || j->type == urdf::Joint::CONTINUOUS ||
+                             j->type == urdf::Joint::PRISMATIC,
+                         "{}: joint '{}' has an unsupported type (floating or planar); use "
+                         "revolute, continuous, prismatic or fixed",
+                         what, j->name);
+      SWEEP_THROW_UNLESS(j->mimic == nullptr, "{}: joint '{}': mimic joints are not supported",
+                         what, j->name);
+      Joint out;
+      out.name = j->name;
+      out.type = j->type == urdf::Joint::PRISMATIC ? JointType::kPrismatic : JointType::kRevolute;
+      out.continuous = j->type == urdf::Joint::CONTINUOUS;
+      out.X_PJ = acc * origin;
+      Vec3 axis(j->axis.x, j->axis.y, j->axis.z);
+      SWEEP_THROW_UNLESS(axis.norm() > 1e-9, "{}: joint '{}' has a zero axis", what, j->name);
+      out.axis = axis.normalized();
+      if (j->limits) {
+        if (!out.continuous) {
+          out.lower = j->limits->lower;
+          out.upper = j->limits->upper;
+          SWEEP_THROW_UNLESS(out.lower <= out.upper, "{}: joint '{}' has lower {} > upper {}",
+                             what, j->name, out.lower, out.upper);
+        }
+        out.velocity = j->limits->velocity > 0 ? j->limits->velocity : config.default_velocity;
+      } else {
+        out.velocity = config.default_velocity;
+      }
+      out.acceleration = config.default_acceleration;
+      m.joints_.push_back(out);
+      acc = Iso3::Identity();
+      SWEEP_THROW_UNLESS(m.num_joints() <= kMaxDof, "{}: chain to '{}' has more than {} joints",
+                         what, m.ee_link_, kMaxDof);
+    }
+    m.X_LE_ = acc;
+
+    // Collision spheres: every link hanging off the chain through fixed joints only.
+    std::function<void(const urdf::Link&, int, const Iso3&)> visit =
+        [&](const urdf::Link& link, int body, const Iso3& X_BL) {
+          for (const auto& c : link.collision_array) {
+            if (!c || !c->geometry) continue;
+            std::vector<std::pair<Vec3, double>> sph;
+            bool skipped = false;
+            CoverGeometry(*c->geometry, config.max_sphere_radius_m, sph, skipped);
+            if (skipped) ++m.skipped_meshes_;
+            const Iso3 X_BC = X_BL * ToIso(c->origin);
+            for (const auto& [p, r] : sph) m.spheres_.push_back({body, X_BC * p, r, link.name});
+          }
+          for (const auto& cj : link.child_joints) {
+            auto child = urdf.getLink(cj->child_link_name);
+            if (!child) continue;
+            const Iso3 origin = ToIso(cj->parent_to_joint_origin_transform);
+            if (cj->type == urdf::Joint::FIXED) {
+              visit(*child, body, X_BL * origin);
+            } else if (chain_joints.count(cj->name)) {
+              visit(*child, m.JointIndex(cj->name), Iso3::Identity());
+            }
+            // Movable joints off the chain (fingers, legs) are not modelled.
+          }
+        };
+    visit(*urdf.getLink(m.root_link_), -1, Iso3::Identity());
+    if (m.skipped_meshes_ > 0)
+      log::Debug("{}: {} mesh collision elements not converted to spheres", what, m.skipped_meshes_);
+    m.DetectPlanarBase();
+    return m;
+  }
+
+ private:
+  static std::vector<std::string> LinkNames(const urdf::ModelInterface& urdf) {
+    std::vector<urdf::LinkSharedPtr> links;
+    urdf.getLinks(links);
+    std::vector<std::string> names;
+    for (const auto& l : links) names.push_back(l->name);
+    return names;
+  }
+
+  static std::string DefaultEe(const urdf::ModelInterface& urdf, const std::string& root,
+                               const std::string& what) {
+    if (urdf.getLink("probe_tip")) return "probe_tip";
+    // The leaf with the most movable joints above it; must be unique.
+    std::vector<std::pair<int, std::string>> leaves;
+    std::function<void(const urdf::Link&, int)> walk = [&](const urdf::Link& l, int depth) {
+      if (l.child_joints.empty()) leaves.push_back({depth, l.name});
+      for (const auto& cj : l.child_joints) {
+        auto child = urdf.getLink(cj->child_link_name);
+        if (child) walk(*child, depth + (cj->type == urdf::Joint::FIXED ? 0 : 1));
+      }
+    };
+    walk(*urdf.getLink(root), 0);
+    std::sort(leaves.rbegin(), leaves.rend());
+    SWEEP_THROW_UNLESS(!leaves.empty(), "{}: no leaf link below '{}'", what, root);
+    if (leaves.size() > 1 && leaves[0].first == leaves[1].first) {
+      std::vector<std::string> tied;
+      for (const auto& l : leaves)
+        if (l.first == leaves[0].first) tied.push_back(l.second);
+      SWEEP_THROW(Status::kInvalidArgument,
+                  "{}: end-effector link not given and ambiguous; pass one of: {}", what,
+                  fmt::join(tied, ", "));
+    }
+    return leaves[0].second;
+  }
+};
+
+RobotModel RobotModel::FromUrdfString(const std::string& xml, const RobotModelConfig& config,
+                                      const std::string& what) {
+  SWEEP_THROW_UNLESS(xml.find("<robot") != std::string::npos,
+                     "{}: not a URDF document (no <robot> element)", what);
+  // urdfdom reports parse problems on stderr through console_bridge; we report them ourselves
+  // in one line (CONTRACTS.md section 1).
+  console_bridge::setLogLevel(console_bridge::CONSOLE_BRIDGE_LOG_NONE);
+  urdf::ModelInterfaceSharedPtr urdf = urdf::parseURDF(xml);
+  SWEEP_THROW_UNLESS(urdf != nullptr, "{}: not a valid URDF (urdfdom failed to parse it)", what);
+  return RobotModelBuilder::Build(*urdf, config, what);
+}
+
+RobotModel RobotModel::FromUrdfFile(const std::string& path, const RobotModelConfig& config) {
+  std::ifstream in(path);
+  SWEEP_THROW_UNLESS(in.good(), "cannot open URDF file '{}'", path);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return FromUrdfString(ss.str(), config, path);
+}
+
+void RobotModel::DetectPlanarBase() {
+  auto is = [&](int i, JointType t, const Vec3& axis) {
+    const Joint& j = joints_[static_cast<std::size_t>(i)];
+    return j.type == t && (j.X_PJ.linear() * j.axis - axis).norm() < 1e-9 &&
+           j.X_PJ.linear().isApprox(Eigen::Matrix3d::Identity(), 1e-9);
+  };
+  planar_base_ = num_joints() >= 3 && is(0, JointType::kPrismatic, Vec3::UnitX()) &&
+                 is(1, JointType::kPrismatic, Vec3::UnitY()) &&
+                 is(2, JointType::kRevolute, Vec3::UnitZ()) &&
+                 joints_[0].X_PJ.translation().isZero(1e-12) &&
+                 joints_[1].X_PJ.translation().isZero(1e-12) &&
+                 joints_[2].X_PJ.translation().head<2>().isZero(1e-12);
+}
+
+void RobotModel::AddPlanarBase(double velocity_xy, double velocity_yaw, double range_xy_m) {
+  SWEEP_THROW_UNLESS(!planar_base_, "robot '{}' already has a planar base ({}, {}, {})", name_,
+                     joints_[0].name, joints_[1].name, joints_[2].name);
+  SWEEP_THROW_UNLESS(num_joints() + 3 <= kMaxDof, "robot '{}': {} joints + planar base exceed {}",
+                     name_, num_joints(), kMaxDof);
+  SWEEP_THROW_UNLESS(velocity_xy > 0 && velocity_yaw > 0 && range_xy_m > 0,
+                     "planar base velocities and range must be > 0, got {}, {}, {}", velocity_xy,
+                     velocity_yaw, range_xy_m);
+  for (const char* n : {"base_x", "base_y", "base_yaw"})
+    SWEEP_THROW_UNLESS(JointIndex(n) < 0, "robot '{}' already has a joint named '{}'", name_, n);
+  std::vector<Joint> base(3);
+  base[0].name = "base_x";
+  base[0].type = JointType::kPrismatic;
+  base[0].axis = Vec3::UnitX();
+  base[1].name = "base_y";
+  base[1].type = JointType::kPrismatic;
+  base[1].axis = Vec3::UnitY();
+  for (int i = 0; i < 2; ++i) {
+    base[i].lower = -range_xy_m;
+    base[i].upper = range_xy_m;
+    base[i].velocity = velocity_xy;
+  }
+  base[2].name = "base_yaw";
+  base[2].continuous = true;
+  base[2].velocity = velocity_yaw;
+  for (auto& b : base) b.acceleration = joints_.empty() ? 5.0 : joints_[0].acceleration;
+  joints_.insert(joints_.begin(), base.begin(), base.end());
+  // Spheres shift by three bodies; root-attached ones (-1) now ride on base_yaw (index 2).
+  for (auto& s : spheres_) s.body += 3;
+  planar_base_ = true;
+}
+
+void RobotModel::AddCollisionSphere(const CollisionSphere& s) {
+  SWEEP_THROW_UNLESS(s.body >= -1 && s.body < num_joints(), "collision sphere body {} out of range",
+                     s.body);
+  SWEEP_THROW_UNLESS(s.radius > 0 && s.center.allFinite(), "collision sphere radius must be > 0");
+  spheres_.push_back(s);
+}
+
+std::vector<std::string> RobotModel::joint_names() const {
+  std::vector<std::string> n;
+  for (const auto& j : joints_) n.push_back(j.name);
+  return n;
+}
+
+int RobotModel::JointIndex(const std::string& name) const {
+  for (int i = 0; i < num_joints(); ++i)
+    if (joints_[static_cast<std::size_t>(i)].name == name) return i;
+  return -1;
+}
+
+Eigen::VectorXd RobotModel::MidConfiguration() const {
+  Eigen::VectorXd q = Eigen::VectorXd::Zero(num_joints());
+  for (int i = 0; i < num_joints(); ++i) {
+    const Joint& j = joints_[static_cast<std::size_t>(i)];
+    if (j.bounded()) q[i] = 0.5 * (j.lower + j.upper);
+  }
+  return q;
+}
+
+void RobotModel::Clamp(double* q) const {
+  for (int i = 0; i < num_joints(); ++i) {
+    const Joint& j = joints_[static_cast<std::size_t>(i)];
+    q[i] = std::clamp(q[i], j.lower, j.upper);
+  }
+}
+
+}  // namespace sweep::robot

@@ -1,0 +1,367 @@
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <random>
+#include <regex>
+#include <sstream>
+
+#include "sweep/core/check.h"
+#include "sweep/robot/kinematics.h"
+#include "sweep/robot/robot_model.h"
+
+namespace sweep::robot {
+namespace {
+
+using geometry::Iso3;
+using geometry::Vec3;
+
+const std::string kVendor = std::string(SWEEP_SHARED_DATA) +
+                            "/robots/kortex_description/arms/gen3/6dof/urdf/"
+                            "GEN3-6DOF_NO-VISION_URDF_ARM_V01.urdf";
+const std::string kDefault = std::string(SWEEP_SOURCE_DIR) + "/config/robots/quadruped_gen3.urdf";
+
+RobotModelConfig Cfg(const std::string& root, const std::string& ee) {
+  RobotModelConfig c;
+  c.root_link = root;
+  c.ee_link = ee;
+  return c;
+}
+
+#define SKIP_WITHOUT_VENDOR()                                                   \
+  if (!std::filesystem::exists(kVendor)) GTEST_SKIP() << "no vendor URDF at " << kVendor
+
+Eigen::VectorXd RandomQ(const RobotModel& m, std::mt19937& rng) {
+  Eigen::VectorXd q(m.num_joints());
+  for (int i = 0; i < m.num_joints(); ++i) {
+    const Joint& j = m.joint(i);
+    const double lo = j.bounded() ? std::max(j.lower, -3.0) : -M_PI;
+    const double hi = j.bounded() ? std::min(j.upper, 3.0) : M_PI;
+    q[i] = std::uniform_real_distribution<double>(lo, hi)(rng);
+  }
+  return q;
+}
+
+// Independent forward kinematics of the vendor Gen3 6-DoF: 4x4 products of the numbers in
+// the vendor file (origin xyz, rpy; then a rotation about z by q).
+Eigen::Matrix4d Rpy(double x, double y, double z, double r, double p, double yaw) {
+  Eigen::Matrix4d T = Eigen::Matrix4d::Identity();
+  const double cr = std::cos(r), sr = std::sin(r), cp = std::cos(p), sp = std::sin(p),
+               cy = std::cos(yaw), sy = std::sin(yaw);
+  T(0, 0) = cy * cp; T(0, 1) = cy * sp * sr - sy * cr; T(0, 2) = cy * sp * cr + sy * sr;
+  T(1, 0) = sy * cp; T(1, 1) = sy * sp * sr + cy * cr; T(1, 2) = sy * sp * cr - cy * sr;
+  T(2, 0) = -sp;     T(2, 1) = cp * sr;                T(2, 2) = cp * cr;
+  T(0, 3) = x; T(1, 3) = y; T(2, 3) = z;
+  return T;
+}
+Eigen::Matrix4d VendorFk(const Eigen::VectorXd& q) {
+  const double o[6][6] = {{0, 0, 0.15643, -3.1416, 0, 0},
+                          {0, 0.005375, -0.12838, 1.5708, 0, 0},
+                          {0, -0.41, 0, 3.1416, 0, 0},
+                          {0, 0.20843, -0.006375, 1.5708, 0, 0},
+                          {0, -0.00017505, -0.10593, -1.5708, 0, 0},
+                          {0, 0.10593, -0.00017505, 1.5708, 0, 0}};
+  Eigen::Matrix4d T = Eigen::Matrix4d::Identity();
+  for (int i = 0; i < 6; ++i) T = T * Rpy(o[i][0], o[i][1], o[i][2], o[i][3], o[i][4], o[i][5]) *
+                                  Rpy(0, 0, 0, 0, 0, q[i]);
+  return T * Rpy(0, 0, -0.061525, 3.1416, 0, -3.1416);
+}
+
+
+// An independent forward kinematics straight from the URDF text (regular expressions, 4x4
+// matrices, Eigen::AngleAxis), sharing nothing with urdfdom or kinematics.cc. Walks from
+// `tip` up to `root` and multiplies origin * motion for every joint on the way.
+struct TextJoint {
+  std::string type, parent, child;
+  Eigen::Matrix4d origin = Eigen::Matrix4d::Identity();
+  Vec3 axis = Vec3::UnitX();
+};
+Vec3 Triple(const std::string& s) {
+  std::istringstream in(s);
+  Vec3 v;
+  in >> v.x() >> v.y() >> v.z();
+  return v;
+}
+std::map<std::string, TextJoint> ReadJointsByChild(const std::string& path) {
+  std::ifstream f(path);
+  std::stringstream ss;
+  ss << f.rdbuf();
+  const std::string text = ss.str();
+  std::map<std::string, TextJoint> out;
+  const std::regex joint_re(R"re(<joint\s+name="[^"]*"\s+type="([a-z]+)"\s*>([\s\S]*?)</joint>)re");
+  for (std::sregex_iterator it(text.begin(), text.end(), joint_re), end; it != end; ++it) {
+    TextJoint j;
+    j.type = (*it)[1];
+    const std::string body = (*it)[2];
+    std::smatch m;
+    std::regex_search(body, m, std::regex(R"re(<parent\s+link="([^"]+)")re"));
+    j.parent = m[1];
+    std::regex_search(body, m, std::regex(R"re(<child\s+link="([^"]+)")re"));
+    j.child = m[1];
+    Vec3 xyz = Vec3::Zero(), rpy = Vec3::Zero();
+    if (std::regex_search(body, m, std::regex(R"re(<origin[^>]*xyz="([^"]+)")re"))) xyz = Triple(m[1]);
+    if (std::regex_search(body, m, std::regex(R"re(<origin[^>]*rpy="([^"]+)")re"))) rpy = Triple(m[1]);
+    if (std::regex_search(body, m, std::regex(R"re(<axis\s+xyz="([^"]+)")re"))) j.axis = Triple(m[1]);
+    j.origin.block<3, 3>(0, 0) = (Eigen::AngleAxisd(rpy.z(), Vec3::UnitZ()) *
+                                  Eigen::AngleAxisd(rpy.y(), Vec3::UnitY()) *
+                                  Eigen::AngleAxisd(rpy.x(), Vec3::UnitX())).toRotationMatrix();
+    j.origin.block<3, 1>(0, 3) = xyz;
+    out[j.child] = j;
+  }
+  return out;
+}
+/// q holds the movable joints from root to tip.
+Eigen::Matrix4d TextFk(const std::map<std::string, TextJoint>& joints, const std::string& root,
+                       const std::string& tip, const Eigen::VectorXd& q) {
+  std::vector<const TextJoint*> chain;
+  for (std::string l = tip; l != root;) {
+    const TextJoint& j = joints.at(l);
+    chain.insert(chain.begin(), &j);
+    l = j.parent;
+  }
+  Eigen::Matrix4d T = Eigen::Matrix4d::Identity();
+  int i = 0;
+  for (const TextJoint* j : chain) {
+    T = T * j->origin;
+    Eigen::Matrix4d M = Eigen::Matrix4d::Identity();
+    if (j->type == "revolute" || j->type == "continuous") {
+      M.block<3, 3>(0, 0) = Eigen::AngleAxisd(q[i++], j->axis.normalized()).toRotationMatrix();
+    } else if (j->type == "prismatic") {
+      M.block<3, 1>(0, 3) = q[i++] * j->axis.normalized();
+    }
+    T = T * M;
+  }
+  return T;
+}
+
+struct VendorChain {
+  std::string file, root, tip;
+  int dof;
+};
+std::vector<VendorChain> VendorChains() {
+  const std::string d = std::string(SWEEP_SHARED_DATA) + "/robots/";
+  return {{kVendor, "base_link", "end_effector_link", 6},
+          {d + "kortex_description/arms/gen3/7dof/urdf/GEN3-7DOF-NOVISION_FOR_URDF_ARM_V12.urdf",
+           "base_link", "end_effector_link", 7},
+          {d + "anymal_c_simple_description/urdf/anymal.urdf", "base", "LF_FOOT", 3},
+          {d + "anymal_c_simple_description/urdf/anymal.urdf", "base", "RH_FOOT", 3}};
+}
+
+::testing::AssertionResult JacobianMatchesFd(const RobotModel& m, const Eigen::VectorXd& q) {
+  KinematicsWorkspace ws(m);
+  ForwardKinematics(m, q, ws);
+  ComputeJacobian(m, ws);
+  const Iso3 X0 = ws.X_WE;
+  const double h = 1e-6;
+  for (int i = 0; i < m.num_joints(); ++i) {
+    Eigen::VectorXd qp = q, qm = q;
+    qp[i] += h;
+    qm[i] -= h;
+    const Iso3 Xp = EndEffectorPose(m, qp), Xm = EndEffectorPose(m, qm);
+    const Vec3 v = (Xp.translation() - Xm.translation()) / (2 * h);
+    // Angular velocity from dR R^T (skew part).
+    const Eigen::Matrix3d W = (Xp.linear() - Xm.linear()) / (2 * h) * X0.linear().transpose();
+    const Vec3 w(W(2, 1), W(0, 2), W(1, 0));
+    const double e = std::max((v - ws.J.block<3, 1>(0, i)).norm(), (w - ws.J.block<3, 1>(3, i)).norm());
+    if (e > 1e-6)
+      return ::testing::AssertionFailure() << "column " << i << " (" << m.joint(i).name
+                                           << ") differs by " << e;
+  }
+  return ::testing::AssertionSuccess();
+}
+
+TEST(RobotModel, VendorChainAndLimits) {
+  SKIP_WITHOUT_VENDOR();
+  const RobotModel m = RobotModel::FromUrdfFile(kVendor, Cfg("", "end_effector_link"));
+  ASSERT_EQ(m.num_joints(), 6);
+  EXPECT_EQ(m.joint_names(), (std::vector<std::string>{"joint_1", "joint_2", "joint_3", "joint_4",
+                                                       "joint_5", "joint_6"}));
+  EXPECT_TRUE(m.joint(0).continuous);
+  EXPECT_FALSE(m.joint(0).bounded());
+  EXPECT_DOUBLE_EQ(m.joint(1).lower, -2.24);
+  EXPECT_DOUBLE_EQ(m.joint(2).upper, 2.57);
+  EXPECT_DOUBLE_EQ(m.joint(3).velocity, 1.2218);
+  EXPECT_FALSE(m.has_planar_base());
+  EXPECT_EQ(m.skipped_collision_meshes(), 7);  // vendor collision geometry is meshes only
+}
+
+TEST(Kinematics, VendorFkMatchesIndependentProduct) {
+  SKIP_WITHOUT_VENDOR();
+  const RobotModel m = RobotModel::FromUrdfFile(kVendor, Cfg("", "end_effector_link"));
+  std::mt19937 rng(1);
+  for (int trial = 0; trial < 200; ++trial) {
+    const Eigen::VectorXd q = RandomQ(m, rng);
+    const Eigen::Matrix4d ref = VendorFk(q);
+    const Eigen::Matrix4d got = EndEffectorPose(m, q).matrix();
+    ASSERT_LT((ref - got).cwiseAbs().maxCoeff(), 1e-12) << "trial " << trial;
+  }
+}
+
+TEST(Kinematics, VendorUrdfsMatchAnIndependentTextParser) {
+  int checked = 0;
+  std::mt19937 rng(5);
+  for (const auto& c : VendorChains()) {
+    if (!std::filesystem::exists(c.file)) continue;
+    const RobotModel m = RobotModel::FromUrdfFile(c.file, Cfg(c.root, c.tip));
+    ASSERT_EQ(m.num_joints(), c.dof) << c.file;
+    const auto joints = ReadJointsByChild(c.file);
+    for (int trial = 0; trial < 100; ++trial) {
+      const Eigen::VectorXd q = RandomQ(m, rng);
+      const Eigen::Matrix4d ref = TextFk(joints, c.root, c.tip, q);
+      const Eigen::Matrix4d got = EndEffectorPose(m, q).matrix();
+      ASSERT_LT((ref - got).cwiseAbs().maxCoeff(), 1e-9) << c.file << " " << c.tip << " trial " << trial;
+    }
+    for (int trial = 0; trial < 20; ++trial) EXPECT_TRUE(JacobianMatchesFd(m, RandomQ(m, rng))) << c.tip;
+    ++checked;
+  }
+  if (checked == 0) GTEST_SKIP() << "no vendor URDFs under " << SWEEP_SHARED_DATA;
+}
+
+TEST(DefaultRobot, MatchesTheIndependentTextParser) {
+  const RobotModel m = RobotModel::FromUrdfFile(kDefault);
+  const auto joints = ReadJointsByChild(kDefault);
+  std::mt19937 rng(6);
+  for (int trial = 0; trial < 100; ++trial) {
+    const Eigen::VectorXd q = RandomQ(m, rng);
+    ASSERT_LT((TextFk(joints, "world", "probe_tip", q) - EndEffectorPose(m, q).matrix()).cwiseAbs().maxCoeff(), 1e-12);
+  }
+}
+
+TEST(Kinematics, JacobianMatchesFiniteDifferences) {
+  std::mt19937 rng(2);
+  std::vector<RobotModel> models = {RobotModel::FromUrdfFile(kDefault)};
+  if (std::filesystem::exists(kVendor)) {
+    models.push_back(RobotModel::FromUrdfFile(kVendor, Cfg("", "end_effector_link")));
+    models.push_back(models.back());
+    models.back().AddPlanarBase();
+  }
+  for (const auto& m : models)
+    for (int trial = 0; trial < 50; ++trial) EXPECT_TRUE(JacobianMatchesFd(m, RandomQ(m, rng)));
+}
+
+TEST(Kinematics, PointJacobianMatchesFiniteDifferences) {
+  const RobotModel m = RobotModel::FromUrdfFile(kDefault);
+  std::mt19937 rng(3);
+  ASSERT_FALSE(m.collision_spheres().empty());
+  KinematicsWorkspace ws(m), wsp(m), wsm(m);
+  Jacobian J;
+  for (int trial = 0; trial < 20; ++trial) {
+    const Eigen::VectorXd q = RandomQ(m, rng);
+    ForwardKinematics(m, q, ws);
+    for (const auto& s : m.collision_spheres()) {
+      PointJacobian(m, ws, s.body, SphereCenter(m, ws, s), J);
+      for (int i = 0; i < m.num_joints(); ++i) {
+        Eigen::VectorXd qp = q, qm = q;
+        qp[i] += 1e-6;
+        qm[i] -= 1e-6;
+        ForwardKinematics(m, qp, wsp);
+        ForwardKinematics(m, qm, wsm);
+        const Vec3 v = (SphereCenter(m, wsp, s) - SphereCenter(m, wsm, s)) / 2e-6;
+        ASSERT_LT((v - J.block<3, 1>(0, i)).norm(), 1e-6) << s.link << " joint " << i;
+      }
+    }
+  }
+}
+
+TEST(DefaultRobot, ArmAgreesWithVendorUrdf) {
+  SKIP_WITHOUT_VENDOR();
+  const RobotModel vendor = RobotModel::FromUrdfFile(kVendor, Cfg("", "end_effector_link"));
+  const RobotModel arm =
+      RobotModel::FromUrdfFile(kDefault, Cfg("arm_base_link", "end_effector_link"));
+  const RobotModel whole = RobotModel::FromUrdfFile(kDefault, Cfg("", "end_effector_link"));
+  ASSERT_EQ(arm.num_joints(), 6);
+  ASSERT_EQ(whole.num_joints(), 9);
+  std::mt19937 rng(4);
+  for (int trial = 0; trial < 200; ++trial) {
+    const Eigen::VectorXd q = RandomQ(vendor, rng);
+    const Iso3 ref = EndEffectorPose(vendor, q);
+    EXPECT_LT((EndEffectorPose(arm, q).matrix() - ref.matrix()).cwiseAbs().maxCoeff(), 1e-9);
+    // Whole body: the arm's pose composed with the base pose and the fixed mount.
+    Eigen::VectorXd qw(9);
+    const double x = 0.3 * trial - 2, y = 1.0 - 0.01 * trial, yaw = 0.05 * trial;
+    qw << x, y, yaw, q;
+    Iso3 X_WM = Iso3::Identity();
+    X_WM.translate(Vec3(x, y, 0)).rotate(Eigen::AngleAxisd(yaw, Vec3::UnitZ()))
+        .translate(Vec3(0.25, 0, 0.6));
+    EXPECT_LT(((X_WM * ref).matrix() - EndEffectorPose(whole, qw).matrix()).cwiseAbs().maxCoeff(),
+              1e-9);
+  }
+}
+
+TEST(DefaultRobot, PlanarBaseProbeAndCollision) {
+  const RobotModel m = RobotModel::FromUrdfFile(kDefault);
+  EXPECT_EQ(m.ee_link(), "probe_tip");
+  EXPECT_TRUE(m.has_planar_base());
+  EXPECT_EQ(m.joint_names()[0], "base_x");
+  EXPECT_EQ(m.joint_names()[2], "base_yaw");
+  EXPECT_EQ(m.skipped_collision_meshes(), 0);
+  // Probe tip is 0.10 m along the flange's +z.
+  const Eigen::VectorXd q = Eigen::VectorXd::Zero(9);
+  const RobotModel flange = RobotModel::FromUrdfFile(kDefault, Cfg("", "end_effector_link"));
+  const Iso3 X_F = EndEffectorPose(flange, q), X_T = EndEffectorPose(m, q);
+  EXPECT_LT((X_T.translation() - X_F.translation() - 0.10 * X_F.linear().col(2)).norm(), 1e-12);
+  // The trunk box (0.8 x 0.3 x 0.2 at 0.5 m) is covered: its corners lie inside some sphere.
+  KinematicsWorkspace ws(m);
+  ForwardKinematics(m, q, ws);
+  for (double sx : {-0.4, 0.4})
+    for (double sy : {-0.15, 0.15})
+      for (double sz : {0.4, 0.6}) {
+        bool inside = false;
+        for (const auto& s : m.collision_spheres())
+          inside |= s.link == "body" && (SphereCenter(m, ws, s) - Vec3(sx, sy, sz)).norm() <= s.radius + 1e-12;
+        EXPECT_TRUE(inside) << sx << " " << sy << " " << sz;
+      }
+}
+
+TEST(RobotModel, AddPlanarBase) {
+  SKIP_WITHOUT_VENDOR();
+  RobotModel m = RobotModel::FromUrdfFile(kVendor);
+  EXPECT_EQ(m.ee_link(), "end_effector_link");  // the unique deepest leaf
+  m.AddPlanarBase();
+  EXPECT_TRUE(m.has_planar_base());
+  ASSERT_EQ(m.num_joints(), 9);
+  EXPECT_EQ(m.joint_names()[1], "base_y");
+  Eigen::VectorXd q = Eigen::VectorXd::Zero(9);
+  q[0] = 1.5;
+  q[1] = -0.5;
+  q[2] = M_PI / 2;
+  const RobotModel arm = RobotModel::FromUrdfFile(kVendor);
+  const Iso3 X_ref = Eigen::Translation3d(1.5, -0.5, 0) * Eigen::AngleAxisd(M_PI / 2, Vec3::UnitZ()) *
+                     EndEffectorPose(arm, Eigen::VectorXd::Zero(6));
+  EXPECT_LT((EndEffectorPose(m, q).matrix() - X_ref.matrix()).cwiseAbs().maxCoeff(), 1e-12);
+  EXPECT_THROW(m.AddPlanarBase(), Error);
+}
+
+TEST(RobotModel, BadInputErrorsNameTheProblem) {
+  auto message = [](auto&& f) {
+    try {
+      f();
+    } catch (const Error& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  EXPECT_NE(message([] { RobotModel::FromUrdfFile("/nonexistent.urdf"); }).find("/nonexistent.urdf"),
+            std::string::npos);
+  EXPECT_NE(message([] { RobotModel::FromUrdfString("hello", {}, "x.urdf"); }).find("not a URDF"),
+            std::string::npos);
+  EXPECT_NE(message([] { RobotModel::FromUrdfString("<robot name='a'><link name='l'/><bad", {}); })
+                .find("not a valid URDF"),
+            std::string::npos);
+  EXPECT_NE(message([] { RobotModel::FromUrdfFile(kDefault, Cfg("", "nope")); }).find("'nope'"),
+            std::string::npos);
+  EXPECT_NE(message([] { RobotModel::FromUrdfFile(kDefault, Cfg("probe_tip", "body")); })
+                .find("not below"),
+            std::string::npos);
+  const std::string floating =
+      "<robot name='f'><link name='a'/><link name='b'/>"
+      "<joint name='j' type='floating'><parent link='a'/><child link='b'/></joint></robot>";
+  EXPECT_NE(message([&] { RobotModel::FromUrdfString(floating, Cfg("", "b")); }).find("unsupported"),
+            std::string::npos);
+  EXPECT_NE(message([] { RobotModelConfig c; c.default_velocity = -1; RobotModel::FromUrdfFile(kDefault, c); }).find("default_velocity"),
+            std::string::npos);
+}
+
+}  // namespace
+}  // namespace sweep::robot
