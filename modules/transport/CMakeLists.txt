@@ -3,3 +3,8 @@
 sweep_add_module(NAME transport
   DEPS core geometry
   PRIVATE_LIBS sweep::idl)
+if(TARGET transport_test)
+  # The tests reach the private conversions and spool directly.
+  target_include_directories(transport_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+  target_link_libraries(transport_test PRIVATE sweep::idl)
+endif()

@@ -18,10 +18,14 @@ SWEEP_DDS_TYPE(sweep_v1_StatusRequest);
 SWEEP_DDS_TYPE(sweep_v1_StatusReply);
 SWEEP_DDS_TYPE(sweep_v1_ListPlansRequest);
 SWEEP_DDS_TYPE(sweep_v1_ListPlansReply);
+SWEEP_DDS_TYPE(sweep_v1_DocumentReply);
+SWEEP_DDS_TYPE(sweep_v1_ProcessScanRequest);
+SWEEP_DDS_TYPE(sweep_v1_SelectRequest);
+SWEEP_DDS_TYPE(sweep_v1_CoverageRequest);
 SWEEP_DDS_TYPE(sweep_v1_MissionRequest);
-SWEEP_DDS_TYPE(sweep_v1_MissionReply);
-SWEEP_DDS_TYPE(sweep_v1_GetPlanRequest);
-SWEEP_DDS_TYPE(sweep_v1_GetPlanReply);
+SWEEP_DDS_TYPE(sweep_v1_TrajectoryRequest);
+SWEEP_DDS_TYPE(sweep_v1_ExecuteRequest);
+SWEEP_DDS_TYPE(sweep_v1_GetDocumentRequest);
 SWEEP_DDS_TYPE(sweep_v1_UploadRequest);
 SWEEP_DDS_TYPE(sweep_v1_UploadReply);
 }  // namespace sweep::transport::detail

@@ -27,6 +27,14 @@ struct ClientOptions {
 using UploadProgressFn = std::function<void(std::uint64_t done, std::uint64_t total)>;
 using FeedbackFn = std::function<void(const ProgressUpdate&)>;
 
+/// How a pipeline call waits: patience, feedback of actions, and a cancel token that sends
+/// Cancel for the running goal when set (Ctrl-C in sweepctl).
+struct JobOptions {
+  double timeout_s = -1;  ///< <= 0: the client's default
+  FeedbackFn feedback;
+  CancelToken cancel;
+};
+
 class ServiceClient {
  public:
   ServiceClient(Participant& participant, const ClientOptions& options);
@@ -49,6 +57,14 @@ class ServiceClient {
   /// Uploads `bundle` in chunks; returns the stored scan id.
   Expected<std::string> Upload(const std::vector<std::uint8_t>& bundle, const UploadOptions& opt,
                                const UploadProgressFn& progress = {}, double timeout_s = -1);
+
+  Expected<Document> ProcessScan(const ProcessScanArgs& a, const JobOptions& o = {});
+  Expected<Document> Select(const SelectArgs& a, const JobOptions& o = {});
+  Expected<Document> Coverage(const CoverageArgs& a, const JobOptions& o = {});
+  Expected<Document> Mission(const MissionArgs& a, const JobOptions& o = {});
+  Expected<Document> Trajectory(const TrajectoryArgs& a, const JobOptions& o = {});
+  Expected<Document> Execute(const ExecuteArgs& a, const JobOptions& o = {});
+  Expected<Document> GetDocument(const GetDocumentArgs& a, const JobOptions& o = {});
 
   /// Asks the daemon to cancel the goal `goal_id` ("<client_id>/<seq>").
   Expected<bool> Cancel(const std::string& goal_id, double timeout_s = -1);

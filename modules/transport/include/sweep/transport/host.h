@@ -57,6 +57,20 @@ class ServiceHost {
   /// Uploads: chunked, CRC-checked, resumable; `fn` is called once the bundle is complete.
   void OnUploadCommit(UploadCommitFn fn);
 
+  /// Pipeline services (CONTRACTS.md section 7). Each handler returns the stored id and the
+  /// contract document; it throws sweep::Error for bad input (an error reply with that status).
+  /// ProcessScan, Mission, Trajectory and Execute are actions: ctx.stop carries the client's
+  /// cancel, ctx.Progress() publishes feedback.
+  template <typename Args>
+  using DocumentHandler = std::function<Document(const Args&, CallContext&)>;
+  void OnProcessScan(DocumentHandler<ProcessScanArgs> fn);
+  void OnSelect(DocumentHandler<SelectArgs> fn);
+  void OnCoverage(DocumentHandler<CoverageArgs> fn);
+  void OnMission(DocumentHandler<MissionArgs> fn);
+  void OnTrajectory(DocumentHandler<TrajectoryArgs> fn);
+  void OnExecute(DocumentHandler<ExecuteArgs> fn);
+  void OnGetDocument(DocumentHandler<GetDocumentArgs> fn);
+
   /// Generic registration used by the per-service files of the daemon (typed on domain
   /// types in host_services.h).
   struct Impl;

@@ -5,6 +5,8 @@
 #include <string>
 #include <vector>
 
+#include "sweep/geometry/types.h"
+
 namespace sweep::transport {
 
 /// `sweepctl status`.
@@ -41,6 +43,67 @@ struct ProgressUpdate {
   double elapsed_s = 0;
   double incumbent = 0, lower_bound = 0, gap = 0;
   std::string message;
+};
+
+// ---- Pipeline services: typed arguments, the answer is a stored id + the contract document.
+
+/// A pipeline service's answer: the id of what it stored and its JSON document
+/// (CONTRACTS.md: sweep.scene.v1, {"surfaces": ...}, sweep.path.v1, ...).
+struct Document {
+  std::string id;
+  std::string json;
+};
+
+struct ProcessScanArgs {
+  std::string scan;                 ///< an uploaded scan's id
+  std::string options_json = "{}";  ///< perception options, {} = daemon defaults
+};
+
+/// An oriented box in W: centre (m), half extents (m), roll/pitch/yaw (rad).
+struct SelectBox {
+  geometry::Vec3 center = geometry::Vec3::Zero();
+  geometry::Vec3 half_extents = geometry::Vec3::Zero();
+  geometry::Vec3 rpy = geometry::Vec3::Zero();
+};
+
+struct SelectArgs {
+  std::string scene;
+  std::vector<int> segments;
+  std::vector<SelectBox> boxes;
+  bool merge = false;
+};
+
+struct CoverageArgs {
+  std::string surface;
+  double width = 0.05;     ///< sensor width, m
+  double overlap = 0.0;    ///< fraction of the width, [0, 1)
+  double standoff = 0.0;   ///< m
+};
+
+struct MissionArgs {
+  std::string instance_json;          ///< sweep.mission.v1, meshes inline; used if surfaces empty
+  std::vector<std::string> surfaces;  ///< stored surface ids
+  bool has_start = false;
+  geometry::Vec3 start = geometry::Vec3::Zero();
+  std::string solver = "exact";
+  std::string objective;              ///< "" = the instance's / transit
+  double sensor_width = 0.05;         ///< m
+  double time_limit_s = 10.0;
+  std::uint64_t seed = 1;
+};
+
+struct TrajectoryArgs {
+  std::string plan;
+  std::string mode = "onestep";  ///< onestep | trajopt
+  double dt = 0;                 ///< s, <= 0: daemon default
+};
+
+struct ExecuteArgs {
+  std::string trajectory;
+};
+
+struct GetDocumentArgs {
+  std::string kind, id;
 };
 
 }  // namespace sweep::transport

@@ -1,0 +1,23 @@
+// sweepd: GetDocument, the stored document of any item (plans show, report).
+#include <algorithm>
+#include <iterator>
+
+#include "daemon.h"
+#include "sweep/core/check.h"
+
+namespace sweep::daemon {
+namespace {
+const bool kDocuments = RegisterHandlers([](Daemon& d, transport::ServiceHost& host) {
+  host.OnGetDocument([&d](const transport::GetDocumentArgs& a, transport::CallContext&) {
+    const bool known = std::any_of(std::begin(store::kKinds), std::end(store::kKinds),
+                                   [&](const char* k) { return a.kind == k; });
+    SWEEP_THROW_UNLESS(known, "unknown item kind '{}' (scan, scene, surface, plan, trajectory, execution)",
+                       a.kind);
+    const auto item = d.store->Get(a.kind, a.id);
+    if (!item) SWEEP_THROW(Status::kNotFound, "no {} '{}' in the store", a.kind, a.id);
+    if (item->doc.empty()) SWEEP_THROW(Status::kNotFound, "{} '{}' has no document", a.kind, a.id);
+    return transport::Document{item->id, item->doc};
+  });
+});
+}  // namespace
+}  // namespace sweep::daemon

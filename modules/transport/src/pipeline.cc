@@ -1,0 +1,137 @@
+// The pipeline services (CONTRACTS.md section 7) on both sides: typed requests, replies that
+// carry the stored id and the contract document. Long jobs are actions: the client listens to
+// the goal's feedback and sends Cancel when its token is set.
+#include "client_impl.h"
+#include "convert.h"
+#include "host_impl.h"
+
+namespace sweep::transport {
+
+using namespace detail;
+
+namespace {
+
+template <typename Req, typename Args>
+void AddDocumentService(ServiceHost::Impl& impl, const std::string& service, bool action,
+                        ServiceHost::DocumentHandler<Args> fn) {
+  impl.Add<Req, sweep_v1_DocumentReply>(
+      service,
+      [fn = std::move(fn)](const Req& rq, sweep_v1_DocumentReply& rep, CallContext& ctx) {
+        rep.document = DupString("");
+        const Document d = fn(FromIdl(rq), ctx);
+        ToIdl(d, rep);
+      },
+      action);
+}
+
+/// Reads an action's feedback topic for one goal.
+class FeedbackReader {
+ public:
+  FeedbackReader(dds_entity_t participant, const std::string& robot, const std::string& service) {
+    topic_ = Entity(CreateTopic<sweep_v1_Feedback>(participant, "rt/" + robot + "/" + service + "/feedback"));
+    Qos q;
+    dds_qset_reliability(q.get(), DDS_RELIABILITY_RELIABLE, DDS_SECS(1));
+    dds_qset_history(q.get(), DDS_HISTORY_KEEP_LAST, 1);
+    reader_ = Entity(Check(dds_create_reader(participant, topic_.get(), q.get(), nullptr),
+                           "dds_create_reader(feedback)"));
+  }
+  void Poll(const std::string& goal, const FeedbackFn& fn) {
+    constexpr int kBatch = 8;
+    void* bufs[kBatch] = {nullptr};
+    dds_sample_info_t infos[kBatch];
+    const dds_return_t n = dds_take(reader_.get(), bufs, infos, kBatch, kBatch);
+    if (n <= 0) return;
+    for (dds_return_t i = 0; i < n; ++i) {
+      const auto* f = static_cast<const sweep_v1_Feedback*>(bufs[i]);
+      if (infos[i].valid_data && goal == f->goal_id) fn(FromIdl(*f));
+    }
+    dds_return_loan(reader_.get(), bufs, n);
+  }
+
+ private:
+  Entity topic_, reader_;
+};
+
+}  // namespace
+
+void ServiceHost::OnProcessScan(DocumentHandler<ProcessScanArgs> fn) {
+  AddDocumentService<sweep_v1_ProcessScanRequest>(*impl_, "ProcessScan", true, std::move(fn));
+}
+void ServiceHost::OnSelect(DocumentHandler<SelectArgs> fn) {
+  AddDocumentService<sweep_v1_SelectRequest>(*impl_, "Select", false, std::move(fn));
+}
+void ServiceHost::OnCoverage(DocumentHandler<CoverageArgs> fn) {
+  AddDocumentService<sweep_v1_CoverageRequest>(*impl_, "Coverage", false, std::move(fn));
+}
+void ServiceHost::OnMission(DocumentHandler<MissionArgs> fn) {
+  AddDocumentService<sweep_v1_MissionRequest>(*impl_, "Mission", true, std::move(fn));
+}
+void ServiceHost::OnTrajectory(DocumentHandler<TrajectoryArgs> fn) {
+  AddDocumentService<sweep_v1_TrajectoryRequest>(*impl_, "Trajectory", true, std::move(fn));
+}
+void ServiceHost::OnExecute(DocumentHandler<ExecuteArgs> fn) {
+  AddDocumentService<sweep_v1_ExecuteRequest>(*impl_, "Execute", true, std::move(fn));
+}
+void ServiceHost::OnGetDocument(DocumentHandler<GetDocumentArgs> fn) {
+  AddDocumentService<sweep_v1_GetDocumentRequest>(*impl_, "GetDocument", false, std::move(fn));
+}
+
+namespace {
+
+template <typename Req, typename Args>
+Expected<Document> CallDocument(ServiceClient& self, const std::string& service, bool action,
+                                const Args& args, const JobOptions& o) {
+  auto& impl = self.impl();
+  Sample<Req> req;
+  ToIdl(args, *req);
+  auto& c = impl.Get<Req, sweep_v1_DocumentReply>(service);
+  const Deadline d = impl.MakeDeadline(o.timeout_s);
+  if (!c.WaitForServer(d)) return impl.Unavailable(service, o.timeout_s);
+  std::unique_ptr<FeedbackReader> fb;
+  if (action && o.feedback) fb = std::make_unique<FeedbackReader>(impl.env.participant, impl.env.robot, service);
+  const std::uint64_t seq = c.Send(*req, d);
+  const std::string goal = GoalId(impl.env.client_id.c_str(), seq);
+  bool cancel_sent = false;
+  auto on_tick = [&] {
+    if (fb) fb->Poll(goal, o.feedback);
+    if (action && !cancel_sent && o.cancel.cancelled()) {
+      cancel_sent = true;
+      (void)self.Cancel(goal, 2.0);
+    }
+  };
+  sweep_v1_DocumentReply* rep = c.Wait(seq, req.get(), d, impl.options.retry_s, on_tick);
+  if (!rep) return impl.Unavailable(service, o.timeout_s);
+  if (fb) fb->Poll(goal, o.feedback);
+  Expected<Document> out = rep->result.code == sweep_v1_STATUS_OK
+                               ? Expected<Document>(FromIdl(*rep))
+                               : Expected<Document>(Failure{static_cast<Status>(rep->result.code),
+                                                            Str(rep->result.message)});
+  RpcClient<Req, sweep_v1_DocumentReply>::Free(rep);
+  return out;
+}
+
+}  // namespace
+
+Expected<Document> ServiceClient::ProcessScan(const ProcessScanArgs& a, const JobOptions& o) {
+  return CallDocument<sweep_v1_ProcessScanRequest>(*this, "ProcessScan", true, a, o);
+}
+Expected<Document> ServiceClient::Select(const SelectArgs& a, const JobOptions& o) {
+  return CallDocument<sweep_v1_SelectRequest>(*this, "Select", false, a, o);
+}
+Expected<Document> ServiceClient::Coverage(const CoverageArgs& a, const JobOptions& o) {
+  return CallDocument<sweep_v1_CoverageRequest>(*this, "Coverage", false, a, o);
+}
+Expected<Document> ServiceClient::Mission(const MissionArgs& a, const JobOptions& o) {
+  return CallDocument<sweep_v1_MissionRequest>(*this, "Mission", true, a, o);
+}
+Expected<Document> ServiceClient::Trajectory(const TrajectoryArgs& a, const JobOptions& o) {
+  return CallDocument<sweep_v1_TrajectoryRequest>(*this, "Trajectory", true, a, o);
+}
+Expected<Document> ServiceClient::Execute(const ExecuteArgs& a, const JobOptions& o) {
+  return CallDocument<sweep_v1_ExecuteRequest>(*this, "Execute", true, a, o);
+}
+Expected<Document> ServiceClient::GetDocument(const GetDocumentArgs& a, const JobOptions& o) {
+  return CallDocument<sweep_v1_GetDocumentRequest>(*this, "GetDocument", false, a, o);
+}
+
+}  // namespace sweep::transport

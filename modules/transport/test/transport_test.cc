@@ -1,0 +1,324 @@
+// transport: bundles, the upload spool, idl <-> domain round trips, and in-process request/reply
+// (dedup against the reply cache, documents, action feedback and cancel) on a private domain.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <filesystem>
+#include <fstream>
+#include <random>
+#include <thread>
+
+#include "client_impl.h"
+#include "convert.h"
+#include "sweep/core/check.h"
+#include "sweep/core/crc32.h"
+#include "sweep/transport/bundle.h"
+#include "sweep/transport/client.h"
+#include "sweep/transport/host.h"
+#include "sweep/transport/participant.h"
+#include "upload.h"
+
+namespace fs = std::filesystem;
+using namespace sweep;
+using namespace sweep::transport;
+
+namespace {
+
+std::string TempDir(const std::string& tag) {
+  const auto d = fs::temp_directory_path() / ("sweep_transport_" + tag + "_" + std::to_string(::getpid()));
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d.string();
+}
+
+std::vector<std::uint8_t> RandomBytes(std::size_t n, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::vector<std::uint8_t> v(n);
+  for (auto& b : v) b = static_cast<std::uint8_t>(rng());
+  return v;
+}
+
+void WriteFile(const std::string& path, const std::vector<std::uint8_t>& data) {
+  std::ofstream o(path, std::ios::binary);
+  o.write(reinterpret_cast<const char*>(data.data()), static_cast<std::streamsize>(data.size()));
+}
+
+std::vector<std::uint8_t> ReadFile(const std::string& path) {
+  std::ifstream i(path, std::ios::binary);
+  return std::vector<std::uint8_t>(std::istreambuf_iterator<char>(i), {});
+}
+
+}  // namespace
+
+TEST(Bundle, PackUnpackRoundTrip) {
+  const auto dir = TempDir("bundle");
+  const std::vector<BundleFile> files = {{"frames.txt", {'a', 'b'}},
+                                         {"depth/000.png", RandomBytes(1000, 1)},
+                                         {"rgb/000.png", {}}};
+  const auto b = PackBundle(files);
+  WriteFile(dir + "/b.swb", b);
+  const auto out = UnpackBundle(dir + "/b.swb", dir + "/out");
+  ASSERT_EQ(out.size(), 3u);
+  EXPECT_EQ(ReadFile(dir + "/out/depth/000.png"), files[1].data);
+  EXPECT_EQ(ReadFile(dir + "/out/frames.txt"), files[0].data);
+  EXPECT_TRUE(fs::exists(dir + "/out/rgb/000.png"));
+}
+
+TEST(Bundle, RejectsUnsafePathsAndTruncation) {
+  const auto dir = TempDir("bundle_bad");
+  EXPECT_THROW(PackBundle({{"../etc/passwd", {1}}}), Error);
+  EXPECT_THROW(PackBundle({{"/abs", {1}}}), Error);
+  auto b = PackBundle({{"a.bin", RandomBytes(100, 2)}});
+  b.resize(b.size() - 10);
+  WriteFile(dir + "/t.swb", b);
+  try {
+    UnpackBundle(dir + "/t.swb", dir + "/out");
+    ADD_FAILURE() << "a truncated bundle was accepted";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("truncated"), std::string::npos) << e.what();
+  }
+  WriteFile(dir + "/m.swb", {'X', 'Y', 'Z', 'W', 0, 0, 0, 0});
+  EXPECT_THROW(UnpackBundle(dir + "/m.swb", dir + "/out2"), Error);
+}
+
+TEST(UploadSpool, ChunksCommitResumeAndCrc) {
+  const auto dir = TempDir("spool");
+  transport::detail::UploadSpool spool(dir, 60, 1u << 30);
+  const auto data = RandomBytes(10000, 3);
+  transport::detail::UploadSpool::BeginArgs a;
+  a.kind = "cloud";
+  a.total_size = data.size();
+  a.chunk_size = 4096;
+  a.chunk_count = 3;
+  a.total_crc32 = Crc32(data.data(), data.size());
+  auto [id, missing] = spool.Begin(a);
+  EXPECT_EQ(missing, (std::vector<std::uint32_t>{0, 1, 2}));
+  auto chunk = [&](std::uint32_t i) {
+    const std::size_t off = std::size_t(i) * 4096, len = std::min<std::size_t>(4096, data.size() - off);
+    spool.Chunk(id, i, Crc32(data.data() + off, len), data.data() + off, len);
+  };
+  chunk(0);
+  chunk(2);
+  // A corrupted chunk is refused and stays missing.
+  EXPECT_THROW(spool.Chunk(id, 1, 12345, data.data() + 4096, 4096), Error);
+  // Resume reports what is still missing.
+  a.upload_id = id;
+  EXPECT_EQ(spool.Begin(a).second, (std::vector<std::uint32_t>{1}));
+  // Commit before all chunks are in names the missing ones and keeps the session.
+  std::vector<std::uint32_t> miss;
+  auto commit = [&](const std::string& path, const std::string& kind) {
+    EXPECT_EQ(kind, "cloud");
+    EXPECT_EQ(ReadFile(path), data);
+    fs::remove(path);
+    return std::string("scan-1");
+  };
+  EXPECT_THROW(spool.Commit(id, a.total_crc32, commit, &miss), Error);
+  EXPECT_EQ(miss, (std::vector<std::uint32_t>{1}));
+  chunk(1);
+  EXPECT_EQ(spool.Commit(id, a.total_crc32, commit, &miss), "scan-1");
+  EXPECT_EQ(spool.size(), 0u);
+  EXPECT_THROW(spool.Chunk(id, 0, 0, data.data(), 1), Error);  // committed: gone
+}
+
+TEST(UploadSpool, IdleSessionsExpireAndLeaveNoFiles) {
+  const auto dir = TempDir("spool_idle");
+  transport::detail::UploadSpool spool(dir, 0.05, 1u << 30);
+  transport::detail::UploadSpool::BeginArgs a;
+  a.kind = "rgbd";
+  a.total_size = 100;
+  a.chunk_size = 1024;
+  a.chunk_count = 1;
+  a.total_crc32 = 1;
+  spool.Begin(a);
+  EXPECT_EQ(spool.size(), 1u);
+  std::this_thread::sleep_for(std::chrono::milliseconds(120));
+  EXPECT_EQ(spool.Expire(), 1);
+  EXPECT_EQ(spool.size(), 0u);
+  EXPECT_TRUE(fs::is_empty(dir));
+  a.total_size = 0;
+  EXPECT_THROW(spool.Begin(a), Error);  // names total_size
+  a.total_size = 100;
+  a.chunk_size = 100;
+  EXPECT_THROW(spool.Begin(a), Error);  // chunk size below 1 KiB
+  a.chunk_size = 1024;
+  a.kind = "zip";
+  EXPECT_THROW(spool.Begin(a), Error);
+}
+
+TEST(Convert, PipelineRequestsRoundTrip) {
+  using namespace transport::detail;
+  SelectArgs s;
+  s.scene = "scene-7";
+  s.segments = {3, 0, 12};
+  SelectBox b;
+  b.center = {1, 2, 3};
+  b.half_extents = {0.1, 0.2, 0.3};
+  b.rpy = {0, 0.5, -1};
+  s.boxes = {b};
+  s.merge = true;
+  Sample<sweep_v1_SelectRequest> sm;
+  ToIdl(s, *sm);
+  const auto s2 = FromIdl(*sm);
+  EXPECT_EQ(s2.scene, s.scene);
+  EXPECT_EQ(s2.segments, s.segments);
+  ASSERT_EQ(s2.boxes.size(), 1u);
+  EXPECT_EQ(s2.boxes[0].rpy, b.rpy);
+  EXPECT_EQ(s2.boxes[0].half_extents, b.half_extents);
+  EXPECT_TRUE(s2.merge);
+
+  MissionArgs m;
+  m.instance_json = R"({"format":"sweep.mission.v1"})";
+  m.surfaces = {"s1", "s2"};
+  m.has_start = true;
+  m.start = {0.5, -1, 2};
+  m.solver = "paper-milp";
+  m.objective = "total";
+  m.sensor_width = 0.1;
+  m.time_limit_s = 3;
+  m.seed = 42;
+  Sample<sweep_v1_MissionRequest> mm;
+  ToIdl(m, *mm);
+  const auto m2 = FromIdl(*mm);
+  EXPECT_EQ(m2.instance_json, m.instance_json);
+  EXPECT_EQ(m2.surfaces, m.surfaces);
+  EXPECT_EQ(m2.start, m.start);
+  EXPECT_EQ(m2.solver, m.solver);
+  EXPECT_EQ(m2.objective, m.objective);
+  EXPECT_EQ(m2.seed, 42u);
+  EXPECT_TRUE(m2.has_start);
+
+  CoverageArgs c{"surf", 0.07, 0.1, 0.02};
+  Sample<sweep_v1_CoverageRequest> cm;
+  ToIdl(c, *cm);
+  const auto c2 = FromIdl(*cm);
+  EXPECT_EQ(c2.surface, "surf");
+  EXPECT_EQ(c2.width, 0.07);
+  EXPECT_EQ(c2.standoff, 0.02);
+
+  Document d{"plan-1", std::string(100000, 'x')};
+  Sample<sweep_v1_DocumentReply> dm;
+  ToIdl(d, *dm);
+  EXPECT_EQ(FromIdl(*dm).json, d.json);
+
+  StatusInfo st;
+  st.robot = "r9";
+  st.plans = 4;
+  st.uploads_in_progress = 2;
+  st.store_path = "/var/lib/sweep";
+  Sample<sweep_v1_StatusReply> stm;
+  ToIdl(st, *stm);
+  const auto st2 = FromIdl(*stm);
+  EXPECT_EQ(st2.robot, "r9");
+  EXPECT_EQ(st2.plans, 4u);
+  EXPECT_EQ(st2.uploads_in_progress, 2u);
+  EXPECT_EQ(st2.store_path, st.store_path);
+
+  // Ids that do not fit their bounded field are refused, never cut silently.
+  CoverageArgs longid{std::string(80, 'a')};
+  Sample<sweep_v1_CoverageRequest> lm;
+  EXPECT_THROW(ToIdl(longid, *lm), Error);
+}
+
+class InProcess : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    ParticipantOptions po;
+    po.domain = 140 + static_cast<int>(::getpid() % 40);
+    po.config = "file://" SWEEP_SOURCE_DIR "/config/cyclonedds-loopback.xml";
+    server_p_ = std::make_unique<Participant>(po);
+    client_p_ = std::make_unique<Participant>(po);
+    HostOptions ho;
+    ho.robot = "rt1";
+    ho.workers = 2;
+    host_ = std::make_unique<ServiceHost>(*server_p_, ho);
+  }
+  void TearDown() override {
+    if (host_) host_->Stop();
+  }
+  ClientOptions Co() const {
+    ClientOptions co;
+    co.robot = "rt1";
+    co.timeout_s = 10;
+    co.retry_s = 0.05;  // resend quickly: the server must answer duplicates from its cache
+    return co;
+  }
+  std::unique_ptr<Participant> server_p_, client_p_;
+  std::unique_ptr<ServiceHost> host_;
+};
+
+TEST_F(InProcess, RetriedRequestsRunTheHandlerOnce) {
+  std::atomic<int> calls{0};
+  host_->OnCoverage([&](const CoverageArgs& a, CallContext&) {
+    ++calls;
+    std::this_thread::sleep_for(std::chrono::milliseconds(300));  // several client retries meanwhile
+    return Document{"surf-" + a.surface, R"({"ok":true})"};
+  });
+  host_->Start();
+  ServiceClient c(*client_p_, Co());
+  const auto r = c.Coverage({"x", 0.05, 0, 0});
+  ASSERT_TRUE(r.ok()) << r.failure().message;
+  EXPECT_EQ(r->id, "surf-x");
+  EXPECT_EQ(r->json, R"({"ok":true})");
+  EXPECT_EQ(calls.load(), 1);
+}
+
+TEST_F(InProcess, HandlerErrorsBecomeReplies) {
+  host_->OnSelect([](const SelectArgs& a, CallContext&) -> Document {
+    SWEEP_THROW_UNLESS(!a.segments.empty() || !a.boxes.empty(), "empty selection for scene '{}'", a.scene);
+    return {};
+  });
+  host_->OnGetDocument([](const GetDocumentArgs& a, CallContext&) -> Document {
+    SWEEP_THROW(Status::kNotFound, "no {} '{}'", a.kind, a.id);
+  });
+  host_->Start();
+  ServiceClient c(*client_p_, Co());
+  const auto r = c.Select({"sc1", {}, {}, false});
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(r.failure().status, Status::kInvalidArgument);
+  EXPECT_NE(r.failure().message.find("sc1"), std::string::npos);
+  const auto g = c.GetDocument({"plan", "p0"});
+  ASSERT_FALSE(g.ok());
+  EXPECT_EQ(g.failure().status, Status::kNotFound);
+  // ... and the host keeps serving.
+  EXPECT_FALSE(c.Select({"sc2", {}, {}, false}).ok());
+  EXPECT_TRUE(host_->healthy());
+}
+
+TEST_F(InProcess, ActionFeedbackAndCancel) {
+  host_->OnMission([](const MissionArgs&, CallContext& ctx) -> Document {
+    for (int i = 0; i < 1000; ++i) {
+      if (ctx.stop.cancel.cancelled()) SWEEP_THROW(Status::kCancelled, "cancelled by the client");
+      ProgressUpdate u;
+      u.progress = i / 1000.0;
+      u.incumbent = 100 - i;
+      ctx.Progress(u);
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    }
+    return {"never", "{}"};
+  });
+  host_->Start();
+  ServiceClient c(*client_p_, Co());
+  JobOptions o;
+  std::atomic<int> seen{0};
+  o.feedback = [&](const ProgressUpdate& u) {
+    EXPECT_GE(u.progress, 0);
+    if (++seen == 3) o.cancel.Cancel();
+  };
+  const auto t0 = std::chrono::steady_clock::now();
+  const auto r = c.Mission(MissionArgs{}, o);
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(r.failure().status, Status::kCancelled) << r.failure().message;
+  EXPECT_GE(seen.load(), 3);
+  EXPECT_LT(std::chrono::steady_clock::now() - t0, std::chrono::seconds(8));
+}
+
+TEST_F(InProcess, NoServerMeansUnavailable) {
+  host_.reset();
+  ClientOptions co = Co();
+  co.timeout_s = 0.3;
+  ServiceClient c(*client_p_, co);
+  const auto r = c.GetStatus();
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(r.failure().status, Status::kUnavailable);
+}
