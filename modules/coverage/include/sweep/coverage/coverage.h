@@ -1,0 +1,113 @@
+#pragma once
+// Boustrophedon coverage of a flattened surface with holes and the project's coverage
+// measure (DESIGN.md pipeline step 6). Input is a geometry::SurfaceMap (from the surface
+// module); output is in the world frame of the map's mesh.
+
+#include <cstdint>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "sweep/geometry/surface_map.h"
+#include "sweep/geometry/types.h"
+
+namespace sweep::coverage {
+
+using geometry::Vec2;
+using geometry::Vec3;
+
+/// Sweep settings.
+struct SweepOptions {
+  double width_m = 0.05;          ///< sensor footprint width w: a point is covered within w/2 of the path
+  double overlap = 0.0;           ///< fraction of w by which neighbouring lanes overlap, [0, 1)
+  double spacing_safety = 0.01;   ///< lanes are (1 - safety) x w (1 - overlap) apart on the 3D surface
+  double max_step_fraction = 0.45;  ///< waypoints at most this x w apart in 3D (contract: <= 0.5)
+  int max_directions = 6;         ///< sweep directions tried (longest polygon edge directions + principal axes)
+  int max_variants = 4;           ///< path variants kept (direction x start corner)
+  std::vector<std::string> Validate() const;
+};
+
+/// One waypoint: a point on the surface and its unit normal out of the material.
+struct PathPoint {
+  Vec3 p = Vec3::Zero();
+  Vec3 n = Vec3::UnitZ();
+  Vec2 uv = Vec2::Zero();  ///< the point in the flattened plane
+  int lane = -1;           ///< lane index into SweepPlan::lanes3d, -1 on transitions
+};
+
+/// A complete path variant: sweep direction x start corner (the cells' order re-optimised).
+struct SweepVariant {
+  std::string name;            ///< "dir<deg>-<corner>", corner bl|br|tl|tr in the sweep frame
+  double direction_rad = 0;    ///< lane direction in the flattened plane
+  double length_m = 0;         ///< 3D length of the waypoint polyline
+  std::vector<PathPoint> points;
+};
+
+/// The planned sweep: variants best (shortest) first; variants[0] is the path.
+struct SweepPlan {
+  std::vector<SweepVariant> variants;
+  std::vector<std::vector<Vec3>> lanes3d;            ///< lanes of variants[0], 3D, in path order
+  std::vector<std::vector<Vec2>> lanes2d;            ///< the same in the plane
+  std::vector<std::pair<int, int>> adjacent_lanes;   ///< neighbouring lanes of one cell (paper measure)
+  int cells = 0;                                     ///< boustrophedon cells of variants[0]'s direction
+  double lane_spacing_3d_m = 0;                      ///< target lane spacing on the surface
+  int lanes = 0;
+};
+
+/// Plans a boustrophedon path over the map's boundary polygon (with holes):
+/// - per candidate direction, lanes are placed so that their spacing ON THE 3D SURFACE is at
+///   most w (1 - overlap): the cross-lane distance per unit of the plane, 1/|grad_S y| per
+///   triangle (SurfaceMap::CrossStretch), is maximised over bands of the plane and integrated;
+///   lanes sit at equal steps of that conservative 3D distance;
+/// - cells of the boustrophedon decomposition (Choset, "Coverage of known spaces: the
+///   boustrophedon cellular decomposition", Autonomous Robots 2000), found at lane resolution
+///   from the connectivity of the lanes' intervals;
+/// - per cell 4 variants (lane order up/down x first lane direction), cells ordered as a small
+///   GTSP (Baehnemann et al., "Revisiting boustrophedon coverage path planning as a generalized
+///   traveling salesman problem", FSR 2021) by exact dynamic programming over subsets for up to
+///   12 cells (greedy above), with straight-line distances between cell ends;
+/// - lane ends extended to the boundary within the lane's band and clamped onto the polygon,
+///   connections and cell transitions routed inside the polygon (visibility graph shortest path);
+/// - mapped back to 3D with the map's back-reference and resampled so that consecutive
+///   waypoints are at most max_step_fraction x w apart in 3D.
+/// Throws sweep::Error (kInvalidArgument) for invalid options or an empty boundary.
+SweepPlan PlanSweep(const geometry::SurfaceMap& map, const SweepOptions& options);
+
+/// Coverage measure settings.
+struct MeasureOptions {
+  double width_m = 0.05;
+  double samples_per_m2 = 1e6;   ///< area-uniform sample density (1e6: ~1 mm spacing)
+  int min_samples = 20000;
+  int max_samples = 2000000;
+  std::uint64_t seed = 1;
+  int keep_uncovered = 5000;     ///< uncovered samples returned (for pictures)
+  std::vector<std::string> Validate() const;
+};
+
+/// The project's coverage measure on the TRUE 3D surface.
+struct CoverageReport {
+  double coverage = 0;          ///< fraction of samples within w/2 of the path polyline
+  double max_gap_m = 0;         ///< largest distance of any sample to the path
+  Vec3 worst_point = Vec3::Zero();
+  double area_m2 = 0;
+  double length_m = 0;          ///< path polyline length
+  double length_ratio = 0;      ///< length / (area / w)
+  double mean_passes = 0;       ///< mean number of distinct passes over covered samples
+  double multi_pass_fraction = 0;  ///< fraction of covered samples seen by >= 2 passes
+  int samples = 0;
+  std::vector<Vec3> uncovered;  ///< up to keep_uncovered uncovered samples
+};
+
+/// Area-uniform random samples on `surface` (fixed seed), covered when within w/2 of the
+/// polyline `path` (a uniform grid of path segments makes each query local). Throws
+/// sweep::Error for an empty surface/path or invalid options.
+CoverageReport MeasureCoverage(const geometry::TriangleMesh& surface, const std::vector<Vec3>& path,
+                               const MeasureOptions& options);
+
+/// The paper's measure (sec. III-A): between each pair of adjacent contours a triangle strip
+/// is built; per triangle the sensor covers a trapezium of height min(w/2, h) at the base and
+/// a triangle of height min(w/2, h - that) at the apex. Returns covered / strip area (1 if no pairs).
+double PaperCoverage(const std::vector<std::vector<Vec3>>& lanes, const std::vector<std::pair<int, int>>& adjacent,
+                     double width_m);
+
+}  // namespace sweep::coverage

@@ -1,0 +1,661 @@
+// Boustrophedon coverage of a flattened polygon with holes (see coverage.h for references).
+
+#include <Eigen/Eigenvalues>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <map>
+#include <numeric>
+#include <queue>
+
+#include "sweep/core/check.h"
+#include "sweep/coverage/coverage.h"
+#include "sweep/geometry/polygon.h"
+
+namespace sweep::coverage {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+using geometry::Polygon2;
+using geometry::SurfaceMap;
+
+Vec2 Rot(const Vec2& p, double c, double s) { return {c * p.x() + s * p.y(), -s * p.x() + c * p.y()}; }     // into sweep frame
+Vec2 Unrot(const Vec2& p, double c, double s) { return {c * p.x() - s * p.y(), s * p.x() + c * p.y()}; }   // back
+
+// Douglas-Peucker on a closed ring.
+std::vector<Vec2> Simplify(const std::vector<Vec2>& ring, double tol) {
+  if (ring.size() <= 8) return ring;
+  std::vector<char> keep(ring.size() + 1, 0);
+  std::vector<Vec2> r = ring;
+  r.push_back(ring.front());
+  std::vector<std::pair<int, int>> stack{{0, static_cast<int>(r.size()) - 1}};
+  keep[0] = keep[r.size() - 1] = 1;
+  // also keep the point farthest from the first to split the closed ring
+  int far = 0;
+  for (int i = 1; i + 1 < static_cast<int>(r.size()); ++i) {
+    if ((r[i] - r[0]).squaredNorm() > (r[far] - r[0]).squaredNorm()) far = i;
+  }
+  keep[far] = 1;
+  stack = {{0, far}, {far, static_cast<int>(r.size()) - 1}};
+  while (!stack.empty()) {
+    auto [a, b] = stack.back();
+    stack.pop_back();
+    double best = -1;
+    int idx = -1;
+    const Vec2 ab = r[b] - r[a];
+    for (int i = a + 1; i < b; ++i) {
+      const Vec2 ap = r[i] - r[a];
+      const double d = ab.norm() > 0 ? std::abs(ab.x() * ap.y() - ab.y() * ap.x()) / ab.norm() : ap.norm();
+      if (d > best) {
+        best = d;
+        idx = i;
+      }
+    }
+    if (idx >= 0 && best > tol) {
+      keep[idx] = 1;
+      stack.push_back({a, idx});
+      stack.push_back({idx, b});
+    }
+  }
+  std::vector<Vec2> out;
+  for (std::size_t i = 0; i + 1 < r.size(); ++i) {
+    if (keep[i]) out.push_back(r[i]);
+  }
+  return out.size() >= 3 ? out : ring;
+}
+
+// Shortest paths inside a polygon through a (lazily evaluated) visibility graph of its
+// vertices, nudged slightly inwards.
+class Router {
+ public:
+  Router(const Polygon2& poly, double simplify_tol, double nudge) : poly_(poly) {
+    auto add_ring = [&](const std::vector<Vec2>& ring) {
+      const auto r = Simplify(ring, simplify_tol);
+      for (std::size_t i = 0; i < r.size(); ++i) {
+        const Vec2& a = r[(i + r.size() - 1) % r.size()];
+        const Vec2& v = r[i];
+        const Vec2& b = r[(i + 1) % r.size()];
+        const Vec2 e1 = (v - a).normalized(), e2 = (b - v).normalized();
+        const Vec2 n1(-e1.y(), e1.x()), n2(-e2.y(), e2.x());  // left normals: the polygon's interior
+        Vec2 d = n1 + n2;
+        if (d.norm() < 1e-9) d = n1;
+        const Vec2 q = v + nudge * d.normalized();
+        if (geometry::Inside(poly_, q)) nodes_.push_back(q);
+      }
+    };
+    add_ring(poly.outer);
+    for (const auto& h : poly.holes) add_ring(h);
+  }
+
+  std::vector<Vec2> Route(const Vec2& a, const Vec2& b) const {
+    if (geometry::SegmentInside(poly_, a, b)) return {a, b};
+    // Dijkstra over {a, nodes, b} with visibility computed on demand.
+    std::vector<Vec2> pts = nodes_;
+    pts.push_back(a);
+    pts.push_back(b);
+    const int n = static_cast<int>(pts.size());
+    const int src = n - 2, dst = n - 1;
+    std::vector<double> dist(n, std::numeric_limits<double>::infinity());
+    std::vector<int> prev(n, -1);
+    std::vector<char> done(n, 0);
+    dist[src] = 0;
+    using Item = std::pair<double, int>;
+    std::priority_queue<Item, std::vector<Item>, std::greater<>> pq;
+    pq.push({0, src});
+    while (!pq.empty()) {
+      auto [d, v] = pq.top();
+      pq.pop();
+      if (done[v]) continue;
+      done[v] = 1;
+      if (v == dst) break;
+      for (int w = 0; w < n; ++w) {
+        if (done[w] || w == src) continue;
+        const double nd = d + (pts[v] - pts[w]).norm();
+        if (nd >= dist[w]) continue;
+        if (!geometry::SegmentInside(poly_, pts[v], pts[w])) continue;
+        dist[w] = nd;
+        prev[w] = v;
+        pq.push({nd, w});
+      }
+    }
+    if (prev[dst] < 0) return {a, b};  // no route found (numerical corner case): go straight, clamped later
+    std::vector<Vec2> path{pts[dst]};
+    for (int v = prev[dst]; v >= 0; v = prev[v]) path.push_back(pts[v]);
+    std::reverse(path.begin(), path.end());
+    return path;
+  }
+
+ private:
+  const Polygon2& poly_;
+  std::vector<Vec2> nodes_;
+};
+
+// Intervals of the horizontal line y = y0 inside the (rotated) polygon, sorted.
+std::vector<std::pair<double, double>> LineIntervals(const Polygon2& p, double y0) {
+  std::vector<double> xs;
+  auto scan = [&](const std::vector<Vec2>& r) {
+    for (std::size_t i = 0; i < r.size(); ++i) {
+      const Vec2& a = r[i];
+      const Vec2& b = r[(i + 1) % r.size()];
+      if ((a.y() <= y0) != (b.y() <= y0)) xs.push_back(a.x() + (y0 - a.y()) * (b.x() - a.x()) / (b.y() - a.y()));
+    }
+  };
+  scan(p.outer);
+  for (const auto& h : p.holes) scan(h);
+  std::sort(xs.begin(), xs.end());
+  std::vector<std::pair<double, double>> out;
+  for (std::size_t i = 0; i + 1 < xs.size(); i += 2) {
+    if (xs[i + 1] > xs[i]) out.push_back({xs[i], xs[i + 1]});
+  }
+  return out;
+}
+
+struct Interval {
+  double xa, xb;  // on the lane's centre line
+  double ea, eb;  // extended to the boundary within the lane's band
+  int cell = -1;
+};
+
+struct Cell {
+  std::vector<std::pair<int, int>> lanes;  // (lane index, interval index), bottom to top
+};
+
+// One cell traversal variant: v & 1 -> top to bottom, v & 2 -> first lane right to left.
+struct CellVariant {
+  Vec2 start, end;  // sweep frame
+  double length = 0;
+};
+
+struct Candidate {
+  double direction = 0;
+  std::vector<std::pair<int, int>> order;  // (cell, variant)
+  double cost = 0;
+};
+
+struct DirectionPlan {
+  double theta = 0, c = 1, s = 0;
+  Polygon2 rot;  // polygon in the sweep frame
+  std::vector<double> lane_y;
+  std::vector<std::vector<Interval>> lanes;
+  std::vector<Cell> cells;
+  std::vector<std::array<CellVariant, 4>> variants;
+};
+
+// Lane positions along the sweep frame's y so that neighbouring lanes are at most `s3` apart
+// on the surface: y -> t(y) = integral of the band-wise max cross stretch.
+std::vector<double> PlaceLanes(const SurfaceMap& map, const DirectionPlan& d, double s3, double ymin, double ymax) {
+  const double H = ymax - ymin;
+  const int nb = std::clamp(static_cast<int>(std::ceil(H / (s3 / 8))), 16, 20000);
+  const double hb = H / nb;
+  std::vector<double> smax(nb, 0.0);
+  const Vec2 dperp_uv = Unrot(Vec2(0, 1), d.c, d.s);
+  const auto& faces = map.mesh().faces;
+  for (int f = 0; f < static_cast<int>(faces.size()); ++f) {
+    double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+    for (int v : faces[f]) {
+      const double y = Rot(map.uv()[v], d.c, d.s).y();
+      lo = std::min(lo, y);
+      hi = std::max(hi, y);
+    }
+    const double st = map.CrossStretch(f, dperp_uv);
+    if (!std::isfinite(st)) continue;  // degenerate in the plane: carries no area
+    const int b0 = std::clamp(static_cast<int>((lo - ymin) / hb), 0, nb - 1);
+    const int b1 = std::clamp(static_cast<int>((hi - ymin) / hb), 0, nb - 1);
+    for (int b = b0; b <= b1; ++b) smax[b] = std::max(smax[b], st);
+  }
+  for (auto& v : smax) {
+    if (v <= 0) v = 1;
+  }
+  std::vector<double> t(nb + 1, 0.0);
+  for (int b = 0; b < nb; ++b) t[b + 1] = t[b] + smax[b] * hb;
+  const double T = t[nb];
+  const int n = std::max(1, static_cast<int>(std::ceil(T / s3 - 1e-9)));
+  std::vector<double> ys;
+  for (int k = 0; k < n; ++k) {
+    const double tk = T * (k + 0.5) / n;
+    const int b = std::clamp(static_cast<int>(std::upper_bound(t.begin(), t.end(), tk) - t.begin()) - 1, 0, nb - 1);
+    ys.push_back(ymin + hb * b + (tk - t[b]) / smax[b]);
+  }
+  return ys;
+}
+
+DirectionPlan BuildDirection(const SurfaceMap& map, const Polygon2& poly, double theta, double s3) {
+  DirectionPlan d;
+  d.theta = theta;
+  d.c = std::cos(theta);
+  d.s = std::sin(theta);
+  for (const auto& p : poly.outer) d.rot.outer.push_back(Rot(p, d.c, d.s));
+  for (const auto& h : poly.holes) {
+    d.rot.holes.emplace_back();
+    for (const auto& p : h) d.rot.holes.back().push_back(Rot(p, d.c, d.s));
+  }
+  double ymin = std::numeric_limits<double>::infinity(), ymax = -ymin;
+  for (const auto& p : d.rot.outer) {
+    ymin = std::min(ymin, p.y());
+    ymax = std::max(ymax, p.y());
+  }
+  d.lane_y = PlaceLanes(map, d, s3, ymin, ymax);
+  const int nl = static_cast<int>(d.lane_y.size());
+  d.lanes.resize(nl);
+  for (int k = 0; k < nl; ++k) {
+    const double y = d.lane_y[k];
+    const double below = k > 0 ? 0.5 * (y - d.lane_y[k - 1]) : y - ymin;
+    const double above = k + 1 < nl ? 0.5 * (d.lane_y[k + 1] - y) : ymax - y;
+    const double reach = 2 * std::max(below, above);
+    for (auto [xa, xb] : LineIntervals(d.rot, y)) d.lanes[k].push_back({xa, xb, xa, xb, -1});
+    // Extend each interval to the polygon's extent within the lane's band (sub-lines).
+    for (double f : {-1.0, -0.75, -0.5, -0.25, 0.25, 0.5, 0.75, 1.0}) {
+      const double ys = f < 0 ? y + f * below * 0.999 : y + f * above * 0.999;
+      for (auto [sa, sb] : LineIntervals(d.rot, ys)) {
+        for (auto& iv : d.lanes[k]) {
+          if (sb < iv.xa || sa > iv.xb) continue;
+          iv.ea = std::min(iv.ea, std::max(sa, iv.xa - reach));
+          iv.eb = std::max(iv.eb, std::min(sb, iv.xb + reach));
+        }
+      }
+    }
+  }
+  // Cells: an interval continues its neighbour's cell when they overlap one to one.
+  auto overlaps = [](const Interval& a, const Interval& b) { return a.xa <= b.xb && b.xa <= a.xb; };
+  for (int k = 0; k < nl; ++k) {
+    for (int j = 0; j < static_cast<int>(d.lanes[k].size()); ++j) {
+      Interval& iv = d.lanes[k][j];
+      int prev = -1, nprev = 0;
+      if (k > 0) {
+        for (int i = 0; i < static_cast<int>(d.lanes[k - 1].size()); ++i) {
+          if (overlaps(d.lanes[k - 1][i], iv)) {
+            prev = i;
+            ++nprev;
+          }
+        }
+      }
+      bool cont = false;
+      if (nprev == 1) {
+        int nnext = 0;
+        for (const auto& other : d.lanes[k]) nnext += overlaps(d.lanes[k - 1][prev], other) ? 1 : 0;
+        cont = nnext == 1;
+      }
+      if (cont) {
+        iv.cell = d.lanes[k - 1][prev].cell;
+      } else {
+        iv.cell = static_cast<int>(d.cells.size());
+        d.cells.emplace_back();
+      }
+      d.cells[iv.cell].lanes.push_back({k, j});
+    }
+  }
+  // Cell variants.
+  d.variants.resize(d.cells.size());
+  for (std::size_t ci = 0; ci < d.cells.size(); ++ci) {
+    const auto& cl = d.cells[ci].lanes;
+    for (int v = 0; v < 4; ++v) {
+      const bool down = v & 1;
+      bool rtl = v & 2;
+      CellVariant cv;
+      Vec2 last;
+      for (std::size_t m = 0; m < cl.size(); ++m) {
+        const auto [k, j] = cl[down ? cl.size() - 1 - m : m];
+        const Interval& iv = d.lanes[k][j];
+        const Vec2 a(rtl ? iv.eb : iv.ea, d.lane_y[k]), b(rtl ? iv.ea : iv.eb, d.lane_y[k]);
+        if (m == 0) {
+          cv.start = a;
+        } else {
+          cv.length += (a - last).norm();
+        }
+        cv.length += (b - a).norm();
+        last = b;
+        rtl = !rtl;
+      }
+      cv.end = last;
+      d.variants[ci][v] = cv;
+    }
+  }
+  return d;
+}
+
+// GTSP over cells (one of 4 variants each): exact DP over subsets for up to 12 cells.
+// `fixed_start` >= 0 forces the first (cell * 4 + variant).
+Candidate OrderCells(const DirectionPlan& d, int fixed_start) {
+  const int C = static_cast<int>(d.cells.size());
+  const int S = 4 * C;
+  auto dist = [&](int a, int b) { return (d.variants[a / 4][a % 4].end - d.variants[b / 4][b % 4].start).norm(); };
+  auto inner = [&](int a) { return d.variants[a / 4][a % 4].length; };
+  Candidate cand;
+  cand.direction = d.theta;
+  if (C <= 12) {
+    const int full = (1 << C) - 1;
+    std::vector<double> dp(static_cast<std::size_t>(1 << C) * S, std::numeric_limits<double>::infinity());
+    std::vector<int> parent(dp.size(), -1);
+    for (int a = 0; a < S; ++a) {
+      if (fixed_start >= 0 && a != fixed_start) continue;
+      dp[static_cast<std::size_t>(1 << (a / 4)) * S + a] = inner(a);
+    }
+    for (int mask = 1; mask <= full; ++mask) {
+      for (int a = 0; a < S; ++a) {
+        const double cur = dp[static_cast<std::size_t>(mask) * S + a];
+        if (!std::isfinite(cur)) continue;
+        for (int b = 0; b < S; ++b) {
+          if (mask & (1 << (b / 4))) continue;
+          const int nm = mask | (1 << (b / 4));
+          const double nc = cur + dist(a, b) + inner(b);
+          double& slot = dp[static_cast<std::size_t>(nm) * S + b];
+          if (nc < slot) {
+            slot = nc;
+            parent[static_cast<std::size_t>(nm) * S + b] = a;
+          }
+        }
+      }
+    }
+    int best = -1;
+    for (int a = 0; a < S; ++a) {
+      if (best < 0 || dp[static_cast<std::size_t>(full) * S + a] < dp[static_cast<std::size_t>(full) * S + best]) best = a;
+    }
+    cand.cost = dp[static_cast<std::size_t>(full) * S + best];
+    int mask = full, a = best;
+    while (a >= 0) {
+      cand.order.push_back({a / 4, a % 4});
+      const int p = parent[static_cast<std::size_t>(mask) * S + a];
+      mask &= ~(1 << (a / 4));
+      a = p;
+    }
+    std::reverse(cand.order.begin(), cand.order.end());
+    return cand;
+  }
+  // Greedy nearest neighbour for many cells.
+  std::vector<char> used(C, 0);
+  int cur = fixed_start >= 0 ? fixed_start : 0;
+  used[cur / 4] = 1;
+  cand.order.push_back({cur / 4, cur % 4});
+  cand.cost = inner(cur);
+  for (int step = 1; step < C; ++step) {
+    int best = -1;
+    double bd = std::numeric_limits<double>::infinity();
+    for (int b = 0; b < S; ++b) {
+      if (used[b / 4]) continue;
+      const double c = dist(cur, b);
+      if (c < bd) {
+        bd = c;
+        best = b;
+      }
+    }
+    used[best / 4] = 1;
+    cand.cost += bd + inner(best);
+    cand.order.push_back({best / 4, best % 4});
+    cur = best;
+  }
+  return cand;
+}
+
+std::vector<double> CandidateDirections(const Polygon2& poly, int max_dirs) {
+  std::map<int, double> weight;  // 1-degree bins modulo 180
+  auto add = [&](const std::vector<Vec2>& r) {
+    for (std::size_t i = 0; i < r.size(); ++i) {
+      const Vec2 e = r[(i + 1) % r.size()] - r[i];
+      double a = std::atan2(e.y(), e.x());
+      if (a < 0) a += kPi;
+      weight[static_cast<int>(std::lround(a * 180 / kPi)) % 180] += e.norm();
+    }
+  };
+  add(poly.outer);
+  for (const auto& h : poly.holes) add(h);
+  // principal axis of the outer ring
+  Vec2 c = Vec2::Zero();
+  for (const auto& p : poly.outer) c += p;
+  c /= static_cast<double>(poly.outer.size());
+  Eigen::Matrix2d cov = Eigen::Matrix2d::Zero();
+  for (const auto& p : poly.outer) cov += (p - c) * (p - c).transpose();
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> es(cov);
+  const Vec2 ax = es.eigenvectors().col(1);
+  std::vector<std::pair<double, int>> ranked;
+  for (auto [deg, w] : weight) ranked.push_back({-w, deg});
+  std::sort(ranked.begin(), ranked.end());
+  std::vector<double> dirs;
+  auto push = [&](double a) {
+    a = std::fmod(a + 2 * kPi, kPi);
+    for (double b : dirs) {
+      const double diff = std::abs(a - b);
+      if (std::min(diff, kPi - diff) < 2 * kPi / 180) return;
+    }
+    dirs.push_back(a);
+  };
+  for (const auto& [w, deg] : ranked) {
+    if (static_cast<int>(dirs.size()) >= std::max(1, max_dirs - 2)) break;
+    push(deg * kPi / 180);
+  }
+  const double pa = std::atan2(ax.y(), ax.x());
+  push(pa);
+  push(pa + kPi / 2);
+  return dirs;
+}
+
+const char* CornerName(const DirectionPlan& d, const Vec2& start) {
+  double xmin = 1e300, xmax = -1e300, ymin = 1e300, ymax = -1e300;
+  for (const auto& p : d.rot.outer) {
+    xmin = std::min(xmin, p.x());
+    xmax = std::max(xmax, p.x());
+    ymin = std::min(ymin, p.y());
+    ymax = std::max(ymax, p.y());
+  }
+  const bool left = start.x() < 0.5 * (xmin + xmax);
+  const bool bottom = start.y() < 0.5 * (ymin + ymax);
+  return bottom ? (left ? "bl" : "br") : (left ? "tl" : "tr");
+}
+
+struct Built {
+  SweepVariant variant;
+  std::vector<std::vector<Vec3>> lanes3d;
+  std::vector<std::vector<Vec2>> lanes2d;
+  std::vector<std::pair<int, int>> adjacent;
+};
+
+// The 2D polyline of a candidate (sweep frame -> plane), then 3D with resampling.
+Built Assemble(const SurfaceMap& map, const Polygon2& poly, const Router& router, const DirectionPlan& d,
+               const Candidate& cand, const SweepOptions& o, double sigma_max) {
+  struct P2 {
+    Vec2 uv;
+    int lane;
+    bool corner;
+  };
+  std::vector<P2> pts;
+  const double nudge = 1e-6 * std::sqrt(std::max(map.area2(), 1e-12));
+  auto clamp_in = [&](const Vec2& uv) {
+    if (geometry::Inside(poly, uv)) return uv;
+    const Vec2 q = geometry::ClosestBoundaryPoint(poly, uv);
+    // step slightly inside
+    for (double f : {1.0, 10.0, 100.0}) {
+      for (const Vec2& dir : {Vec2(1, 0), Vec2(-1, 0), Vec2(0, 1), Vec2(0, -1)}) {
+        const Vec2 r = q + f * nudge * dir;
+        if (geometry::Inside(poly, r)) return r;
+      }
+    }
+    return q;
+  };
+  auto go_to = [&](const Vec2& target) {
+    if (pts.empty()) {
+      pts.push_back({target, -1, true});
+      return;
+    }
+    const auto route = router.Route(pts.back().uv, target);
+    for (std::size_t i = 1; i < route.size(); ++i) pts.push_back({route[i], -1, true});
+  };
+  Built out;
+  int lane_id = 0;
+  const double ext_step = o.width_m / 8 / std::max(sigma_max, 1e-9);
+  for (std::size_t ci = 0; ci < cand.order.size(); ++ci) {
+    const auto [cell, v] = cand.order[ci];
+    const auto& cl = d.cells[cell].lanes;
+    const bool down = v & 1;
+    bool rtl = v & 2;
+    int first_lane_of_cell = lane_id;
+    for (std::size_t m = 0; m < cl.size(); ++m) {
+      const auto [k, j] = cl[down ? cl.size() - 1 - m : m];
+      const Interval& iv = d.lanes[k][j];
+      const double y = d.lane_y[k];
+      // lane stations in the sweep frame: extension, centre part, extension
+      std::vector<double> xs;
+      auto add_range = [&](double x0, double x1, bool dense) {
+        const int n = dense ? std::max(1, static_cast<int>(std::ceil(std::abs(x1 - x0) / ext_step))) : 1;
+        for (int i = 0; i <= n; ++i) xs.push_back(x0 + (x1 - x0) * i / n);
+      };
+      add_range(iv.ea, iv.xa, true);
+      add_range(iv.xa, iv.xb, false);
+      add_range(iv.xb, iv.eb, true);
+      if (rtl) std::reverse(xs.begin(), xs.end());
+      std::vector<Vec2> lane_pts;
+      for (double x : xs) {
+        const Vec2 uv = clamp_in(Unrot(Vec2(x, y), d.c, d.s));
+        if (!lane_pts.empty() && (uv - lane_pts.back()).norm() < 1e-12) continue;
+        lane_pts.push_back(uv);
+      }
+      go_to(lane_pts.front());
+      for (std::size_t i = 1; i < lane_pts.size(); ++i) pts.push_back({lane_pts[i], lane_id, i + 1 == lane_pts.size()});
+      if (pts.size() >= lane_pts.size()) pts[pts.size() - lane_pts.size()].lane = lane_id;
+      out.lanes2d.push_back(lane_pts);
+      if (lane_id > first_lane_of_cell) out.adjacent.push_back({lane_id - 1, lane_id});
+      ++lane_id;
+      rtl = !rtl;
+    }
+  }
+  // Densify in the plane so consecutive back-projected points are <= w/8 apart, map to 3D.
+  const double step2 = o.width_m / 8 / std::max(sigma_max, 1e-9);
+  struct P3 {
+    geometry::SurfacePoint sp;
+    Vec2 uv;
+    int lane;
+    bool corner;
+  };
+  std::vector<P3> dense;
+  for (std::size_t i = 0; i < pts.size(); ++i) {
+    if (i > 0) {
+      const Vec2 a = pts[i - 1].uv, b = pts[i].uv;
+      const int n = std::max(1, static_cast<int>(std::ceil((b - a).norm() / step2)));
+      const int lane = pts[i - 1].lane == pts[i].lane ? pts[i].lane : -1;
+      for (int k = 1; k < n; ++k) {
+        const Vec2 q = a + (b - a) * (static_cast<double>(k) / n);
+        dense.push_back({map.Locate(q), q, lane, false});
+      }
+    }
+    dense.push_back({map.Locate(pts[i].uv), pts[i].uv, pts[i].lane, pts[i].corner || i == 0});
+  }
+  // Resample in 3D: keep corners; elsewhere keep a point when the next one would be farther
+  // than max_step from the last kept.
+  const double max_step = o.max_step_fraction * o.width_m;
+  std::vector<int> kept;
+  for (std::size_t i = 0; i < dense.size(); ++i) {
+    if (kept.empty() || dense[i].corner || i + 1 == dense.size()) {
+      kept.push_back(static_cast<int>(i));
+      continue;
+    }
+    if ((dense[i + 1].sp.p - dense[kept.back()].sp.p).norm() > max_step ||
+        dense[i + 1].lane != dense[i].lane) {
+      kept.push_back(static_cast<int>(i));
+    }
+  }
+  out.lanes3d.assign(out.lanes2d.size(), {});
+  for (std::size_t i = 0; i < dense.size(); ++i) {
+    if (dense[i].lane >= 0) out.lanes3d[dense[i].lane].push_back(dense[i].sp.p);
+  }
+  SweepVariant& var = out.variant;
+  var.direction_rad = d.theta;
+  for (int i : kept) {
+    PathPoint pp;
+    pp.p = dense[i].sp.p;
+    pp.n = dense[i].sp.n;
+    pp.uv = dense[i].uv;
+    pp.lane = dense[i].lane;
+    if (!var.points.empty() && (pp.p - var.points.back().p).norm() < 1e-12) continue;
+    var.points.push_back(pp);
+  }
+  for (std::size_t i = 1; i < var.points.size(); ++i) var.length_m += (var.points[i].p - var.points[i - 1].p).norm();
+  const Vec2 start_sweep = Rot(pts.front().uv, d.c, d.s);
+  var.name = fmt::format("dir{:.0f}deg-{}", d.theta * 180 / kPi, CornerName(d, start_sweep));
+  return out;
+}
+
+}  // namespace
+
+std::vector<std::string> SweepOptions::Validate() const {
+  std::vector<std::string> e;
+  if (!(width_m > 0 && std::isfinite(width_m))) e.push_back(fmt::format("sensor width must be > 0, got {}", width_m));
+  if (!(overlap >= 0 && overlap < 1)) e.push_back(fmt::format("overlap must be in [0, 1), got {}", overlap));
+  if (!(spacing_safety >= 0 && spacing_safety < 0.5)) {
+    e.push_back(fmt::format("spacing_safety must be in [0, 0.5), got {}", spacing_safety));
+  }
+  if (!(max_step_fraction > 0 && max_step_fraction <= 0.5)) {
+    e.push_back(fmt::format("max_step_fraction must be in (0, 0.5], got {}", max_step_fraction));
+  }
+  if (max_directions < 1) e.push_back(fmt::format("max_directions must be >= 1, got {}", max_directions));
+  if (max_variants < 1) e.push_back(fmt::format("max_variants must be >= 1, got {}", max_variants));
+  return e;
+}
+
+SweepPlan PlanSweep(const SurfaceMap& map, const SweepOptions& o) {
+  const auto problems = o.Validate();
+  SWEEP_THROW_UNLESS(problems.empty(), "coverage options: {}", fmt::join(problems, "; "));
+  const Polygon2& poly = map.boundary();
+  SWEEP_THROW_UNLESS(poly.outer.size() >= 3, "coverage: the flattened surface has no boundary polygon");
+  double sigma_max = 0;
+  for (const auto& s : map.stretch()) {
+    if (std::isfinite(s.sigma_max)) sigma_max = std::max(sigma_max, s.sigma_max);
+  }
+  const double s3 = o.width_m * (1 - o.overlap) * (1 - o.spacing_safety);
+  const Router router(poly, o.width_m / 20 / std::max(sigma_max, 1e-9), 1e-4 * o.width_m);
+
+  // Candidates: per direction the best order for every start (cell, variant) when cheap.
+  struct Scored {
+    double cost;
+    int dir;
+    Candidate cand;
+    std::string corner;
+  };
+  std::vector<DirectionPlan> dirs;
+  std::vector<Scored> scored;
+  for (double theta : CandidateDirections(poly, o.max_directions)) {
+    dirs.push_back(BuildDirection(map, poly, theta, s3));
+    const DirectionPlan& d = dirs.back();
+    const int C = static_cast<int>(d.cells.size());
+    std::map<std::string, Candidate> best_per_corner;
+    auto consider = [&](Candidate c) {
+      const Vec2 start = d.variants[c.order.front().first][c.order.front().second].start;
+      const std::string corner = CornerName(d, start);
+      auto it = best_per_corner.find(corner);
+      if (it == best_per_corner.end() || c.cost < it->second.cost) best_per_corner[corner] = std::move(c);
+    };
+    if (C <= 6) {
+      for (int a = 0; a < 4 * C; ++a) consider(OrderCells(d, a));
+    } else {
+      consider(OrderCells(d, -1));
+      for (int v = 0; v < 4; ++v) consider(OrderCells(d, v));  // cell 0 (the lowest) in each variant
+    }
+    for (auto& [corner, c] : best_per_corner) {
+      scored.push_back({c.cost, static_cast<int>(dirs.size()) - 1, c, corner});
+    }
+  }
+  std::sort(scored.begin(), scored.end(), [](const Scored& a, const Scored& b) { return a.cost < b.cost; });
+  // Build the best few in 3D and rank by their 3D length.
+  const int build = std::min<int>(static_cast<int>(scored.size()), std::max(o.max_variants, 4));
+  std::vector<Built> built;
+  std::vector<int> built_dir;
+  for (int i = 0; i < build; ++i) {
+    built.push_back(Assemble(map, poly, router, dirs[scored[i].dir], scored[i].cand, o, sigma_max));
+    built_dir.push_back(scored[i].dir);
+  }
+  std::vector<int> idx(built.size());
+  std::iota(idx.begin(), idx.end(), 0);
+  std::sort(idx.begin(), idx.end(), [&](int a, int b) { return built[a].variant.length_m < built[b].variant.length_m; });
+  SweepPlan plan;
+  for (int i = 0; i < static_cast<int>(idx.size()) && static_cast<int>(plan.variants.size()) < o.max_variants; ++i) {
+    plan.variants.push_back(built[idx[i]].variant);
+  }
+  const Built& best = built[idx[0]];
+  plan.lanes3d = best.lanes3d;
+  plan.lanes2d = best.lanes2d;
+  plan.adjacent_lanes = best.adjacent;
+  plan.cells = static_cast<int>(dirs[built_dir[idx[0]]].cells.size());
+  plan.lanes = static_cast<int>(best.lanes2d.size());
+  plan.lane_spacing_3d_m = s3;
+  return plan;
+}
+
+}  // namespace sweep::coverage

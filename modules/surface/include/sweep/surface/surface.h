@@ -1,0 +1,167 @@
+#pragma once
+// The surface model (DESIGN.md pipeline step 5): a selected surface (mesh or point cloud)
+// cleaned, oriented out of the material, cut into a topological disk where needed and
+// flattened to the plane with its back-reference (geometry::SurfaceMap).
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "sweep/geometry/surface_map.h"
+#include "sweep/geometry/types.h"
+
+namespace sweep::surface {
+
+using geometry::PointCloud;
+using geometry::SurfaceMap;
+using geometry::TriangleMesh;
+using geometry::Vec2;
+using geometry::Vec3;
+
+/// Mesh clean-up settings.
+struct CleanOptions {
+  double merge_tolerance_m = -1;             ///< vertices closer than this are merged; <= 0: 1e-6 x bbox diagonal
+  double min_component_area_fraction = 0.05;  ///< components smaller than this x the largest are dropped
+  bool keep_largest_only = false;            ///< keep only the largest component
+  double min_altitude_fraction = 1e-7;       ///< faces lower than this x bbox diagonal are slivers and dropped
+  /// Every problem at once, empty when valid.
+  std::vector<std::string> Validate() const;
+};
+
+struct CleanReport {
+  int merged_vertices = 0;
+  int degenerate_faces = 0;   ///< repeated index or sliver (altitude below the threshold)
+  int duplicate_faces = 0;
+  int dropped_components = 0;
+  int kept_components = 0;
+  int unused_vertices = 0;
+};
+
+/// Merges duplicate vertices, drops degenerate, sliver and duplicate faces and small
+/// components, and removes unused vertices. Throws sweep::Error if the input is invalid or
+/// nothing remains.
+TriangleMesh CleanMesh(const TriangleMesh& mesh, const CleanOptions& options, CleanReport* report = nullptr);
+
+/// How to choose the outside of a surface.
+struct OrientOptions {
+  std::optional<Vec3> viewpoint;  ///< normals point towards this point (e.g. the scanning camera), world frame
+  std::optional<Vec3> hint;       ///< else: normals have a positive component along this direction
+};
+
+/// Makes face orientation consistent across manifold edges (breadth-first flips) and then
+/// chooses the outside: `viewpoint`, else `hint`, else for closed surfaces positive volume,
+/// else for tubes (two or more boundary loops with ~zero geodesic turning) away from the axis
+/// through the end loops' centres, else the area-weighted majority of the input orientation.
+/// Recomputes vertex normals. Returns the rule used.
+std::string OrientMesh(TriangleMesh& mesh, const OrientOptions& options);
+
+/// Topology of a (connected) mesh.
+struct Topology {
+  int vertices = 0, edges = 0, faces = 0;
+  int components = 0;
+  int boundary_loops = 0;
+  int non_manifold_edges = 0;
+  int euler = 0;  ///< V - E + F
+  int genus = 0;  ///< (2 - euler - loops) / 2 for one component
+  std::vector<double> loop_turning_rad;  ///< discrete geodesic turning of each loop (2 pi outer, -2 pi hole, ~0 tube end)
+  std::vector<double> loop_length_m;
+  std::string kind;  ///< "disk" (one loop, maybe holes), "tube" (>= 2 loops of ~zero turning), "closed", "other"
+};
+Topology AnalyseTopology(const TriangleMesh& mesh);
+
+/// A mesh cut into a topological disk (with holes) and the seams it was cut along.
+struct CutResult {
+  TriangleMesh mesh;
+  std::vector<int> original_vertex;        ///< per vertex of `mesh`, its vertex in the input
+  std::vector<std::vector<int>> seams;     ///< vertex paths (input indices) cut along
+};
+
+/// Cuts closed and tubular surfaces into a disk: a tube (pipe, open tank) along the shortest
+/// edge path between its end loops (a generator line on a cylinder); a closed genus-0
+/// surface along the shortest path between two far-apart vertices. Disks are returned as
+/// they are. Throws sweep::Error for genus > 0 or non-manifold meshes.
+CutResult CutToDisk(const TriangleMesh& mesh);
+
+/// Point-cloud meshing settings.
+struct MeshingOptions {
+  double max_edge_factor = 3.0;       ///< drop triangles with an edge longer than this x the median point spacing
+  double planar_rms_fraction = 0.01;  ///< planar if the RMS distance to the plane is below this x the extent
+  double cylinder_rms_fraction = 0.05;  ///< cylindrical if the RMS radial residual is below this x the radius
+  std::vector<std::string> Validate() const;
+};
+
+/// Meshes the points of one selected segment. A 2D parameterisation of the points is fitted:
+/// a plane (PCA) for planar segments, a cylinder (axis from the normals, circle by the
+/// algebraic Kasa fit) for pipes, cut at the largest angular gap; otherwise the best plane as a
+/// height field. The parameter points are Delaunay-triangulated and triangles with edges longer
+/// than `max_edge_factor` x the median nearest-neighbour spacing (in 2D or 3D) are culled.
+/// `model` (optional) gets "plane", "cylinder" or "height-field". Throws sweep::Error
+/// (kInvalidArgument) for fewer than 3 points or a cloud too sparse to mesh.
+TriangleMesh MeshPointCloud(const PointCloud& cloud, const MeshingOptions& options, std::string* model = nullptr);
+
+/// Flattening settings.
+struct FlattenOptions {
+  /// "default": exact hinge unfolding when the disk is developable (|angle defect| below the
+  /// tolerance at every interior vertex), else CGAL's LSCM, rescaled to preserve total area.
+  /// "paper": the paper's method (sec. II-B2, its ref. [30]): each new vertex is projected into
+  /// the plane of the already-flattened neighbour face (shortens edges by the cosine of the
+  /// dihedral angle). "lscm" / "hinge": force one.
+  std::string method = "default";
+  double developable_tolerance_rad = 1e-5;
+  std::vector<std::string> Validate() const;
+};
+
+struct FlattenReport {
+  std::string method;             ///< "hinge", "lscm", "paper"
+  double max_angle_defect_rad = 0;
+  double max_edge_error_rel = 0;  ///< max | |uv edge| / |3D edge| - 1 |
+  double sigma_min = 1, sigma_max = 1;  ///< extreme singular values of d p3 / d uv over the faces
+  double area_ratio = 1;          ///< 3D area / 2D area
+};
+
+/// Flattens a disk-topology mesh. Throws sweep::Error if the mesh is not a disk (use
+/// CutToDisk first) or the parameterisation fails (kInternal).
+SurfaceMap Flatten(const TriangleMesh& disk, const FlattenOptions& options, FlattenReport* report = nullptr);
+
+/// Splits a mesh into charts (face sets connected across edges whose faces' normals differ by
+/// less than `feature_angle_rad`; boundary and non-manifold edges also separate). Each chart is
+/// returned with its own compacted vertices and vertex normals recomputed within the chart, so
+/// normals are not averaged across sharp edges. Charts are sorted by decreasing area.
+std::vector<TriangleMesh> SplitAtFeatureEdges(const TriangleMesh& mesh, double feature_angle_rad);
+
+/// The whole surface model step.
+struct SurfaceOptions {
+  CleanOptions clean;
+  OrientOptions orient;
+  FlattenOptions flatten;
+  /// Charts: an open surface (disk or tube) is flattened whole when the flattening's stretch
+  /// stays within [1 / max_stretch, max_stretch]; otherwise, and always for closed surfaces or
+  /// genus > 0 (a solid pipe with walls), the surface is split at edges sharper than
+  /// `feature_angle_rad` and every chart is cut and flattened on its own.
+  double feature_angle_rad = 0.6981317007977318;  ///< 40 degrees
+  double max_stretch = 1.25;
+  std::vector<std::string> Validate() const;
+};
+
+/// One flattened chart of a surface.
+struct Chart {
+  SurfaceMap map;          ///< of the chart, cut into a disk
+  Topology topology;       ///< of the chart before cutting
+  FlattenReport flatten;
+  int seams = 0;
+};
+
+struct PreparedSurface {
+  std::vector<Chart> charts;  ///< at least one; largest first
+  TriangleMesh surface;    ///< the cleaned, oriented (uncut) mesh: the true surface
+  Topology topology;       ///< of `surface`
+  CleanReport clean;
+  std::string orientation_rule;
+  bool split = false;      ///< true when the surface was split at feature edges
+};
+
+/// Clean (keeping the largest component), orient, split into charts when needed, cut and
+/// flatten. Throws sweep::Error for invalid options or meshes (see CleanMesh, CutToDisk).
+PreparedSurface PrepareSurface(const TriangleMesh& mesh, const SurfaceOptions& options);
+
+}  // namespace sweep::surface

@@ -1,0 +1,678 @@
+// Mesh clean-up, orientation, topology and cutting into disks.
+
+#include <Eigen/Geometry>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numeric>
+#include <queue>
+#include <set>
+#include <unordered_map>
+
+#include "sweep/core/check.h"
+#include "sweep/core/log.h"
+#include "sweep/geometry/mesh_io.h"
+#include "sweep/surface/surface.h"
+#include "surface_internal.h"
+
+namespace sweep::surface {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+std::uint64_t EdgeKey(int a, int b) {
+  const auto lo = static_cast<std::uint32_t>(std::min(a, b));
+  const auto hi = static_cast<std::uint32_t>(std::max(a, b));
+  return (static_cast<std::uint64_t>(lo) << 32) | hi;
+}
+
+double Diagonal(const TriangleMesh& m) {
+  Eigen::AlignedBox3d box;
+  for (const auto& v : m.vertices) box.extend(v);
+  return box.isEmpty() ? 0.0 : box.diagonal().norm();
+}
+
+struct UnionFind {
+  std::vector<int> p;
+  explicit UnionFind(int n) : p(n) { std::iota(p.begin(), p.end(), 0); }
+  int Find(int x) {
+    while (p[x] != x) x = p[x] = p[p[x]];
+    return x;
+  }
+  void Unite(int a, int b) { p[Find(a)] = Find(b); }
+};
+
+double FaceArea(const TriangleMesh& m, const std::array<int, 3>& f) {
+  return 0.5 * (m.vertices[f[1]] - m.vertices[f[0]]).cross(m.vertices[f[2]] - m.vertices[f[0]]).norm();
+}
+
+// Removes unused vertices (keeps normals aligned); returns the count removed.
+int CompactVertices(TriangleMesh& m, std::vector<int>* old_of_new = nullptr) {
+  std::vector<int> map(m.vertices.size(), -1);
+  TriangleMesh out;
+  for (auto& f : m.faces) {
+    for (int& v : f) {
+      if (map[v] < 0) {
+        map[v] = static_cast<int>(out.vertices.size());
+        out.vertices.push_back(m.vertices[v]);
+        if (m.vertex_normals.size() == m.vertices.size()) out.vertex_normals.push_back(m.vertex_normals[v]);
+        if (old_of_new) old_of_new->push_back(v);
+      }
+      v = map[v];
+    }
+  }
+  const int removed = static_cast<int>(m.vertices.size() - out.vertices.size());
+  m.vertices = std::move(out.vertices);
+  m.vertex_normals = std::move(out.vertex_normals);
+  return removed;
+}
+
+}  // namespace
+
+// ------------------------------------------------------------------------------------------
+EdgeFaces::EdgeFaces(const TriangleMesh& m) {
+  map.reserve(m.faces.size() * 2);
+  for (int f = 0; f < static_cast<int>(m.faces.size()); ++f) {
+    for (int k = 0; k < 3; ++k) map[EdgeKey(m.faces[f][k], m.faces[f][(k + 1) % 3])].push_back(f);
+  }
+}
+const std::vector<int>& EdgeFaces::Of(int a, int b) const {
+  static const std::vector<int> kEmpty;
+  auto it = map.find(EdgeKey(a, b));
+  return it == map.end() ? kEmpty : it->second;
+}
+
+std::vector<std::string> CleanOptions::Validate() const {
+  std::vector<std::string> e;
+  if (!(min_component_area_fraction >= 0 && min_component_area_fraction <= 1)) {
+    e.push_back(fmt::format("clean.min_component_area_fraction must be in [0, 1], got {}", min_component_area_fraction));
+  }
+  if (!(min_altitude_fraction >= 0 && min_altitude_fraction < 0.1)) {
+    e.push_back(fmt::format("clean.min_altitude_fraction must be in [0, 0.1), got {}", min_altitude_fraction));
+  }
+  if (!std::isfinite(merge_tolerance_m)) e.push_back("clean.merge_tolerance_m must be finite");
+  return e;
+}
+
+TriangleMesh CleanMesh(const TriangleMesh& input, const CleanOptions& options, CleanReport* report) {
+  const auto problems = options.Validate();
+  SWEEP_THROW_UNLESS(problems.empty(), "clean options: {}", fmt::join(problems, "; "));
+  geometry::ValidateMesh(input, "mesh");
+  CleanReport rep;
+  TriangleMesh m = input;
+  const double diag = Diagonal(m);
+  SWEEP_THROW_UNLESS(diag > 0, "mesh: all {} vertices coincide", m.vertices.size());
+  const double tol = options.merge_tolerance_m > 0 ? options.merge_tolerance_m : 1e-6 * diag;
+
+  // 1. Merge vertices within tol (grid hashing, 27 neighbour cells).
+  {
+    std::unordered_map<std::uint64_t, std::vector<int>> grid;
+    auto key = [&](long x, long y, long z) {
+      return (static_cast<std::uint64_t>(x & 0x1fffff) << 42) | (static_cast<std::uint64_t>(y & 0x1fffff) << 21) |
+             static_cast<std::uint64_t>(z & 0x1fffff);
+    };
+    std::vector<int> rep_of(m.vertices.size());
+    std::vector<Vec3> kept;
+    std::vector<Vec3> kept_n;
+    const bool has_n = m.vertex_normals.size() == m.vertices.size();
+    for (std::size_t i = 0; i < m.vertices.size(); ++i) {
+      const Vec3& p = m.vertices[i];
+      const long cx = static_cast<long>(std::floor(p.x() / tol));
+      const long cy = static_cast<long>(std::floor(p.y() / tol));
+      const long cz = static_cast<long>(std::floor(p.z() / tol));
+      int found = -1;
+      for (long dx = -1; dx <= 1 && found < 0; ++dx) {
+        for (long dy = -1; dy <= 1 && found < 0; ++dy) {
+          for (long dz = -1; dz <= 1 && found < 0; ++dz) {
+            auto it = grid.find(key(cx + dx, cy + dy, cz + dz));
+            if (it == grid.end()) continue;
+            for (int k : it->second) {
+              if ((kept[k] - p).norm() <= tol) {
+                found = k;
+                break;
+              }
+            }
+          }
+        }
+      }
+      if (found < 0) {
+        found = static_cast<int>(kept.size());
+        kept.push_back(p);
+        if (has_n) kept_n.push_back(m.vertex_normals[i]);
+        grid[key(cx, cy, cz)].push_back(found);
+      } else {
+        ++rep.merged_vertices;
+      }
+      rep_of[i] = found;
+    }
+    for (auto& f : m.faces) {
+      for (int& v : f) v = rep_of[v];
+    }
+    m.vertices = std::move(kept);
+    m.vertex_normals = std::move(kept_n);
+  }
+
+  // 2. Degenerate (repeated index, sliver) and duplicate faces.
+  {
+    std::vector<std::array<int, 3>> faces;
+    std::set<std::array<int, 3>> seen;
+    const double min_alt = options.min_altitude_fraction * diag;
+    for (const auto& f : m.faces) {
+      if (f[0] == f[1] || f[1] == f[2] || f[0] == f[2]) {
+        ++rep.degenerate_faces;
+        continue;
+      }
+      double longest = 0;
+      for (int k = 0; k < 3; ++k) longest = std::max(longest, (m.vertices[f[k]] - m.vertices[f[(k + 1) % 3]]).norm());
+      const double area = FaceArea(m, f);
+      if (!(longest > 0) || 2 * area / longest < min_alt) {
+        ++rep.degenerate_faces;
+        continue;
+      }
+      std::array<int, 3> s = f;
+      std::sort(s.begin(), s.end());
+      if (!seen.insert(s).second) {
+        ++rep.duplicate_faces;
+        continue;
+      }
+      faces.push_back(f);
+    }
+    m.faces = std::move(faces);
+  }
+  SWEEP_THROW_UNLESS(!m.faces.empty(), "mesh: no non-degenerate faces remain after clean-up ({} degenerate)",
+                     rep.degenerate_faces);
+
+  // 3. Connected components (through shared edges), by area.
+  {
+    UnionFind uf(static_cast<int>(m.faces.size()));
+    EdgeFaces ef(m);
+    for (const auto& [k, fs] : ef.map) {
+      for (std::size_t i = 1; i < fs.size(); ++i) uf.Unite(fs[0], fs[i]);
+    }
+    std::unordered_map<int, double> area;
+    for (int f = 0; f < static_cast<int>(m.faces.size()); ++f) area[uf.Find(f)] += FaceArea(m, m.faces[f]);
+    double largest = 0;
+    int largest_root = -1;
+    for (const auto& [r, a] : area) {
+      if (a > largest) {
+        largest = a;
+        largest_root = r;
+      }
+    }
+    std::set<int> keep;
+    for (const auto& [r, a] : area) {
+      if (options.keep_largest_only ? r == largest_root : a >= options.min_component_area_fraction * largest) {
+        keep.insert(r);
+      }
+    }
+    rep.kept_components = static_cast<int>(keep.size());
+    rep.dropped_components = static_cast<int>(area.size() - keep.size());
+    std::vector<std::array<int, 3>> faces;
+    for (int f = 0; f < static_cast<int>(m.faces.size()); ++f) {
+      if (keep.count(uf.Find(f))) faces.push_back(m.faces[f]);
+    }
+    m.faces = std::move(faces);
+  }
+  rep.unused_vertices = CompactVertices(m);
+  if (report) *report = rep;
+  return m;
+}
+
+// ------------------------------------------------------------------------------------------
+Topology AnalyseTopology(const TriangleMesh& m) {
+  Topology t;
+  t.vertices = static_cast<int>(m.vertices.size());
+  t.faces = static_cast<int>(m.faces.size());
+  EdgeFaces ef(m);
+  t.edges = static_cast<int>(ef.map.size());
+  UnionFind uf(static_cast<int>(m.faces.size()));
+  for (const auto& [k, fs] : ef.map) {
+    if (fs.size() > 2) ++t.non_manifold_edges;
+    for (std::size_t i = 1; i < fs.size(); ++i) uf.Unite(fs[0], fs[i]);
+  }
+  std::set<int> roots;
+  for (int f = 0; f < t.faces; ++f) roots.insert(uf.Find(f));
+  t.components = static_cast<int>(roots.size());
+  const auto loops = geometry::BoundaryLoops(m);
+  t.boundary_loops = static_cast<int>(loops.size());
+  t.euler = t.vertices - t.edges + t.faces;
+  t.genus = (2 * t.components - t.euler - t.boundary_loops) / 2;
+  // Discrete geodesic turning: sum over a loop's vertices of (pi - interior angle sum).
+  std::vector<double> angle_sum(m.vertices.size(), 0.0);
+  for (const auto& f : m.faces) {
+    for (int k = 0; k < 3; ++k) {
+      const Vec3 a = m.vertices[f[(k + 1) % 3]] - m.vertices[f[k]];
+      const Vec3 b = m.vertices[f[(k + 2) % 3]] - m.vertices[f[k]];
+      angle_sum[f[k]] += std::atan2(a.cross(b).norm(), a.dot(b));
+    }
+  }
+  int end_loops = 0;
+  for (const auto& l : loops) {
+    double turning = 0, length = 0;
+    for (std::size_t i = 0; i < l.size(); ++i) {
+      turning += kPi - angle_sum[l[i]];
+      length += (m.vertices[l[i]] - m.vertices[l[(i + 1) % l.size()]]).norm();
+    }
+    t.loop_turning_rad.push_back(turning);
+    t.loop_length_m.push_back(length);
+    if (std::abs(turning) < kPi) ++end_loops;
+  }
+  if (t.components != 1 || t.non_manifold_edges > 0 || t.genus != 0) {
+    t.kind = "other";
+  } else if (t.boundary_loops == 0) {
+    t.kind = "closed";
+  } else if (end_loops >= 2) {
+    t.kind = "tube";
+  } else {
+    t.kind = "disk";
+  }
+  return t;
+}
+
+// ------------------------------------------------------------------------------------------
+std::string OrientMesh(TriangleMesh& m, const OrientOptions& options) {
+  EdgeFaces ef(m);
+  const std::vector<std::array<int, 3>> original = m.faces;
+  std::vector<char> done(m.faces.size(), 0);
+  std::vector<int> component(m.faces.size(), -1);
+  int ncomp = 0;
+  auto has_directed = [](const std::array<int, 3>& f, int a, int b) {
+    for (int k = 0; k < 3; ++k) {
+      if (f[k] == a && f[(k + 1) % 3] == b) return true;
+    }
+    return false;
+  };
+  for (int seed = 0; seed < static_cast<int>(m.faces.size()); ++seed) {
+    if (done[seed]) continue;
+    std::queue<int> q;
+    q.push(seed);
+    done[seed] = 1;
+    component[seed] = ncomp;
+    while (!q.empty()) {
+      const int f = q.front();
+      q.pop();
+      for (int k = 0; k < 3; ++k) {
+        const int a = m.faces[f][k], b = m.faces[f][(k + 1) % 3];
+        const auto& fs = ef.Of(a, b);
+        if (fs.size() != 2) continue;  // boundary or non-manifold: no propagation
+        const int g = fs[0] == f ? fs[1] : fs[0];
+        if (done[g]) continue;
+        // consistent: g traverses the shared edge as b -> a
+        if (has_directed(m.faces[g], a, b)) std::swap(m.faces[g][1], m.faces[g][2]);
+        done[g] = 1;
+        component[g] = ncomp;
+        q.push(g);
+      }
+    }
+    ++ncomp;
+  }
+  // Global sign per component.
+  const Topology topo = AnalyseTopology(m);
+  const auto loops = geometry::BoundaryLoops(m);
+  std::string rule;
+  std::vector<double> score(ncomp, 0.0);
+  auto face_normal = [&](int f) {
+    const auto& t = m.faces[f];
+    return Vec3((m.vertices[t[1]] - m.vertices[t[0]]).cross(m.vertices[t[2]] - m.vertices[t[0]]));  // 2 x area
+  };
+  auto centroid = [&](int f) {
+    const auto& t = m.faces[f];
+    return Vec3((m.vertices[t[0]] + m.vertices[t[1]] + m.vertices[t[2]]) / 3.0);
+  };
+  // Tube axis through the centres of the two longest end loops.
+  std::vector<int> end_loops;
+  for (std::size_t i = 0; i < loops.size(); ++i) {
+    if (i < topo.loop_turning_rad.size() && std::abs(topo.loop_turning_rad[i]) < kPi) end_loops.push_back(static_cast<int>(i));
+  }
+  std::sort(end_loops.begin(), end_loops.end(),
+            [&](int a, int b) { return topo.loop_length_m[a] > topo.loop_length_m[b]; });
+  if (options.viewpoint) {
+    rule = "viewpoint";
+    for (int f = 0; f < static_cast<int>(m.faces.size()); ++f) {
+      score[component[f]] += face_normal(f).dot(*options.viewpoint - centroid(f));
+    }
+  } else if (options.hint) {
+    rule = "hint";
+    for (int f = 0; f < static_cast<int>(m.faces.size()); ++f) score[component[f]] += face_normal(f).dot(*options.hint);
+  } else if (topo.boundary_loops == 0) {
+    rule = "closed: positive volume";
+    for (int f = 0; f < static_cast<int>(m.faces.size()); ++f) {
+      score[component[f]] += m.vertices[m.faces[f][0]].dot(face_normal(f));  // 6 x signed volume
+    }
+  } else if (end_loops.size() >= 2) {
+    rule = "tube: away from the axis";
+    auto centre = [&](const std::vector<int>& l) {
+      Vec3 c = Vec3::Zero();
+      for (int v : l) c += m.vertices[v];
+      return Vec3(c / static_cast<double>(l.size()));
+    };
+    const Vec3 c0 = centre(loops[end_loops[0]]), c1 = centre(loops[end_loops[1]]);
+    const Vec3 axis = (c1 - c0).normalized();
+    for (int f = 0; f < static_cast<int>(m.faces.size()); ++f) {
+      const Vec3 c = centroid(f);
+      const Vec3 radial = (c - c0) - (c - c0).dot(axis) * axis;
+      score[component[f]] += face_normal(f).dot(radial);
+    }
+  } else {
+    rule = "majority of the input orientation";
+    for (int f = 0; f < static_cast<int>(m.faces.size()); ++f) {
+      const auto& o = original[f];
+      const bool same = has_directed(m.faces[f], o[0], o[1]);
+      score[component[f]] += (same ? 1.0 : -1.0) * face_normal(f).norm();
+    }
+  }
+  for (int f = 0; f < static_cast<int>(m.faces.size()); ++f) {
+    if (score[component[f]] < 0) std::swap(m.faces[f][1], m.faces[f][2]);
+  }
+  m.vertex_normals = geometry::ComputeVertexNormals(m);
+  return rule;
+}
+
+// ------------------------------------------------------------------------------------------
+namespace {
+
+// Splits every vertex touched by a cut edge into one copy per wedge of its face fan.
+CutResult CutAlongEdges(const TriangleMesh& m, const std::set<std::uint64_t>& cut) {
+  CutResult r;
+  r.mesh = m;
+  r.original_vertex.resize(m.vertices.size());
+  std::iota(r.original_vertex.begin(), r.original_vertex.end(), 0);
+  EdgeFaces ef(m);
+  std::vector<std::vector<int>> vf(m.vertices.size());
+  for (int f = 0; f < static_cast<int>(m.faces.size()); ++f) {
+    for (int v : m.faces[f]) vf[v].push_back(f);
+  }
+  std::set<int> touched;
+  for (auto k : cut) {
+    touched.insert(static_cast<int>(k >> 32));
+    touched.insert(static_cast<int>(k & 0xffffffffu));
+  }
+  for (int v : touched) {
+    const auto& fan = vf[v];
+    std::unordered_map<int, int> local;
+    for (std::size_t i = 0; i < fan.size(); ++i) local[fan[i]] = static_cast<int>(i);
+    UnionFind uf(static_cast<int>(fan.size()));
+    for (int f : fan) {
+      for (int w : m.faces[f]) {
+        if (w == v || cut.count(EdgeKey(v, w))) continue;
+        const auto& fs = ef.Of(v, w);
+        if (fs.size() != 2) continue;
+        uf.Unite(local[fs[0]], local[fs[1]]);
+      }
+    }
+    std::unordered_map<int, int> copy_of_root;
+    for (std::size_t i = 0; i < fan.size(); ++i) {
+      const int root = uf.Find(static_cast<int>(i));
+      int id;
+      auto it = copy_of_root.find(root);
+      if (it != copy_of_root.end()) {
+        id = it->second;
+      } else if (copy_of_root.empty()) {
+        id = v;
+        copy_of_root[root] = v;
+      } else {
+        id = static_cast<int>(r.mesh.vertices.size());
+        r.mesh.vertices.push_back(m.vertices[v]);
+        if (!m.vertex_normals.empty()) r.mesh.vertex_normals.push_back(m.vertex_normals[v]);
+        r.original_vertex.push_back(v);
+        copy_of_root[root] = id;
+      }
+      for (int& x : r.mesh.faces[fan[i]]) {
+        if (x == v) x = id;
+      }
+    }
+  }
+  return r;
+}
+
+// Dijkstra over mesh edges from `sources` to the first vertex in `targets`; vertices in
+// `blocked` are not entered (targets may be). Returns the vertex path, empty if none.
+std::vector<int> ShortestPath(const TriangleMesh& m, const std::vector<std::vector<int>>& adj,
+                              const std::vector<int>& sources, const std::vector<char>& is_target,
+                              const std::vector<char>& blocked) {
+  const int n = static_cast<int>(m.vertices.size());
+  std::vector<double> dist(n, std::numeric_limits<double>::infinity());
+  std::vector<int> prev(n, -1);
+  using Item = std::pair<double, int>;
+  std::priority_queue<Item, std::vector<Item>, std::greater<>> pq;
+  for (int s : sources) {
+    dist[s] = 0;
+    pq.push({0, s});
+  }
+  while (!pq.empty()) {
+    auto [d, v] = pq.top();
+    pq.pop();
+    if (d > dist[v]) continue;
+    if (is_target[v] && d > 0) {
+      std::vector<int> path{v};
+      while (prev[path.back()] >= 0) path.push_back(prev[path.back()]);
+      std::reverse(path.begin(), path.end());
+      return path;
+    }
+    for (int w : adj[v]) {
+      if (blocked[w] && !is_target[w]) continue;
+      const double nd = d + (m.vertices[v] - m.vertices[w]).norm();
+      if (nd < dist[w]) {
+        dist[w] = nd;
+        prev[w] = v;
+        pq.push({nd, w});
+      }
+    }
+  }
+  return {};
+}
+
+std::vector<double> DistancesFrom(const TriangleMesh& m, const std::vector<std::vector<int>>& adj, int s) {
+  std::vector<double> dist(m.vertices.size(), std::numeric_limits<double>::infinity());
+  using Item = std::pair<double, int>;
+  std::priority_queue<Item, std::vector<Item>, std::greater<>> pq;
+  dist[s] = 0;
+  pq.push({0, s});
+  while (!pq.empty()) {
+    auto [d, v] = pq.top();
+    pq.pop();
+    if (d > dist[v]) continue;
+    for (int w : adj[v]) {
+      const double nd = d + (m.vertices[v] - m.vertices[w]).norm();
+      if (nd < dist[w]) {
+        dist[w] = nd;
+        pq.push({nd, w});
+      }
+    }
+  }
+  return dist;
+}
+
+}  // namespace
+
+CutResult CutToDisk(const TriangleMesh& m) {
+  const Topology t = AnalyseTopology(m);
+  SWEEP_THROW_UNLESS(t.non_manifold_edges == 0, "mesh has {} non-manifold edges (used by more than two faces)",
+                     t.non_manifold_edges);
+  SWEEP_THROW_UNLESS(t.components == 1, "mesh has {} connected components; cut needs one", t.components);
+  SWEEP_THROW_UNLESS(t.genus == 0, "surface has genus {} (handles); only genus-0 surfaces can be cut into a disk",
+                     t.genus);
+  if (t.kind == "disk") {
+    CutResult r;
+    r.mesh = m;
+    r.original_vertex.resize(m.vertices.size());
+    std::iota(r.original_vertex.begin(), r.original_vertex.end(), 0);
+    return r;
+  }
+  std::vector<std::vector<int>> adj(m.vertices.size());
+  {
+    EdgeFaces ef(m);
+    for (const auto& [k, fs] : ef.map) {
+      const int a = static_cast<int>(k >> 32), b = static_cast<int>(k & 0xffffffffu);
+      adj[a].push_back(b);
+      adj[b].push_back(a);
+    }
+  }
+  const auto loops = geometry::BoundaryLoops(m);
+  std::set<std::uint64_t> cut;
+  std::vector<std::vector<int>> seams;
+  auto add_path = [&](const std::vector<int>& path) {
+    for (std::size_t i = 0; i + 1 < path.size(); ++i) cut.insert(EdgeKey(path[i], path[i + 1]));
+    seams.push_back(path);
+  };
+  if (t.kind == "closed") {
+    // Approximate geodesic diameter: farthest from vertex 0, then farthest from that.
+    auto d0 = DistancesFrom(m, adj, 0);
+    const int a = static_cast<int>(std::max_element(d0.begin(), d0.end()) - d0.begin());
+    auto da = DistancesFrom(m, adj, a);
+    const int b = static_cast<int>(std::max_element(da.begin(), da.end()) - da.begin());
+    std::vector<char> target(m.vertices.size(), 0), blocked(m.vertices.size(), 0);
+    target[b] = 1;
+    const auto path = ShortestPath(m, adj, {a}, target, blocked);
+    SWEEP_THROW_UNLESS(path.size() >= 2, "closed surface: no seam path found");
+    add_path(path);
+  } else {  // tube: chain the end loops
+    std::vector<int> ends;
+    for (std::size_t i = 0; i < loops.size(); ++i) {
+      if (std::abs(t.loop_turning_rad[i]) < 3.14159265358979) ends.push_back(static_cast<int>(i));
+    }
+    std::vector<char> on_boundary(m.vertices.size(), 0);
+    for (const auto& l : loops) {
+      for (int v : l) on_boundary[v] = 1;
+    }
+    for (std::size_t k = 0; k + 1 < ends.size(); ++k) {
+      std::vector<char> target(m.vertices.size(), 0);
+      for (int v : loops[ends[k + 1]]) target[v] = 1;
+      std::vector<char> blocked = on_boundary;
+      for (auto key : cut) {  // do not cross earlier seams
+        blocked[static_cast<int>(key >> 32)] = 1;
+        blocked[static_cast<int>(key & 0xffffffffu)] = 1;
+      }
+      const auto path = ShortestPath(m, adj, loops[ends[k]], target, blocked);
+      SWEEP_THROW_UNLESS(path.size() >= 2, "tube: no seam path between boundary loops {} and {}", ends[k], ends[k + 1]);
+      add_path(path);
+    }
+  }
+  CutResult r = CutAlongEdges(m, cut);
+  r.seams = seams;
+  const Topology after = AnalyseTopology(r.mesh);
+  SWEEP_CHECK_MSG(after.genus == 0 && after.boundary_loops >= 1 && after.components == 1,
+                  fmt::format("cut produced genus {} with {} loops", after.genus, after.boundary_loops));
+  return r;
+}
+
+// ------------------------------------------------------------------------------------------
+std::vector<TriangleMesh> SplitAtFeatureEdges(const TriangleMesh& m, double feature_angle_rad) {
+  SWEEP_THROW_UNLESS(feature_angle_rad > 0 && feature_angle_rad <= kPi, "feature angle must be in (0, pi], got {}",
+                     feature_angle_rad);
+  const int nf = static_cast<int>(m.faces.size());
+  std::vector<Vec3> fn(nf);
+  std::vector<double> fa(nf);
+  for (int f = 0; f < nf; ++f) {
+    const auto& t = m.faces[f];
+    const Vec3 n = (m.vertices[t[1]] - m.vertices[t[0]]).cross(m.vertices[t[2]] - m.vertices[t[0]]);
+    fa[f] = 0.5 * n.norm();
+    fn[f] = n.norm() > 0 ? Vec3(n.normalized()) : Vec3::Zero();
+  }
+  const double cos_max = std::cos(feature_angle_rad);
+  UnionFind uf(nf);
+  EdgeFaces ef(m);
+  for (const auto& [k, fs] : ef.map) {
+    if (fs.size() != 2) continue;
+    if (fn[fs[0]].dot(fn[fs[1]]) >= cos_max) uf.Unite(fs[0], fs[1]);
+  }
+  std::unordered_map<int, int> chart_of_root;
+  std::vector<TriangleMesh> charts;
+  std::vector<double> area;
+  for (int f = 0; f < nf; ++f) {
+    const int r = uf.Find(f);
+    auto it = chart_of_root.find(r);
+    if (it == chart_of_root.end()) {
+      it = chart_of_root.emplace(r, static_cast<int>(charts.size())).first;
+      charts.emplace_back();
+      charts.back().vertices = m.vertices;  // compacted below
+      area.push_back(0);
+    }
+    charts[it->second].faces.push_back(m.faces[f]);
+    area[it->second] += fa[f];
+  }
+  for (auto& c : charts) {
+    c.vertex_normals.clear();
+    CompactVertices(c);
+    c.vertex_normals = geometry::ComputeVertexNormals(c);
+  }
+  std::vector<int> order(charts.size());
+  std::iota(order.begin(), order.end(), 0);
+  std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return area[a] > area[b]; });
+  std::vector<TriangleMesh> out;
+  out.reserve(charts.size());
+  for (int i : order) out.push_back(std::move(charts[i]));
+  return out;
+}
+
+namespace {
+
+// Cut (if needed) and flatten one open or closed genus-0 chart.
+Chart MakeChart(const TriangleMesh& mesh, const FlattenOptions& options) {
+  Chart c;
+  c.topology = AnalyseTopology(mesh);
+  const CutResult cut = CutToDisk(mesh);
+  c.seams = static_cast<int>(cut.seams.size());
+  c.map = Flatten(cut.mesh, options, &c.flatten);
+  return c;
+}
+
+bool LowDistortion(const Chart& c, double max_stretch) {
+  return c.flatten.sigma_max <= max_stretch && c.flatten.sigma_min >= 1.0 / max_stretch;
+}
+
+}  // namespace
+
+std::vector<std::string> SurfaceOptions::Validate() const {
+  auto e = clean.Validate();
+  for (auto& s : flatten.Validate()) e.push_back(s);
+  if (orient.viewpoint && !orient.viewpoint->allFinite()) e.push_back("orient.viewpoint must be finite");
+  if (orient.hint && !(orient.hint->allFinite() && orient.hint->norm() > 0)) e.push_back("orient.hint must be a finite non-zero vector");
+  if (!(feature_angle_rad > 0 && feature_angle_rad <= kPi)) {
+    e.push_back(fmt::format("feature_angle_rad must be in (0, pi], got {}", feature_angle_rad));
+  }
+  if (!(max_stretch >= 1)) e.push_back(fmt::format("max_stretch must be >= 1, got {}", max_stretch));
+  return e;
+}
+
+PreparedSurface PrepareSurface(const TriangleMesh& mesh, const SurfaceOptions& options) {
+  const auto problems = options.Validate();
+  SWEEP_THROW_UNLESS(problems.empty(), "surface options: {}", fmt::join(problems, "; "));
+  PreparedSurface s;
+  CleanOptions clean = options.clean;
+  clean.keep_largest_only = true;  // one surface = one connected patch
+  s.surface = CleanMesh(mesh, clean, &s.clean);
+  s.orientation_rule = OrientMesh(s.surface, options.orient);
+  s.topology = AnalyseTopology(s.surface);
+  SWEEP_THROW_UNLESS(s.topology.non_manifold_edges == 0, "mesh has {} non-manifold edges (used by more than two faces)",
+                     s.topology.non_manifold_edges);
+  const bool open = s.topology.kind == "disk" || s.topology.kind == "tube";
+  if (open) {
+    Chart whole = MakeChart(s.surface, options.flatten);
+    // The paper's flattening is kept as it is (for comparison), however distorted.
+    if (options.flatten.method == "paper" || LowDistortion(whole, options.max_stretch)) {
+      s.charts.push_back(std::move(whole));
+    }
+  }
+  if (s.charts.empty()) {
+    s.split = true;
+    const auto parts = SplitAtFeatureEdges(s.surface, options.feature_angle_rad);
+    for (std::size_t i = 0; i < parts.size(); ++i) {
+      const Topology t = AnalyseTopology(parts[i]);
+      SWEEP_THROW_UNLESS(t.genus == 0,
+                         "surface has genus {} and its chart {} (of {}, split at {:.0f} degree edges) still has genus "
+                         "{}; only genus-0 charts can be cut into a disk",
+                         s.topology.genus, i, parts.size(), options.feature_angle_rad * 180 / kPi, t.genus);
+      s.charts.push_back(MakeChart(parts[i], options.flatten));
+    }
+  }
+  for (const auto& c : s.charts) {
+    log::Debug("surface chart: {} faces, kind {}, {} seams, flattening {}, sigma [{:.4f}, {:.4f}]",
+               c.map.mesh().faces.size(), c.topology.kind, c.seams, c.flatten.method, c.flatten.sigma_min,
+               c.flatten.sigma_max);
+  }
+  return s;
+}
+
+}  // namespace sweep::surface

@@ -1,0 +1,232 @@
+// Meshing of a selected point cloud through a fitted 2D parameterisation.
+
+#include <Eigen/Dense>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <random>
+#include <unordered_map>
+
+#include "sweep/core/check.h"
+#include "sweep/core/log.h"
+#include "sweep/surface/surface.h"
+#include "surface_internal.h"
+
+namespace sweep::surface {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+// Uniform grid over 3D points for k-nearest-neighbour queries.
+class PointGrid {
+ public:
+  PointGrid(const std::vector<Vec3>& pts, double cell) : pts_(pts), cell_(cell) {
+    for (std::size_t i = 0; i < pts.size(); ++i) grid_[Key(Cell(pts[i]))].push_back(static_cast<int>(i));
+  }
+  // Up to k nearest neighbours (excluding i itself) within 2 rings of cells.
+  std::vector<int> Knn(int i, int k) const {
+    const Eigen::Vector3i c = Cell(pts_[i]);
+    std::vector<std::pair<double, int>> cand;
+    for (int r = 1; r <= 3; ++r) {
+      cand.clear();
+      for (int dx = -r; dx <= r; ++dx) {
+        for (int dy = -r; dy <= r; ++dy) {
+          for (int dz = -r; dz <= r; ++dz) {
+            auto it = grid_.find(Key(c + Eigen::Vector3i(dx, dy, dz)));
+            if (it == grid_.end()) continue;
+            for (int j : it->second) {
+              if (j != i) cand.push_back({(pts_[j] - pts_[i]).squaredNorm(), j});
+            }
+          }
+        }
+      }
+      if (static_cast<int>(cand.size()) >= k) break;
+    }
+    const int n = std::min<int>(k, static_cast<int>(cand.size()));
+    std::partial_sort(cand.begin(), cand.begin() + n, cand.end());
+    std::vector<int> out;
+    for (int j = 0; j < n; ++j) out.push_back(cand[j].second);
+    return out;
+  }
+
+ private:
+  Eigen::Vector3i Cell(const Vec3& p) const {
+    return Eigen::Vector3i(static_cast<int>(std::floor(p.x() / cell_)), static_cast<int>(std::floor(p.y() / cell_)),
+                           static_cast<int>(std::floor(p.z() / cell_)));
+  }
+  static std::uint64_t Key(const Eigen::Vector3i& c) {
+    return (static_cast<std::uint64_t>(c.x() & 0x1fffff) << 42) | (static_cast<std::uint64_t>(c.y() & 0x1fffff) << 21) |
+           static_cast<std::uint64_t>(c.z() & 0x1fffff);
+  }
+  const std::vector<Vec3>& pts_;
+  double cell_;
+  std::unordered_map<std::uint64_t, std::vector<int>> grid_;
+};
+
+double Median(std::vector<double> v) {
+  if (v.empty()) return 0;
+  std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+  return v[v.size() / 2];
+}
+
+}  // namespace
+
+std::vector<std::string> MeshingOptions::Validate() const {
+  std::vector<std::string> e;
+  if (!(max_edge_factor > 1)) e.push_back(fmt::format("meshing.max_edge_factor must be > 1, got {}", max_edge_factor));
+  if (!(planar_rms_fraction > 0)) e.push_back(fmt::format("meshing.planar_rms_fraction must be > 0, got {}", planar_rms_fraction));
+  if (!(cylinder_rms_fraction > 0)) {
+    e.push_back(fmt::format("meshing.cylinder_rms_fraction must be > 0, got {}", cylinder_rms_fraction));
+  }
+  return e;
+}
+
+TriangleMesh MeshPointCloud(const PointCloud& cloud, const MeshingOptions& options, std::string* model_out) {
+  const auto problems = options.Validate();
+  SWEEP_THROW_UNLESS(problems.empty(), "meshing options: {}", fmt::join(problems, "; "));
+  const auto& P = cloud.points;
+  SWEEP_THROW_UNLESS(P.size() >= 3, "point cloud has {} points; at least 3 are needed to mesh", P.size());
+  for (std::size_t i = 0; i < P.size(); ++i) SWEEP_THROW_UNLESS(P[i].allFinite(), "point cloud: point {} is not finite", i);
+  const bool has_normals = cloud.normals.size() == P.size();
+  const int n = static_cast<int>(P.size());
+
+  // PCA.
+  Vec3 c = Vec3::Zero();
+  for (const auto& p : P) c += p;
+  c /= n;
+  geometry::Mat3 cov = geometry::Mat3::Zero();
+  for (const auto& p : P) cov += (p - c) * (p - c).transpose();
+  cov /= n;
+  Eigen::SelfAdjointEigenSolver<geometry::Mat3> es(cov);
+  const double extent = 2 * std::sqrt(std::max(es.eigenvalues()(2), 0.0));
+  SWEEP_THROW_UNLESS(extent > 0, "point cloud: all {} points coincide", n);
+  const double plane_rms = std::sqrt(std::max(es.eigenvalues()(0), 0.0));
+  const Vec3 u = es.eigenvectors().col(2), v = es.eigenvectors().col(1), w = es.eigenvectors().col(0);
+
+  // Median nearest-neighbour spacing (on a sample of points).
+  double cell = extent / std::max(1.0, std::sqrt(static_cast<double>(n)));
+  PointGrid grid(P, cell);
+  std::vector<double> nn;
+  const int stride = std::max(1, n / 2000);
+  for (int i = 0; i < n; i += stride) {
+    auto k = grid.Knn(i, 1);
+    if (!k.empty()) nn.push_back((P[k[0]] - P[i]).norm());
+  }
+  const double spacing = Median(nn);
+  SWEEP_THROW_UNLESS(spacing > 0, "point cloud too sparse to mesh: no neighbours found");
+
+  std::vector<Vec2> q(n);
+  std::string model;
+  const Vec3 outward_hint = w;  // plane / height field without normals: the PCA normal
+  Vec3 axis_point = c, axis_dir = w;  // cylinder fit
+  if (plane_rms <= options.planar_rms_fraction * extent) {
+    model = "plane";
+    for (int i = 0; i < n; ++i) q[i] = Vec2((P[i] - c).dot(u), (P[i] - c).dot(v));
+  } else {
+    // Cylinder: axis = direction most perpendicular to the normals.
+    std::vector<Vec3> normals;
+    if (has_normals) {
+      normals = cloud.normals;
+    } else {
+      normals.resize(n);
+      for (int i = 0; i < n; ++i) {
+        auto k = grid.Knn(i, 12);
+        geometry::Mat3 C = geometry::Mat3::Zero();
+        Vec3 m = P[i];
+        for (int j : k) m += P[j];
+        m /= static_cast<double>(k.size() + 1);
+        C += (P[i] - m) * (P[i] - m).transpose();
+        for (int j : k) C += (P[j] - m) * (P[j] - m).transpose();
+        Eigen::SelfAdjointEigenSolver<geometry::Mat3> le(C);
+        normals[i] = le.eigenvectors().col(0);
+      }
+    }
+    geometry::Mat3 N = geometry::Mat3::Zero();
+    for (const auto& nm : normals) {
+      if (nm.norm() > 0) N += nm.normalized() * nm.normalized().transpose();
+    }
+    Eigen::SelfAdjointEigenSolver<geometry::Mat3> ns(N);
+    const Vec3 axis = ns.eigenvectors().col(0).normalized();
+    Vec3 e1 = axis.unitOrthogonal();
+    Vec3 e2 = axis.cross(e1);
+    // Kasa circle fit in the plane perpendicular to the axis: x^2 + y^2 + D x + E y + F = 0.
+    Eigen::MatrixXd A(n, 3);
+    Eigen::VectorXd b(n);
+    for (int i = 0; i < n; ++i) {
+      const double x = (P[i] - c).dot(e1), y = (P[i] - c).dot(e2);
+      A.row(i) << x, y, 1;
+      b(i) = -(x * x + y * y);
+    }
+    const Eigen::Vector3d sol = A.colPivHouseholderQr().solve(b);
+    const Vec2 center(-sol(0) / 2, -sol(1) / 2);
+    const double r2 = center.squaredNorm() - sol(2);
+    const double radius = r2 > 0 ? std::sqrt(r2) : 0;
+    double res = 0;
+    std::vector<double> theta(n);
+    for (int i = 0; i < n; ++i) {
+      const Vec2 xy((P[i] - c).dot(e1) - center.x(), (P[i] - c).dot(e2) - center.y());
+      res += std::pow(xy.norm() - radius, 2);
+      theta[i] = std::atan2(xy.y(), xy.x());
+    }
+    res = std::sqrt(res / n);
+    if (radius > 0 && res <= options.cylinder_rms_fraction * radius && radius < 10 * extent) {
+      model = "cylinder";
+      // Cut at the largest angular gap so the unrolled strip is contiguous.
+      std::vector<double> sorted = theta;
+      std::sort(sorted.begin(), sorted.end());
+      double gap = sorted.front() + 2 * kPi - sorted.back(), cut = sorted.back();
+      for (std::size_t i = 1; i < sorted.size(); ++i) {
+        if (sorted[i] - sorted[i - 1] > gap) {
+          gap = sorted[i] - sorted[i - 1];
+          cut = sorted[i - 1];
+        }
+      }
+      for (int i = 0; i < n; ++i) {
+        double t = theta[i] - cut;
+        while (t <= 0) t += 2 * kPi;
+        q[i] = Vec2(radius * t, (P[i] - c).dot(axis));
+      }
+      axis_dir = axis;
+      axis_point = c + center.x() * e1 + center.y() * e2;
+    } else {
+      model = "height-field";
+      log::Warn("point cloud fits neither a plane nor a cylinder (radial rms {:.3g} m); meshing it as a height field",
+                res);
+      for (int i = 0; i < n; ++i) q[i] = Vec2((P[i] - c).dot(u), (P[i] - c).dot(v));
+    }
+  }
+  // Delaunay in the parameter plane, cull long edges (in the plane and in 3D).
+  const auto tris = Delaunay2(q);
+  const double max_edge = options.max_edge_factor * spacing;
+  TriangleMesh mesh;
+  mesh.vertices = P;
+  for (const auto& t : tris) {
+    bool ok = true;
+    for (int k = 0; k < 3 && ok; ++k) {
+      const int a = t[k], b = t[(k + 1) % 3];
+      if ((q[a] - q[b]).norm() > max_edge || (P[a] - P[b]).norm() > max_edge) ok = false;
+    }
+    if (!ok) continue;
+    std::array<int, 3> f = t;
+    const Vec3 fn = (P[f[1]] - P[f[0]]).cross(P[f[2]] - P[f[0]]);
+    Vec3 want;
+    if (has_normals) {
+      want = cloud.normals[f[0]] + cloud.normals[f[1]] + cloud.normals[f[2]];
+    } else if (model == "cylinder") {
+      const Vec3 m = (P[f[0]] + P[f[1]] + P[f[2]]) / 3.0 - axis_point;
+      want = m - m.dot(axis_dir) * axis_dir;  // away from the axis
+    } else {
+      want = outward_hint;
+    }
+    if (fn.dot(want) < 0) std::swap(f[1], f[2]);
+    mesh.faces.push_back(f);
+  }
+  SWEEP_THROW_UNLESS(mesh.faces.size() >= 1,
+                     "point cloud too sparse to mesh: no triangle has all edges below {:.3g} m ({} x median spacing)",
+                     max_edge, options.max_edge_factor);
+  if (model_out) *model_out = model;
+  return mesh;
+}
+
+}  // namespace sweep::surface

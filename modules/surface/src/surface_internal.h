@@ -1,0 +1,27 @@
+#pragma once
+// Internals shared by the surface module's .cc files (not installed).
+
+#include <cstdint>
+#include <string>
+#include <unordered_map>
+#include <vector>
+
+#include "sweep/geometry/types.h"
+
+namespace sweep::surface {
+
+/// Undirected edge -> incident faces.
+struct EdgeFaces {
+  explicit EdgeFaces(const geometry::TriangleMesh& m);
+  const std::vector<int>& Of(int a, int b) const;
+  std::unordered_map<std::uint64_t, std::vector<int>> map;
+};
+
+/// CGAL LSCM (Levy et al., "Least Squares Conformal Maps", SIGGRAPH 2002) of a disk mesh
+/// through CGAL::Surface_mesh_parameterization. Returns false with `error` set on failure.
+bool LscmParameterize(const geometry::TriangleMesh& disk, std::vector<geometry::Vec2>* uv, std::string* error);
+
+/// Delaunay triangulation of 2D points (CGAL::Delaunay_triangulation_2), counter-clockwise.
+std::vector<std::array<int, 3>> Delaunay2(const std::vector<geometry::Vec2>& points);
+
+}  // namespace sweep::surface

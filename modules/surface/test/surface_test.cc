@@ -1,0 +1,325 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <random>
+
+#include "sweep/core/check.h"
+#include "sweep/geometry/mesh_io.h"
+#include "sweep/surface/surface.h"
+
+namespace sweep::surface {
+namespace {
+
+using geometry::MeshArea;
+
+constexpr double kPi = 3.14159265358979323846;
+
+// Open tube: n segments around, m rings along z; quads split into two triangles.
+TriangleMesh Tube(double r, double h, int n, int m) {
+  TriangleMesh t;
+  for (int j = 0; j <= m; ++j) {
+    for (int i = 0; i < n; ++i) {
+      const double a = 2 * kPi * i / n;
+      t.vertices.emplace_back(r * std::cos(a), r * std::sin(a), h * j / m);
+    }
+  }
+  for (int j = 0; j < m; ++j) {
+    for (int i = 0; i < n; ++i) {
+      const int a = j * n + i, b = j * n + (i + 1) % n, c = a + n, d = b + n;
+      t.faces.push_back({a, b, d});
+      t.faces.push_back({a, d, c});
+    }
+  }
+  return t;
+}
+
+TriangleMesh SphereCap(double R, double max_polar, int rings, int segs) {
+  TriangleMesh t;
+  t.vertices.emplace_back(0, 0, R);
+  for (int j = 1; j <= rings; ++j) {
+    const double p = max_polar * j / rings;
+    for (int i = 0; i < segs; ++i) {
+      const double a = 2 * kPi * i / segs;
+      t.vertices.emplace_back(R * std::sin(p) * std::cos(a), R * std::sin(p) * std::sin(a), R * std::cos(p));
+    }
+  }
+  for (int i = 0; i < segs; ++i) t.faces.push_back({0, 1 + i, 1 + (i + 1) % segs});
+  for (int j = 1; j < rings; ++j) {
+    for (int i = 0; i < segs; ++i) {
+      const int a = 1 + (j - 1) * segs + i, b = 1 + (j - 1) * segs + (i + 1) % segs;
+      const int c = a + segs, d = b + segs;
+      t.faces.push_back({a, c, d});
+      t.faces.push_back({a, d, b});
+    }
+  }
+  return t;
+}
+
+double MaxEdgeError(const SurfaceMap& map) {
+  double e = 0;
+  const auto& m = map.mesh();
+  for (const auto& f : m.faces) {
+    for (int k = 0; k < 3; ++k) {
+      const int a = f[k], b = f[(k + 1) % 3];
+      e = std::max(e, std::abs((map.uv()[a] - map.uv()[b]).norm() - (m.vertices[a] - m.vertices[b]).norm()));
+    }
+  }
+  return e;
+}
+
+TEST(Clean, MergesDropsAndKeepsLargest) {
+  TriangleMesh soup;
+  // two triangles of a unit square as an unshared soup, plus a duplicate and a degenerate face
+  const Vec3 p[4] = {{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}};
+  for (int k : {0, 1, 2, 0, 2, 3}) soup.vertices.push_back(p[k] + Vec3(1e-9, 0, 0));
+  soup.faces = {{0, 1, 2}, {3, 4, 5}, {0, 1, 2}, {0, 0, 1}};
+  // a tiny far-away component
+  const int base = static_cast<int>(soup.vertices.size());
+  soup.vertices.push_back({5, 5, 5});
+  soup.vertices.push_back({5.01, 5, 5});
+  soup.vertices.push_back({5, 5.01, 5});
+  soup.faces.push_back({base, base + 1, base + 2});
+  CleanReport rep;
+  const TriangleMesh m = CleanMesh(soup, CleanOptions{}, &rep);
+  EXPECT_EQ(m.vertices.size(), 4u);
+  EXPECT_EQ(m.faces.size(), 2u);
+  EXPECT_EQ(rep.merged_vertices, 2);
+  EXPECT_EQ(rep.duplicate_faces, 1);
+  EXPECT_EQ(rep.degenerate_faces, 1);
+  EXPECT_EQ(rep.dropped_components, 1);
+  EXPECT_NEAR(MeshArea(m), 1.0, 1e-6);
+  TriangleMesh empty;
+  EXPECT_THROW(CleanMesh(empty, CleanOptions{}), sweep::Error);
+}
+
+TEST(Orient, TubeNormalsPointAwayFromTheAxis) {
+  TriangleMesh t = Tube(0.1, 0.5, 24, 10);
+  std::mt19937 rng(3);
+  for (auto& f : t.faces) {
+    if (rng() % 2) std::swap(f[1], f[2]);
+  }
+  const std::string rule = OrientMesh(t, OrientOptions{});
+  EXPECT_NE(rule.find("tube"), std::string::npos);
+  for (const auto& f : t.faces) {
+    const Vec3 n = (t.vertices[f[1]] - t.vertices[f[0]]).cross(t.vertices[f[2]] - t.vertices[f[0]]);
+    const Vec3 c = (t.vertices[f[0]] + t.vertices[f[1]] + t.vertices[f[2]]) / 3.0;
+    EXPECT_GT(n.dot(Vec3(c.x(), c.y(), 0)), 0);
+  }
+  // with a viewpoint inside the pipe the normals turn inwards
+  OrientOptions inside;
+  inside.viewpoint = Vec3(0, 0, 0.25);
+  OrientMesh(t, inside);
+  const auto& f = t.faces[5];
+  const Vec3 n = (t.vertices[f[1]] - t.vertices[f[0]]).cross(t.vertices[f[2]] - t.vertices[f[0]]);
+  EXPECT_LT(n.dot(Vec3(t.vertices[f[0]].x(), t.vertices[f[0]].y(), 0)), 0);
+}
+
+TEST(Topology, KindsAndCuts) {
+  const TriangleMesh tube = Tube(0.1, 0.5, 24, 10);
+  const Topology t = AnalyseTopology(tube);
+  EXPECT_EQ(t.kind, "tube");
+  EXPECT_EQ(t.boundary_loops, 2);
+  for (double turning : t.loop_turning_rad) EXPECT_NEAR(turning, 0, 1e-9);
+  const CutResult cut = CutToDisk(tube);
+  ASSERT_EQ(cut.seams.size(), 1u);
+  EXPECT_EQ(cut.seams[0].size(), 11u);  // a generator line: one vertex per ring
+  EXPECT_EQ(cut.mesh.vertices.size(), tube.vertices.size() + 11);
+  EXPECT_EQ(AnalyseTopology(cut.mesh).kind, "disk");
+  // closed: a tube with both ends capped by fans
+  TriangleMesh closed = tube;
+  const int n = 24, m = 10;
+  closed.vertices.emplace_back(0, 0, 0);
+  closed.vertices.emplace_back(0, 0, 0.5);
+  const int c0 = static_cast<int>(closed.vertices.size()) - 2, c1 = c0 + 1;
+  for (int i = 0; i < n; ++i) {
+    closed.faces.push_back({c0, (i + 1) % n, i});
+    closed.faces.push_back({c1, m * n + i, m * n + (i + 1) % n});
+  }
+  EXPECT_EQ(AnalyseTopology(closed).kind, "closed");
+  const CutResult cc = CutToDisk(closed);
+  EXPECT_EQ(AnalyseTopology(cc.mesh).kind, "disk");
+  FlattenReport rep;
+  const SurfaceMap map = Flatten(cc.mesh, FlattenOptions{}, &rep);
+  EXPECT_EQ(rep.method, "lscm");
+  EXPECT_NEAR(map.area2(), map.area3(), 1e-9 * map.area3());
+  // genus 1: a torus
+  TriangleMesh torus;
+  const int a = 12, b = 8;
+  for (int i = 0; i < a; ++i) {
+    for (int j = 0; j < b; ++j) {
+      const double u = 2 * kPi * i / a, v = 2 * kPi * j / b;
+      torus.vertices.emplace_back((1 + 0.3 * std::cos(v)) * std::cos(u), (1 + 0.3 * std::cos(v)) * std::sin(u),
+                                  0.3 * std::sin(v));
+    }
+  }
+  for (int i = 0; i < a; ++i) {
+    for (int j = 0; j < b; ++j) {
+      const int p = i * b + j, q = ((i + 1) % a) * b + j, r = i * b + (j + 1) % b, s = ((i + 1) % a) * b + (j + 1) % b;
+      torus.faces.push_back({p, q, s});
+      torus.faces.push_back({p, s, r});
+    }
+  }
+  try {
+    CutToDisk(torus);
+    ADD_FAILURE() << "torus accepted";
+  } catch (const sweep::Error& e) {
+    EXPECT_NE(std::string(e.what()).find("genus 1"), std::string::npos) << e.what();
+  }
+}
+
+TEST(Flatten, CylinderUnrollsExactlyAndPaperShortens) {
+  const TriangleMesh tube = Tube(0.15, 0.6, 48, 12);
+  const CutResult cut = CutToDisk(tube);
+  FlattenReport rep;
+  const SurfaceMap map = Flatten(cut.mesh, FlattenOptions{}, &rep);
+  EXPECT_EQ(rep.method, "hinge");
+  EXPECT_LT(MaxEdgeError(map), 1e-9);
+  EXPECT_NEAR(rep.sigma_min, 1, 1e-9);
+  EXPECT_NEAR(rep.sigma_max, 1, 1e-9);
+  // the unrolled strip is a rectangle: perimeter length x height
+  const double chord = 2 * 0.15 * std::sin(kPi / 48);
+  EXPECT_NEAR(map.area2(), 48 * chord * 0.6, 1e-9);
+  FlattenOptions paper;
+  paper.method = "paper";
+  FlattenReport prep;
+  const SurfaceMap pm = Flatten(cut.mesh, paper, &prep);
+  EXPECT_EQ(prep.method, "paper");
+  EXPECT_GT(prep.max_edge_error_rel, 1e-3);
+  EXPECT_LT(pm.area2(), map.area2() * 0.999);
+  EXPECT_GT(prep.sigma_max, 1.001);  // uv shorter than 3D: d p3 / d uv stretches
+}
+
+TEST(Flatten, PaperMethodShortensByTheCosineOfTheDihedral) {
+  // Two triangles sharing the edge (0,0,0)-(1,0,0), folded by angle theta.
+  for (double theta : {0.1, 0.4, 0.9}) {
+    TriangleMesh m;
+    m.vertices = {{0, 0, 0}, {1, 0, 0}, {0.5, 0.8, 0}, {0.4, -0.7 * std::cos(theta), 0.7 * std::sin(theta)}};
+    m.faces = {{0, 1, 2}, {1, 0, 3}};
+    FlattenOptions paper;
+    paper.method = "paper";
+    const SurfaceMap pm = Flatten(m, paper);
+    const SurfaceMap hm = Flatten(m, FlattenOptions{});
+    // Whichever face is placed first, the other's apex is projected: the product of the two
+    // apex heights over the hinge is 0.8 x 0.7 x cos(theta) (paper) or 0.8 x 0.7 (hinge).
+    auto heights = [](const SurfaceMap& s) {
+      const Vec2 a = s.uv()[0], b = s.uv()[1];
+      const Vec2 e = (b - a).normalized();
+      auto h = [&](const Vec2& c) { return std::abs(e.x() * (c - a).y() - e.y() * (c - a).x()); };
+      return h(s.uv()[2]) * h(s.uv()[3]);
+    };
+    EXPECT_NEAR(heights(pm), 0.56 * std::cos(theta), 1e-12) << theta;
+    EXPECT_NEAR(heights(hm), 0.56, 1e-12) << theta;
+  }
+}
+
+TEST(Flatten, SphereCapUsesLscmWithBoundedDistortion) {
+  const TriangleMesh cap = SphereCap(0.5, 0.8, 16, 48);
+  FlattenReport rep;
+  const SurfaceMap map = Flatten(cap, FlattenOptions{}, &rep);
+  EXPECT_EQ(rep.method, "lscm");
+  EXPECT_GT(rep.max_angle_defect_rad, 1e-4);
+  EXPECT_NEAR(map.area2(), map.area3(), 1e-9 * map.area3());
+  EXPECT_LT(rep.sigma_max, 1.3);
+  EXPECT_GT(rep.sigma_min, 0.75);
+  FlattenOptions forced;
+  forced.method = "nonsense";
+  EXPECT_THROW(Flatten(cap, forced), sweep::Error);
+}
+
+TEST(Meshing, PlaneAndCylinderClouds) {
+  std::mt19937 rng(5);
+  std::normal_distribution<double> noise(0, 0.0005);
+  PointCloud plane;
+  for (int i = 0; i < 40; ++i) {
+    for (int j = 0; j < 30; ++j) plane.points.emplace_back(0.01 * i + noise(rng), 0.01 * j + noise(rng), 0.3 + noise(rng));
+  }
+  std::string model;
+  const TriangleMesh pm = MeshPointCloud(plane, MeshingOptions{}, &model);
+  EXPECT_EQ(model, "plane");
+  EXPECT_NEAR(MeshArea(pm), 0.39 * 0.29, 0.01);
+  PointCloud cyl;
+  for (int i = 0; i < 60; ++i) {
+    for (int j = 0; j < 30; ++j) {
+      const double a = 2 * kPi * i / 60;
+      cyl.points.emplace_back(0.1 * std::cos(a), 0.1 * std::sin(a), 0.01 * j);
+      cyl.normals.emplace_back(std::cos(a), std::sin(a), 0);
+    }
+  }
+  const TriangleMesh cm = MeshPointCloud(cyl, MeshingOptions{}, &model);
+  EXPECT_EQ(model, "cylinder");
+  // cut at one angular gap: 59 of 60 columns of quads
+  EXPECT_NEAR(MeshArea(cm), 59.0 / 60.0 * 2 * kPi * 0.1 * 0.29, 0.01);
+  for (const auto& f : cm.faces) {
+    const Vec3 n = (cm.vertices[f[1]] - cm.vertices[f[0]]).cross(cm.vertices[f[2]] - cm.vertices[f[0]]);
+    const Vec3 c = cm.vertices[f[0]];
+    EXPECT_GT(n.dot(Vec3(c.x(), c.y(), 0)), 0);
+  }
+  PointCloud sparse;
+  sparse.points = {{0, 0, 0}, {1, 0, 0}};
+  EXPECT_THROW(MeshPointCloud(sparse, MeshingOptions{}), sweep::Error);
+}
+
+TEST(Prepare, ClosedCylinderSplitsIntoSideAndCaps) {
+  // A closed cylinder (tube + two fan caps): one seam-cut LSCM chart would be badly
+  // distorted, so it is split at its 90 degree rims into a side (cut, hinge-unrolled) and caps.
+  TriangleMesh closed = Tube(0.1, 0.5, 32, 10);
+  const int n = 32, m = 10;
+  closed.vertices.emplace_back(0, 0, 0);
+  closed.vertices.emplace_back(0, 0, 0.5);
+  const int c0 = static_cast<int>(closed.vertices.size()) - 2, c1 = c0 + 1;
+  for (int i = 0; i < n; ++i) {
+    closed.faces.push_back({c0, (i + 1) % n, i});
+    closed.faces.push_back({c1, m * n + i, m * n + (i + 1) % n});
+  }
+  const PreparedSurface s = PrepareSurface(closed, SurfaceOptions{});
+  EXPECT_TRUE(s.split);
+  ASSERT_EQ(s.charts.size(), 3u);
+  EXPECT_EQ(s.charts[0].topology.kind, "tube");
+  EXPECT_EQ(s.charts[0].flatten.method, "hinge");
+  EXPECT_EQ(s.charts[0].seams, 1);
+  for (const auto& c : s.charts) {
+    EXPECT_NEAR(c.flatten.sigma_max, 1, 1e-9);
+    EXPECT_NEAR(c.flatten.sigma_min, 1, 1e-9);
+  }
+  // normals: out of the volume (closed: positive volume), not averaged across the rims
+  for (const auto& c : s.charts) {
+    const auto& cm = c.map.mesh();
+    for (std::size_t v = 0; v < cm.vertices.size(); ++v) {
+      const Vec3& p = cm.vertices[v];
+      const Vec3& nv = cm.vertex_normals[v];
+      if (std::abs(nv.z()) > 0.5) {
+        EXPECT_NEAR(std::abs(nv.z()), 1, 1e-9);
+        EXPECT_GT(nv.z() * (p.z() - 0.25), 0);
+      } else {
+        EXPECT_NEAR(nv.z(), 0, 1e-9);
+        EXPECT_GT(nv.dot(Vec3(p.x(), p.y(), 0)), 0);
+      }
+    }
+  }
+  // SplitAtFeatureEdges alone: a flat sheet stays one chart
+  EXPECT_EQ(SplitAtFeatureEdges(Tube(0.1, 0.5, 400, 2), 0.7).size(), 1u);
+}
+
+TEST(Prepare, RealMeshes) {
+  const std::string dir = std::string(SWEEP_SHARED_DATA) + "/meshes";
+  if (!std::filesystem::exists(dir)) GTEST_SKIP() << "shared data not found at " << dir;
+  for (const char* name : {"tube.obj", "wavy_mesh_with_hole.ply", "plate_holes.STL", "cylinder.stl"}) {
+    SCOPED_TRACE(name);
+    const TriangleMesh m = geometry::LoadMesh(dir + "/" + name);
+    const PreparedSurface s = PrepareSurface(m, SurfaceOptions{});
+    ASSERT_FALSE(s.charts.empty());
+    double area3 = 0;
+    for (const auto& c : s.charts) {
+      EXPECT_GE(c.map.boundary().outer.size(), 3u);
+      EXPECT_NEAR(c.map.area2(), c.map.area3(), 0.02 * c.map.area3()) << c.flatten.method;
+      EXPECT_LE(c.flatten.sigma_min, 1.0 + 1e-6);
+      area3 += c.map.area3();
+    }
+    // the charts partition the true surface
+    EXPECT_NEAR(area3, MeshArea(s.surface), 1e-9 * area3);
+  }
+}
+
+}  // namespace
+}  // namespace sweep::surface
