@@ -1,0 +1,218 @@
+#include "sweep/motion/ik.h"
+
+#include <fmt/format.h>
+
+#include <chrono>
+#include <cmath>
+
+#include "sweep/core/check.h"
+
+namespace sweep::motion {
+
+using geometry::Vec3;
+using robot::kMaxDof;
+using Mat = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxDof, kMaxDof>;
+using Vec = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxDof, 1>;
+using Jr = Eigen::Matrix<double, 6, Eigen::Dynamic, 0, 6, kMaxDof>;
+
+std::vector<std::string> IkConfig::Validate() const {
+  std::vector<std::string> p;
+  if (!(position_weight > 0)) p.push_back(fmt::format("position_weight must be > 0, got {}", position_weight));
+  if (!(axis_weight >= 0)) p.push_back(fmt::format("axis_weight must be >= 0, got {}", axis_weight));
+  if (!(posture_gain >= 0 && posture_gain <= 1))
+    p.push_back(fmt::format("posture_gain must be in [0, 1], got {}", posture_gain));
+  if (!(damping > 0)) p.push_back(fmt::format("damping must be > 0, got {}", damping));
+  if (restart_iterations < 1)
+    p.push_back(fmt::format("restart_iterations must be >= 1, got {}", restart_iterations));
+  if (max_iterations < 1) p.push_back(fmt::format("max_iterations must be >= 1, got {}", max_iterations));
+  if (!(max_step_rad > 0)) p.push_back(fmt::format("max_step_rad must be > 0, got {}", max_step_rad));
+  if (!(position_tolerance_m > 0))
+    p.push_back(fmt::format("position_tolerance_m must be > 0, got {}", position_tolerance_m));
+  if (!(angle_tolerance_rad > 0))
+    p.push_back(fmt::format("angle_tolerance_rad must be > 0, got {}", angle_tolerance_rad));
+  return p;
+}
+
+IkSolver::IkSolver(const robot::RobotModel& model, const IkConfig& config)
+    : model_(model), config_(config), ws_(model) {
+  const auto problems = config.Validate();
+  SWEEP_THROW_UNLESS(problems.empty(), "bad IK config: {}", fmt::join(problems, "; "));
+}
+
+// Weighted residual of eq. (11): [rho_p (p - p*); rho_a (z - a*)], after ForwardKinematics.
+double IkSolver::Residual(const ToolTarget& t, Eigen::Matrix<double, 6, 1>& r) const {
+  r.head<3>() = config_.position_weight * (ws_.X_WE.translation() - t.p_W);
+  r.tail<3>() = config_.axis_weight * (ws_.X_WE.linear().col(2) - t.axis_W);
+  return r.squaredNorm();
+}
+
+void IkSolver::ResidualAndJacobian(const ToolTarget& target, const double* q,
+                                   Eigen::Matrix<double, 6, 1>& r, Eigen::MatrixXd& J) {
+  robot::ForwardKinematics(model_, q, ws_);
+  Residual(target, r);
+  robot::ComputeJacobian(model_, ws_);
+  const Vec3 z = ws_.X_WE.linear().col(2);
+  J.resize(6, model_.num_joints());
+  for (int i = 0; i < model_.num_joints(); ++i) {
+    J.block<3, 1>(0, i) = config_.position_weight * ws_.J.block<3, 1>(0, i);
+    J.block<3, 1>(3, i) = config_.axis_weight * ws_.J.block<3, 1>(3, i).cross(z);
+  }
+}
+
+IkResult IkSolver::Evaluate(const ToolTarget& target, const double* q) {
+  robot::ForwardKinematics(model_, q, ws_);
+  Eigen::Matrix<double, 6, 1> r;
+  IkResult res;
+  res.cost = Residual(target, r);
+  res.pos_err = (ws_.X_WE.translation() - target.p_W).norm();
+  const double c = std::clamp(ws_.X_WE.linear().col(2).dot(target.axis_W), -1.0, 1.0);
+  res.ang_err = std::acos(c);
+  res.reached = res.pos_err <= config_.position_tolerance_m && res.ang_err <= config_.angle_tolerance_rad;
+  return res;
+}
+
+IkResult IkSolver::Solve(const ToolTarget& target, double* q, JointMask active,
+                         const double* q_posture) {
+  return Solve(target, q, active, q_posture, config_.max_iterations);
+}
+
+IkResult IkSolver::Solve(const ToolTarget& target, double* q, JointMask active,
+                         const double* q_posture, int max_iterations) {
+  const int n = model_.num_joints();
+  int idx[kMaxDof];
+  int m = 0;
+  for (int i = 0; i < n; ++i)
+    if (active & (1u << i)) idx[m++] = i;
+  IkResult res = Evaluate(target, q);
+  if (m == 0) return res;
+  // Converge well below the tolerance so that "reached" is robust.
+  const double pos_goal = 0.05 * config_.position_tolerance_m;
+  const double ang_goal = 0.05 * config_.angle_tolerance_rad;
+  double lambda = config_.damping;
+  Eigen::Matrix<double, 6, 1> r;
+  double cost = Residual(target, r);
+  Jr J(6, m);
+  Mat H(m, m);
+  Vec g(m), dq(m), dn(m);
+  double qn[kMaxDof];
+  bool blocked[kMaxDof];
+  int it = 0;
+  for (; it < max_iterations; ++it) {
+    if (res.pos_err <= pos_goal && res.ang_err <= ang_goal) break;
+    robot::ComputeJacobian(model_, ws_);
+    const Vec3 z = ws_.X_WE.linear().col(2);
+    for (int c = 0; c < m; ++c) {
+      const int i = idx[c];
+      J.block<3, 1>(0, c) = config_.position_weight * ws_.J.block<3, 1>(0, i);
+      // d(z)/dq = w x z for the tool axis z (DESIGN.md: the 3-vector residual keeps a gradient).
+      J.block<3, 1>(3, c) = config_.axis_weight * ws_.J.block<3, 1>(3, i).cross(z);
+      blocked[c] = false;
+    }
+    bool accepted = false;
+    for (int attempt = 0; attempt < 8 && !accepted; ++attempt) {
+      // Projected damped least squares: joints at a limit that the step pushes outwards are
+      // frozen and the step recomputed (a small active-set loop).
+      for (int pass = 0; pass < 3; ++pass) {
+        H.noalias() = J.transpose() * J;
+        g.noalias() = J.transpose() * r;
+        for (int c = 0; c < m; ++c) {
+          H(c, c) += lambda;
+          if (blocked[c]) {
+            H.row(c).setZero();
+            H.col(c).setZero();
+            H(c, c) = 1;
+            g[c] = 0;
+          }
+        }
+        Eigen::LLT<Mat> llt(H);
+        dq = -llt.solve(g);
+        if (q_posture && config_.posture_gain > 0) {
+          // Null-space posture: dn = (I - H^-1 J^T J) k (q_ref - q).
+          for (int c = 0; c < m; ++c)
+            dn[c] = blocked[c] ? 0.0 : config_.posture_gain * (q_posture[idx[c]] - q[idx[c]]);
+          Vec jj = J.transpose() * (J * dn);
+          for (int c = 0; c < m; ++c)
+            if (blocked[c]) jj[c] = 0;
+          dq += dn - llt.solve(jj);
+        }
+        bool changed = false;
+        for (int c = 0; c < m; ++c) {
+          const auto& jt = model_.joint(idx[c]);
+          const double v = q[idx[c]] + dq[c];
+          if (!blocked[c] && ((v > jt.upper && q[idx[c]] >= jt.upper - 1e-12) ||
+                              (v < jt.lower && q[idx[c]] <= jt.lower + 1e-12))) {
+            blocked[c] = true;
+            changed = true;
+          }
+        }
+        if (!changed) break;
+      }
+      const double step = dq.cwiseAbs().maxCoeff();
+      const double scale = step > config_.max_step_rad ? config_.max_step_rad / step : 1.0;
+      for (int i = 0; i < n; ++i) qn[i] = q[i];
+      for (int c = 0; c < m; ++c) qn[idx[c]] = q[idx[c]] + scale * dq[c];
+      model_.Clamp(qn);
+      robot::ForwardKinematics(model_, qn, ws_);
+      Eigen::Matrix<double, 6, 1> rn;
+      const double cn = Residual(target, rn);
+      if (cn < cost || (cn <= cost * (1 + 1e-12) && q_posture)) {
+        accepted = true;
+        for (int i = 0; i < n; ++i) q[i] = qn[i];
+        cost = cn;
+        r = rn;
+        lambda = std::max(lambda * 0.1, 1e-9);
+        res.pos_err = (ws_.X_WE.translation() - target.p_W).norm();
+        res.ang_err = std::acos(std::clamp(ws_.X_WE.linear().col(2).dot(target.axis_W), -1.0, 1.0));
+      } else {
+        lambda *= 10;
+      }
+    }
+    if (!accepted) {
+      robot::ForwardKinematics(model_, q, ws_);  // restore the workspace to q
+      break;                                      // a local minimum (or the limits) stop us
+    }
+  }
+  res.iterations = it;
+  res.cost = cost;
+  res.reached = res.pos_err <= config_.position_tolerance_m && res.ang_err <= config_.angle_tolerance_rad;
+  return res;
+}
+
+IkResult IkSolver::SolveWithRestarts(const ToolTarget& target, double* q, JointMask active,
+                                     std::mt19937& rng, double time_budget_s,
+                                     const double* q_posture, int max_restarts) {
+  if (max_restarts < 0) max_restarts = config_.max_restarts;
+  using Clock = std::chrono::steady_clock;
+  const auto t0 = Clock::now();
+  const int n = model_.num_joints();
+  double best[kMaxDof], trial[kMaxDof];
+  for (int i = 0; i < n; ++i) best[i] = trial[i] = q[i];
+  IkResult best_res = Solve(target, best, active, q_posture);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  int restarts = 0;
+  while (!best_res.reached && restarts < max_restarts &&
+         std::chrono::duration<double>(Clock::now() - t0).count() < time_budget_s) {
+    for (int i = 0; i < n; ++i) {
+      trial[i] = q[i];
+      if (!(active & (1u << i))) continue;
+      const auto& j = model_.joint(i);
+      if (j.bounded() && (j.type == robot::JointType::kRevolute || j.upper - j.lower <= 2.0)) {
+        trial[i] = j.lower + u(rng) * (j.upper - j.lower);
+      } else if (j.type == robot::JointType::kRevolute) {
+        trial[i] = -M_PI + 2 * M_PI * u(rng);
+      }
+    }
+    ++restarts;
+    IkResult r = Solve(target, trial, active, q_posture, config_.restart_iterations);
+    if (!r.reached && r.cost < 1e-4) r = Solve(target, trial, active, q_posture);  // nearly there
+    if (r.reached || r.cost < best_res.cost) {
+      best_res = r;
+      for (int i = 0; i < n; ++i) best[i] = trial[i];
+    }
+  }
+  for (int i = 0; i < n; ++i) q[i] = best[i];
+  best_res.restarts = restarts;
+  return best_res;
+}
+
+}  // namespace sweep::motion
