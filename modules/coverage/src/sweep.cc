@@ -210,7 +210,7 @@ std::vector<double> PlaceLanes(const SurfaceMap& map, const DirectionPlan& d, do
   std::vector<double> t(nb + 1, 0.0);
   for (int b = 0; b < nb; ++b) t[b + 1] = t[b] + smax[b] * hb;
   const double T = t[nb];
-  const int n = std::max(1, static_cast<int>(std::ceil(T / s3 - 1e-9)));
+  const int n = std::max(1, static_cast<int>(std::ceil(T / s3 - 1e-6)));
   std::vector<double> ys;
   for (int k = 0; k < n; ++k) {
     const double tk = T * (k + 0.5) / n;
@@ -506,6 +506,11 @@ Built Assemble(const SurfaceMap& map, const Polygon2& poly, const Router& router
       for (double x : xs) {
         const Vec2 uv = clamp_in(Unrot(Vec2(x, y), d.c, d.s));
         if (!lane_pts.empty() && (uv - lane_pts.back()).norm() < 1e-12) continue;
+        // Stations clamped onto the boundary may cut a corner of a hole: go around it.
+        if (!lane_pts.empty() && !geometry::SegmentInside(poly, lane_pts.back(), uv)) {
+          const auto route = router.Route(lane_pts.back(), uv);
+          for (std::size_t i = 1; i + 1 < route.size(); ++i) lane_pts.push_back(route[i]);
+        }
         lane_pts.push_back(uv);
       }
       go_to(lane_pts.front());

@@ -20,7 +20,7 @@ using geometry::Vec3;
 struct SweepOptions {
   double width_m = 0.05;          ///< sensor footprint width w: a point is covered within w/2 of the path
   double overlap = 0.0;           ///< fraction of w by which neighbouring lanes overlap, [0, 1)
-  double spacing_safety = 0.01;   ///< lanes are (1 - safety) x w (1 - overlap) apart on the 3D surface
+  double spacing_safety = 0.0;    ///< lanes are at most (1 - safety) x w (1 - overlap) apart on the 3D surface
   double max_step_fraction = 0.45;  ///< waypoints at most this x w apart in 3D (contract: <= 0.5)
   int max_directions = 6;         ///< sweep directions tried (longest polygon edge directions + principal axes)
   int max_variants = 4;           ///< path variants kept (direction x start corner)
