@@ -147,7 +147,13 @@ MissionInstance MissionInstanceFromJson(const Json& j, const std::string& base_d
 }
 
 MissionInstance LoadMissionInstance(const std::string& path) {
-  const Json j = LoadJsonFile(path);
+  Json j;
+  try {
+    j = LoadJsonFile(path);
+  } catch (const nlohmann::json::exception& e) {
+    // nlohmann reports a number beyond double range (1e999) as out_of_range, not parse_error.
+    SWEEP_THROW(Status::kInvalidArgument, "{}: not valid JSON: {}", path, e.what());
+  }
   const std::filesystem::path dir = std::filesystem::path(path).parent_path();
   try {
     return MissionInstanceFromJson(j, dir.string());
