@@ -8,7 +8,7 @@
 namespace sweep::motion {
 
 struct IpoptIkConfig {
-  double tolerance = 1e-12;     ///< Ipopt's "tol" on the scaled NLP error
+  double tolerance = 1e-10;     ///< Ipopt's "tol" on the scaled NLP error
   int max_iterations = 300;
   double max_cpu_s = 1.0;       ///< Ipopt's max_cpu_time
   /// Exact Hessian of the Gauss-Newton model (J^T J) when true, else Ipopt's L-BFGS.

@@ -24,9 +24,9 @@ struct TrajOptConfig {
   double limit_weight = 1e3;          ///< initial penalty weight on limit excess
   double position_margin = 1e-3;      ///< limits tightened by this inside the optimisation (rad, m)
   double velocity_margin = 0.02;      ///< velocity limits tightened by this fraction
-  int max_iterations = 40;            ///< Gauss-Newton iterations per penalty round
+  int max_iterations = 25;            ///< Gauss-Newton iterations per penalty round
   int penalty_rounds = 4;             ///< limit weight x10 per round while violated
-  double relative_tolerance = 1e-8;   ///< stop when the cost decreases by less than this fraction
+  double relative_tolerance = 1e-5;   ///< stop when the cost decreases by less than this fraction
   bool ignore_last_joint = false;     ///< keep the last joint at its initial values
   /// After the penalty rounds every target point still off its target by more than these is
   /// polished by damped least-squares iterations (arm joints first, then all), which moves it

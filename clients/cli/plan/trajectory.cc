@@ -1,0 +1,106 @@
+// sweep-plan trajectory: the whole-body joint trajectory that follows one or several coverage
+// paths (CONTRACTS.md section 6).
+
+#include <iostream>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "command.h"
+#include "sweep/core/check.h"
+#include "sweep/core/status.h"
+#include "sweep/planner/json_util.h"
+#include "sweep/planner/trajectory.h"
+
+namespace {
+
+struct Args {
+  std::string robot;
+  std::string ee;
+  std::vector<std::string> paths;
+  std::string mode = "onestep";
+  double dt = 0.0;
+  double tool_speed = 0.05;
+  bool planar_base = false;
+  bool ignore_last_joint = false;
+  std::vector<double> start;
+  double pos_tol = 1e-4;
+  double ang_tol = 1.7453292519943295e-3;
+  double time_limit = 0.0;
+};
+
+const bool kRegistered = sweep::cli::Register(50, [](CLI::App& root, const sweep::cli::GlobalOptions& g) {
+  auto args = std::make_shared<Args>();
+  CLI::App* sub = root.add_subcommand(
+      "trajectory",
+      "Plan the whole-body joint trajectory that follows coverage paths (sweep.path.v1 files) with the "
+      "end-effector LINK: its origin at p + standoff n and its +z axis along -n at every waypoint. "
+      "onestep: a warm-started damped least-squares IK per waypoint, the base kept still while the arm "
+      "reaches and re-placed behind the next stretch of path otherwise; trajopt: the one-step result "
+      "refined over all steps at once (smoothness, base-motion penalty, position and velocity limits). "
+      "Prints sweep.trajectory.v1 JSON; exit 3 when a waypoint cannot be reached (the JSON still "
+      "lists it with reached=false).");
+  sub->add_option("--robot", args->robot, "robot URDF file")->required();
+  sub->add_option("--ee", args->ee, "end-effector link (default: probe_tip, else the deepest leaf)");
+  sub->add_option("--path", args->paths, "sweep.path.v1 JSON file; repeat for several surfaces, in order")
+      ->required();
+  sub->add_option("--mode", args->mode, "onestep|trajopt")
+      ->check(CLI::IsMember({"onestep", "trajopt"}))
+      ->capture_default_str();
+  sub->add_option("--dt", args->dt, "seconds between waypoints (0: waypoint spacing / --tool-speed)")
+      ->capture_default_str();
+  sub->add_option("--tool-speed", args->tool_speed, "tool speed along the path when --dt is 0, m/s")
+      ->capture_default_str();
+  sub->add_flag("--planar-base", args->planar_base,
+                "add base_x, base_y, base_yaw in front of a fixed-base arm URDF");
+  sub->add_flag("--ignore-last-joint", args->ignore_last_joint,
+                "keep the last joint (wrist roll about the tool axis) fixed, as the paper's 5-DoF arm");
+  sub->add_option("--start", args->start, "start configuration, one value per joint in URDF order")
+      ->expected(1, 64);
+  sub->add_option("--pos-tol", args->pos_tol, "reached when the position error is within this, m")
+      ->capture_default_str();
+  sub->add_option("--ang-tol", args->ang_tol, "and the axis error within this, rad")->capture_default_str();
+  sub->add_option("--time-limit", args->time_limit, "seconds (0: none); exit 4 when exceeded")
+      ->capture_default_str();
+  return sweep::cli::Registered{sub, [args, &g]() -> int {
+    (void)g;
+    const sweep::robot::RobotModel model =
+        sweep::planner::LoadRobot(args->robot, args->ee, args->planar_base);
+    std::vector<sweep::planner::PathInput> paths;
+    for (const auto& file : args->paths) {
+      try {
+        paths.push_back(sweep::planner::PathInputFromJson(sweep::planner::LoadJsonFile(file)));
+      } catch (const sweep::Error& e) {
+        throw sweep::Error(e.status(), fmt::format("{}: {}", file, e.what()));
+      }
+      if (paths.back().surface.empty()) paths.back().surface = file;
+    }
+    sweep::planner::TrajectoryOptions o;
+    o.mode = args->mode;
+    o.dt = args->dt;
+    o.tool_speed = args->tool_speed;
+    o.planar_base = args->planar_base;
+    o.ee = model.ee_link();
+    o.ignore_last_joint = args->ignore_last_joint;
+    o.q_start = args->start;
+    o.position_tolerance_m = args->pos_tol;
+    o.angle_tolerance_rad = args->ang_tol;
+    SWEEP_THROW_UNLESS(args->time_limit >= 0, "--time-limit must be >= 0, got {}", args->time_limit);
+    sweep::StopCondition stop;
+    if (args->time_limit > 0) stop.deadline = sweep::Deadline::In(args->time_limit);
+    const auto traj = sweep::planner::PlanTrajectory(model, paths, o, stop);
+    if (!traj) {
+      std::cerr << "sweep-plan: " << sweep::ToString(traj.status()) << ": " << traj.message() << "\n";
+      return sweep::ExitCode(traj.status());
+    }
+    std::cout << sweep::planner::ToJson(*traj).dump() << "\n";
+    const int unreached = sweep::planner::CountUnreached(*traj);
+    if (unreached > 0) {
+      std::cerr << "sweep-plan: unreachable: " << sweep::planner::DescribeUnreached(*traj) << "\n";
+      return sweep::ExitCode(sweep::Status::kUnreachable);
+    }
+    return 0;
+  }};
+});
+
+}  // namespace

@@ -1,0 +1,74 @@
+#pragma once
+// Whole-body trajectory for one or several surfaces' coverage paths (paper section II-C):
+// one-step IK per waypoint with base re-placement, optionally refined by trajectory
+// optimisation, with transits between surfaces; and the sweep.trajectory.v1 JSON form
+// (CONTRACTS.md section 6).
+
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "sweep/core/cancel.h"
+#include "sweep/core/expected.h"
+#include "sweep/geometry/types.h"
+#include "sweep/motion/trajectory.h"
+#include "sweep/planner/json_util.h"
+#include "sweep/robot/robot_model.h"
+
+namespace sweep::planner {
+
+struct TrajectoryOptions {
+  std::string mode = "onestep";    ///< "onestep" (paper eq. 10-11) or "trajopt" (eq. 12-14)
+  double dt = 0.0;                 ///< s between waypoints; 0: path spacing / tool_speed
+  double tool_speed = 0.05;        ///< m/s along the path when dt = 0
+  bool planar_base = false;        ///< the model must then have a planar base
+  std::string ee;                  ///< must equal the model's ee link when given
+  bool ignore_last_joint = false;  ///< keep the wrist roll fixed (the paper's 5-DoF arm)
+  /// Start configuration (size n); empty: the model's mid configuration, base at the origin,
+  /// and the trajectory begins at the first waypoint. When given, the trajectory begins here.
+  std::vector<double> q_start;
+  double position_tolerance_m = 1e-4;                   ///< reached: pos_err <= this
+  double angle_tolerance_rad = 1.7453292519943295e-3;   ///< and ang_err <= this (0.1 deg)
+  /// A step between consecutive waypoints larger than this in any joint (rad, m), or a base
+  /// re-placement, becomes a smooth transfer (waypoint -1).
+  double max_joint_step = 0.3;
+  /// Every problem at once; empty when valid.
+  std::vector<std::string> Validate() const;
+};
+
+/// One surface's coverage path: points p on the surface with unit normals n (out of the
+/// material); the tool tip goes to p + standoff n with its approach axis along -n.
+struct PathInput {
+  std::string surface;
+  std::vector<geometry::Vec3> p, n;
+  double standoff = 0;
+};
+
+/// Plans the whole-body trajectory over `paths` in order, joined by transits (waypoint -1,
+/// surface ""). Waypoints that cannot be reached stay in the result with reached = false.
+/// Throws sweep::Error (kInvalidArgument) for bad options or paths (empty, NaN, zero normals,
+/// a start configuration outside the limits). Returns kCancelled / kTimeLimit when `stop` fires.
+/// `progress` receives fractions in [0, 1].
+Expected<motion::Trajectory> PlanTrajectory(const robot::RobotModel& model,
+                                            const std::vector<PathInput>& paths,
+                                            const TrajectoryOptions& options,
+                                            const StopCondition& stop,
+                                            const std::function<void(double)>& progress = {});
+
+/// Reads a URDF; `ee` empty picks the default (probe_tip, else the deepest leaf). With
+/// `planar_base` the base joints are added unless the URDF already has them.
+robot::RobotModel LoadRobot(const std::string& urdf_path, const std::string& ee, bool planar_base);
+
+/// sweep.trajectory.v1 (CONTRACTS.md section 6).
+Json ToJson(const motion::Trajectory& trajectory);
+/// Parses sweep.trajectory.v1; throws sweep::Error naming the bad field.
+motion::Trajectory TrajectoryFromJson(const Json& j);
+/// Reads a sweep.path.v1 document (CONTRACTS.md section 5); throws naming the bad field.
+PathInput PathInputFromJson(const Json& path_v1);
+
+/// The number of waypoint points (waypoint >= 0) with reached = false.
+int CountUnreached(const motion::Trajectory& trajectory);
+/// One line for people: how many waypoints were missed, and the first one with its `why`.
+std::string DescribeUnreached(const motion::Trajectory& trajectory);
+
+}  // namespace sweep::planner

@@ -1,0 +1,352 @@
+// The whole-body trajectory stage: both modes on a wall, a table and a pipe, base motion on a
+// long wall, unreachable waypoints, bad input, and the sweep.trajectory.v1 JSON.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include "sweep/core/check.h"
+#include "sweep/motion/trajectory.h"
+#include "sweep/planner/trajectory.h"
+#include "sweep/robot/kinematics.h"
+
+namespace sweep::planner {
+namespace {
+
+using geometry::Vec3;
+
+const std::string kDefault = std::string(SWEEP_SOURCE_DIR) + "/config/robots/quadruped_gen3.urdf";
+const std::string kVendor = std::string(SWEEP_SHARED_DATA) +
+                            "/robots/kortex_description/arms/gen3/6dof/urdf/"
+                            "GEN3-6DOF_NO-VISION_URDF_ARM_V01.urdf";
+
+const robot::RobotModel& Robot() {
+  static const robot::RobotModel m = LoadRobot(kDefault, "", false);
+  return m;
+}
+
+/// Boustrophedon lanes over a vertical wall x = x0 whose normal points at the robot (-x).
+PathInput Wall(double x0, double y0, double y1, double z0, double z1, double step = 0.025) {
+  PathInput p;
+  p.surface = "wall";
+  int lane = 0;
+  for (double z = z1; z >= z0 - 1e-9; z -= 0.1, ++lane) {
+    const int m = static_cast<int>(std::round((y1 - y0) / step));
+    for (int i = 0; i <= m; ++i) {
+      p.p.push_back(Vec3(x0, lane % 2 ? y1 - i * step : y0 + i * step, z));
+      p.n.push_back(Vec3(-1, 0, 0));
+    }
+  }
+  return p;
+}
+
+/// A table top at height z0 in front of the robot, normal up: the tool points down.
+PathInput Table() {
+  PathInput p;
+  p.surface = "table";
+  int lane = 0;
+  for (double x = 0.75; x <= 0.95 + 1e-9; x += 0.05, ++lane)
+    for (int i = 0; i <= 16; ++i) {
+      p.p.push_back(Vec3(x, lane % 2 ? 0.2 - 0.025 * i : -0.2 + 0.025 * i, 0.45));
+      p.n.push_back(Vec3(0, 0, 1));
+    }
+  p.standoff = 0.02;
+  return p;
+}
+
+/// The half of a vertical pipe (radius 0.1 m, axis at x = 1.05) that faces the robot.
+PathInput Pipe() {
+  PathInput p;
+  p.surface = "pipe";
+  const double r = 0.1;
+  int ring = 0;
+  for (double z = 0.95; z >= 0.65 - 1e-9; z -= 0.05, ++ring)
+    for (int i = 0; i <= 12; ++i) {
+      const double a = M_PI / 2 + M_PI * (ring % 2 ? 12 - i : i) / 12.0;
+      const Vec3 n(std::cos(a), std::sin(a), 0);
+      p.p.push_back(Vec3(1.05, 0, z) + r * n);
+      p.n.push_back(n);
+    }
+  return p;
+}
+
+::testing::AssertionResult FollowsWithinLimits(const robot::RobotModel& m, const motion::Trajectory& tr,
+                                               const std::vector<PathInput>& paths) {
+  const auto problems = motion::ValidateTrajectory(tr, m);
+  if (!problems.empty()) return ::testing::AssertionFailure() << problems.front();
+  std::size_t waypoints = 0;
+  for (const auto& p : paths) waypoints += p.p.size();
+  std::size_t seen = 0;
+  robot::KinematicsWorkspace ws(m);
+  for (const auto& pt : tr.points) {
+    if (pt.waypoint < 0) continue;
+    ++seen;
+    if (!pt.reached) return ::testing::AssertionFailure() << "waypoint " << pt.waypoint << " unreached: " << pt.why;
+    if (pt.pos_err > 1e-3 || pt.ang_err > M_PI / 180)
+      return ::testing::AssertionFailure() << "waypoint " << pt.waypoint << " error " << pt.pos_err;
+    // Our own check of the reported errors, from the joint values.
+    const PathInput* path = nullptr;
+    for (const auto& p : paths)
+      if (p.surface == pt.surface) path = &p;
+    if (!path) return ::testing::AssertionFailure() << "unknown surface '" << pt.surface << "'";
+    robot::ForwardKinematics(m, pt.q.data(), ws);
+    const auto k = static_cast<std::size_t>(pt.waypoint);
+    const Vec3 n = path->n[k].normalized();
+    const double e = (ws.X_WE.translation() - (path->p[k] + path->standoff * n)).norm();
+    const double a = std::acos(std::clamp(ws.X_WE.linear().col(2).dot(-n), -1.0, 1.0));
+    if (std::abs(e - pt.pos_err) > 1e-9 || std::abs(a - pt.ang_err) > 1e-6 || e > 1e-3)
+      return ::testing::AssertionFailure() << "waypoint " << k << ": FK error " << e << " vs reported " << pt.pos_err;
+    if (pt.limit_violation > 0) return ::testing::AssertionFailure() << "limit violation " << pt.limit_violation;
+  }
+  if (seen != waypoints)
+    return ::testing::AssertionFailure() << seen << " waypoint points for " << waypoints << " waypoints";
+  return ::testing::AssertionSuccess();
+}
+
+class BothModes : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(BothModes, WallTableAndPipeAreFollowedWithinLimits) {
+  const auto& m = Robot();
+  for (const PathInput& path : {Wall(0.95, -0.2, 0.2, 0.7, 1.0), Table(), Pipe()}) {
+    TrajectoryOptions o;
+    o.mode = GetParam();
+    const auto tr = PlanTrajectory(m, {path}, o, {});
+    ASSERT_TRUE(tr.ok()) << tr.message();
+    EXPECT_TRUE(FollowsWithinLimits(m, *tr, {path})) << path.surface;
+    EXPECT_EQ(tr->mode, GetParam());
+    EXPECT_EQ(CountUnreached(*tr), 0) << DescribeUnreached(*tr);
+  }
+}
+
+TEST_P(BothModes, TwoSurfacesAreJoinedByATransit) {
+  const auto& m = Robot();
+  const std::vector<PathInput> paths = {Wall(0.95, -0.2, 0.0, 0.8, 0.9), Table()};
+  TrajectoryOptions o;
+  o.mode = GetParam();
+  const auto tr = PlanTrajectory(m, paths, o, {});
+  ASSERT_TRUE(tr.ok()) << tr.message();
+  EXPECT_TRUE(FollowsWithinLimits(m, *tr, paths));
+  int transit = 0;
+  for (const auto& p : tr->points) transit += p.waypoint < 0 && p.surface.empty();
+  EXPECT_GT(transit, 0);
+}
+
+INSTANTIATE_TEST_SUITE_P(Modes, BothModes, ::testing::Values("onestep", "trajopt"));
+
+TEST(Trajectory, LongWallMovesTheBase) {
+  const auto& m = Robot();
+  const PathInput wall = Wall(1.4, -1.5, 1.5, 0.6, 1.0);
+  TrajectoryOptions o;
+  const auto tr = PlanTrajectory(m, {wall}, o, {});
+  ASSERT_TRUE(tr.ok());
+  EXPECT_TRUE(FollowsWithinLimits(m, *tr, {wall}));
+  const auto metrics = motion::ComputeMetrics(*tr, m);
+  EXPECT_GT(metrics.base_travel_m, 1.0);
+  EXPECT_GT(metrics.base_moves, 0);
+}
+
+TEST(Trajectory, TrajoptIsSmootherThanOneStep) {
+  const auto& m = Robot();
+  const PathInput wall = Wall(1.3, -0.8, 0.8, 0.6, 1.0);
+  TrajectoryOptions o;
+  const auto a = PlanTrajectory(m, {wall}, o, {});
+  o.mode = "trajopt";
+  const auto b = PlanTrajectory(m, {wall}, o, {});
+  ASSERT_TRUE(a.ok() && b.ok());
+  EXPECT_TRUE(FollowsWithinLimits(m, *b, {wall}));
+  const auto ma = motion::ComputeMetrics(*a, m), mb = motion::ComputeMetrics(*b, m);
+  EXPECT_LT(mb.rms_jerk, ma.rms_jerk);
+  std::printf("onestep: %.3f s, rms jerk %.4g | trajopt: %.3f s, rms jerk %.4g, max pos err %.3g mm\n", a->seconds,
+              ma.rms_jerk, b->seconds, mb.rms_jerk, mb.max_pos_err * 1e3);
+}
+
+TEST(Trajectory, UnreachableWaypointsAreReportedWithWhy) {
+  const auto& m = Robot();
+  PathInput wall = Wall(0.95, -0.1, 0.1, 0.8, 0.8);
+  wall.p[3] = Vec3(0.95, 0, 4.0);  // 4 m up: out of reach for arm and base alike
+  for (const std::string mode : {"onestep", "trajopt"}) {
+    TrajectoryOptions o;
+    o.mode = mode;
+    const auto tr = PlanTrajectory(m, {wall}, o, {});
+    ASSERT_TRUE(tr.ok());
+    EXPECT_EQ(CountUnreached(*tr), 1) << mode;
+    for (const auto& p : tr->points) {
+      if (p.waypoint == 3) {
+        EXPECT_FALSE(p.reached);
+        EXPECT_GT(p.pos_err, 1.0);
+        EXPECT_NE(p.why.find("position error"), std::string::npos) << p.why;
+      } else if (p.waypoint >= 0) {
+        EXPECT_TRUE(p.reached) << mode << " waypoint " << p.waypoint;
+      }
+    }
+    EXPECT_TRUE(motion::ValidateTrajectory(*tr, m).empty());
+    EXPECT_NE(DescribeUnreached(*tr).find("waypoint 3"), std::string::npos);
+  }
+}
+
+TEST(Trajectory, StartConfigurationAndStop) {
+  const auto& m = Robot();
+  const PathInput wall = Wall(0.95, -0.1, 0.1, 0.8, 0.8);
+  TrajectoryOptions o;
+  o.q_start = {0.1, -0.1, 0.2, 0, 0.6, 2.2, 0, 1.0, 0};
+  const auto tr = PlanTrajectory(m, {wall}, o, {});
+  ASSERT_TRUE(tr.ok());
+  EXPECT_EQ(tr->points.front().q, o.q_start);
+  EXPECT_EQ(tr->points.front().waypoint, -1);
+  EXPECT_TRUE(FollowsWithinLimits(m, *tr, {wall}));
+  o.q_start[4] = 3.0;  // joint_2 beyond its 2.24 rad limit
+  EXPECT_THROW((void)PlanTrajectory(m, {wall}, o, {}), Error);
+  o.q_start.clear();
+  StopCondition stop;
+  stop.cancel.Cancel();
+  const auto c = PlanTrajectory(m, {wall}, o, stop);
+  EXPECT_EQ(c.status(), Status::kCancelled);
+}
+
+TEST(Trajectory, BadPathsAndOptionsThrow) {
+  const auto& m = Robot();
+  TrajectoryOptions o;
+  EXPECT_THROW((void)PlanTrajectory(m, {}, o, {}), Error);
+  PathInput empty;
+  EXPECT_THROW((void)PlanTrajectory(m, {empty}, o, {}), Error);
+  PathInput bad = Wall(0.95, -0.1, 0.1, 0.8, 0.8);
+  bad.n[2] = Vec3::Zero();
+  EXPECT_THROW((void)PlanTrajectory(m, {bad}, o, {}), Error);
+  bad = Wall(0.95, -0.1, 0.1, 0.8, 0.8);
+  bad.p[1].x() = std::nan("");
+  EXPECT_THROW((void)PlanTrajectory(m, {bad}, o, {}), Error);
+  o.mode = "fast";
+  EXPECT_THROW((void)PlanTrajectory(m, {Wall(0.95, -0.1, 0.1, 0.8, 0.8)}, o, {}), Error);
+  o = {};
+  o.ee = "tool0";
+  EXPECT_THROW((void)PlanTrajectory(m, {Wall(0.95, -0.1, 0.1, 0.8, 0.8)}, o, {}), Error);
+}
+
+TEST(Json, PathInputFromJsonReadsAndRejects) {
+  const Json ok = ParseJson(R"({"format": "sweep.path.v1", "surface": "w", "sensor_width": 0.05,
+      "standoff": 0.01, "waypoints": [{"p": [1, 0, 0.8], "n": [-2, 0, 0]}, {"p": [1, 0.02, 0.8], "n": [-1, 0, 0]}]})",
+                            "test");
+  const PathInput p = PathInputFromJson(ok);
+  EXPECT_EQ(p.surface, "w");
+  EXPECT_EQ(p.p.size(), 2u);
+  EXPECT_DOUBLE_EQ(p.standoff, 0.01);
+  EXPECT_EQ(p.p[1], Vec3(1, 0.02, 0.8));
+  auto message = [](const std::string& text) {
+    try {
+      (void)PathInputFromJson(ParseJson(text, "test"));
+    } catch (const Error& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  EXPECT_NE(message(R"({"format": "sweep.path.v1", "waypoints": []})").find("empty"), std::string::npos);
+  EXPECT_NE(message(R"({"format": "sweep.path.v1", "waypoints": [{"p": [0, 0, 0], "n": [0, 0, 0]}]})")
+                .find("waypoints[0].n"),
+            std::string::npos);
+  EXPECT_NE(message(R"({"format": "sweep.path.v1", "waypoints": [{"p": [0, "a", 0], "n": [0, 0, 1]}]})")
+                .find("waypoints[0].p"),
+            std::string::npos);
+  EXPECT_NE(message(R"({"format": "sweep.scene.v1", "waypoints": []})").find("sweep.path.v1"), std::string::npos);
+}
+
+TEST(Json, TrajectoryHasTheContractFieldsAndRoundTrips) {
+  const auto& m = Robot();
+  PathInput wall = Wall(0.95, -0.1, 0.1, 0.8, 0.8);
+  wall.p[2] = Vec3(0.95, 0, 4.0);
+  const auto tr = PlanTrajectory(m, {wall}, {}, {});
+  ASSERT_TRUE(tr.ok());
+  const Json j = ToJson(*tr);
+  EXPECT_EQ(j["format"], "sweep.trajectory.v1");
+  for (const char* k : {"robot", "mode", "ee", "joints", "seconds", "points"}) EXPECT_TRUE(j.contains(k)) << k;
+  EXPECT_EQ(j["ee"], "probe_tip");
+  EXPECT_EQ(j["joints"][0], "base_x");
+  EXPECT_EQ(j["joints"][2], "base_yaw");
+  EXPECT_EQ(j["joints"].size(), 9u);
+  double t_prev = -1;
+  for (const auto& p : j["points"]) {
+    for (const char* k : {"t", "q", "waypoint", "pos_err", "ang_err", "limit_violation", "reached"})
+      EXPECT_TRUE(p.contains(k)) << k;
+    EXPECT_GT(p["t"].get<double>(), t_prev);
+    t_prev = p["t"].get<double>();
+    EXPECT_EQ(p["q"].size(), 9u);
+  }
+  const motion::Trajectory back = TrajectoryFromJson(ParseJson(j.dump(), "round trip"));
+  ASSERT_EQ(back.points.size(), tr->points.size());
+  EXPECT_EQ(back.joints, tr->joints);
+  for (std::size_t k = 0; k < back.points.size(); ++k) {
+    EXPECT_EQ(back.points[k].q, tr->points[k].q);
+    EXPECT_EQ(back.points[k].reached, tr->points[k].reached);
+    EXPECT_EQ(back.points[k].why, tr->points[k].why);
+    EXPECT_EQ(back.points[k].waypoint, tr->points[k].waypoint);
+  }
+  EXPECT_THROW((void)TrajectoryFromJson(ParseJson(R"({"format": "sweep.trajectory.v0"})", "x")), Error);
+}
+
+TEST(LoadRobot, PlanarBaseInFrontOfAFixedArm) {
+  if (!std::filesystem::exists(kVendor)) GTEST_SKIP() << "no vendor URDF at " << kVendor;
+  const robot::RobotModel m = LoadRobot(kVendor, "end_effector_link", true);
+  ASSERT_EQ(m.num_joints(), 9);
+  EXPECT_EQ(m.joint_names()[0], "base_x");
+  EXPECT_EQ(m.joint_names()[1], "base_y");
+  EXPECT_EQ(m.joint_names()[2], "base_yaw");
+  EXPECT_EQ(m.joint_names()[3], "joint_1");
+  // A wall in front of the bare arm (its base on the floor): the planar base carries it.
+  const PathInput wall = Wall(0.55, -0.1, 0.1, 0.3, 0.4);
+  const auto tr = PlanTrajectory(m, {wall}, {}, {});
+  ASSERT_TRUE(tr.ok());
+  EXPECT_TRUE(FollowsWithinLimits(m, *tr, {wall}));
+  // The default URDF already names its base joints: --planar-base keeps them.
+  EXPECT_EQ(LoadRobot(kDefault, "", true).num_joints(), 9);
+  EXPECT_THROW(LoadRobot(kDefault, "no_such_link", false), Error);
+}
+
+// The CLI end to end, when sweep-plan has been built next to this test.
+TEST(Cli, SweepPlanTrajectoryExitCodes) {
+  const std::string bin = std::string(SWEEP_BIN_DIR) + "/sweep-plan";
+  if (!std::filesystem::exists(bin)) GTEST_SKIP() << "sweep-plan not built at " << bin;
+  const auto dir = std::filesystem::temp_directory_path() / ("sweep_traj_cli_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  auto write = [&](const std::string& name, const std::string& text) {
+    std::ofstream((dir / name).string()) << text;
+    return (dir / name).string();
+  };
+  auto path_json = [](double z) {
+    Json w = Json::array();
+    for (int i = 0; i < 9; ++i) w.push_back({{"p", {0.95, -0.1 + 0.025 * i, i == 4 ? z : 0.8}}, {"n", {-1, 0, 0}}});
+    return Json{{"format", "sweep.path.v1"}, {"surface", "w"}, {"sensor_width", 0.05}, {"standoff", 0.0},
+                {"waypoints", w}}
+        .dump();
+  };
+  const std::string good = write("good.json", path_json(0.8));
+  const std::string far = write("far.json", path_json(4.0));
+  const std::string notjson = write("bad.json", "{not json");
+  const std::string noturdf = write("bad.urdf", "hello");
+  auto run = [&](const std::string& args) {
+    const std::string cmd = bin + " trajectory " + args + " > " + (dir / "out.json").string() + " 2> " +
+                            (dir / "err.txt").string();
+    const int rc = std::system(cmd.c_str());
+    return WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
+  };
+  EXPECT_EQ(run("--robot " + kDefault + " --ee probe_tip --path " + good), 0);
+  const Json out = LoadJsonFile((dir / "out.json").string());
+  EXPECT_EQ(out["format"], "sweep.trajectory.v1");
+  EXPECT_EQ(out["points"].size(), 9u);
+  EXPECT_EQ(run("--robot " + kDefault + " --path " + good + " --mode trajopt --dt 0.5"), 0);
+  EXPECT_EQ(run("--robot " + kDefault + " --path " + far), 3);
+  EXPECT_EQ(LoadJsonFile((dir / "out.json").string())["points"][4]["reached"], false);
+  EXPECT_EQ(run("--robot " + noturdf + " --path " + good), 2);
+  EXPECT_EQ(run("--robot " + kDefault + " --path " + notjson), 2);
+  EXPECT_EQ(run("--robot " + kDefault + " --ee nope --path " + good), 2);
+  EXPECT_EQ(run("--robot " + kDefault + " --path " + good + " --mode fast"), 2);
+  std::filesystem::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace sweep::planner
