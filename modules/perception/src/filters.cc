@@ -15,7 +15,13 @@ using internal::PointGrid;
 
 PointCloud VoxelDownsample(const PointCloud& cloud, double leaf_m) {
   SWEEP_THROW_UNLESS(std::isfinite(leaf_m) && leaf_m > 0, "voxel down-sampling leaf must be > 0, got {}", leaf_m);
-  const PointGrid grid(cloud.points, nullptr, leaf_m);
+  // Cells are centred on multiples of leaf_m: TSDF surface points lie on voxel grid lines
+  // (multiples of the voxel size), which would otherwise be cell faces, and a centroid rounded
+  // to either side of a face makes down-sampling unstable (a second pass merged 20 % of cells).
+  std::vector<Vec3> shifted(cloud.points.size());
+  const Vec3 half = Vec3::Constant(0.5 * leaf_m);
+  for (std::size_t i = 0; i < shifted.size(); ++i) shifted[i] = cloud.points[i] + half;
+  const PointGrid grid(shifted, nullptr, leaf_m);
   const bool has_n = !cloud.normals.empty(), has_c = !cloud.colors.empty();
   PointCloud out;
   const std::size_t m = grid.num_cells();

@@ -166,13 +166,13 @@ TEST(Filters, VoxelDownsampleOutliersNormalsArea) {
     for (int j = 0; j < 100; ++j) c.points.emplace_back(0.0025 * i, 0.0025 * j, 0.0);  // 25 cm square, 4 pts/cm
   c.points.emplace_back(0.1, 0.1, 0.5);  // an outlier
   const PointCloud d = VoxelDownsample(c, 0.01);
-  EXPECT_EQ(d.size(), 25u * 25u + 1u);
+  EXPECT_EQ(d.size(), 26u * 26u + 1u);  // cells centred on multiples of 1 cm: 0 .. 0.25 m are 26 a side
   const std::vector<int> in = RadiusInliers(d, 0.03, 4);
-  EXPECT_EQ(in.size(), 25u * 25u);
+  EXPECT_EQ(in.size(), 26u * 26u);
   PointCloud f = Subset(d, in);
   EstimateNormals(f, 0.03, Vec3(0, 0, 1));
   for (const Vec3& n : f.normals) ASSERT_GT(n.z(), 0.999);
-  EXPECT_NEAR(SurfaceAreaEstimate(f.points, f.normals, 0.01), 0.0625, 0.004);
+  EXPECT_NEAR(SurfaceAreaEstimate(f.points, f.normals, 0.01), 0.0625, 0.007);  // up to a cell row at the rim
   EXPECT_THROW(VoxelDownsample(c, 0.0), sweep::Error);
   EXPECT_THROW(VoxelDownsample(c, 1e-9), sweep::Error);  // extent / leaf too large: error, not the input back
 }
@@ -238,17 +238,16 @@ TEST(SynthPipeline, PointsOnTheMadeSurfacesAtConfiguredDensity) {
   const double leaf = p.config.downsample_leaf_m, inv = 1.0 / leaf;
   std::set<std::tuple<int, int, int>> cells;
   for (const Vec3& q : p.cloud.points)
-    cells.insert({static_cast<int>(std::floor(q.x() * inv)), static_cast<int>(std::floor(q.y() * inv)),
-                  static_cast<int>(std::floor(q.z() * inv))});
-  EXPECT_GE(cells.size(), 0.999 * p.cloud.size());  // one point per leaf cell (but rounding at cell faces)
-  // ... and no holes: on a seen part of the middle wall panel about one point per leaf^2
-  // (up to two where the surface lies on a cell boundary).
+    cells.insert({static_cast<int>(std::floor(q.x() * inv + 0.5)), static_cast<int>(std::floor(q.y() * inv + 0.5)),
+                  static_cast<int>(std::floor(q.z() * inv + 0.5))});
+  EXPECT_EQ(cells.size(), p.cloud.size());  // one point per leaf cell
+  // ... and no holes: on a seen part of the middle wall panel about one point per leaf^2.
   int wall_pts = 0;
   for (const Vec3& q : p.cloud.points)
     wall_pts += q.x() > -0.3 && q.x() < 0.3 && q.z() > 0.6 && q.z() < 1.0 && std::abs(q.y() - 2.0) < 0.01;
   const double per_cell = wall_pts / (0.6 * 0.4) * leaf * leaf;
   EXPECT_GT(per_cell, 0.85);
-  EXPECT_LT(per_cell, 2.0);
+  EXPECT_LT(per_cell, 1.15);
 }
 
 // Each made object is found as its own segment: the segment holding most of the object's

@@ -7,8 +7,8 @@
 
 namespace sweep::perception {
 
-/// Replaces the points of each occupied cubic cell of edge `leaf_m` (grid anchored at the
-/// origin) by their centroid (normals averaged and re-normalised, colours averaged). Output
+/// Replaces the points of each occupied cubic cell of edge `leaf_m` (cells centred on integer
+/// multiples of leaf_m) by their centroid (normals averaged and re-normalised, colours averaged). Output
 /// order: cells in the order of their first point. Any extent works (64-bit cell keys with
 /// 21 bits per axis; throws sweep::Error when the extent / leaf exceeds 2^21 cells per axis
 /// instead of silently returning the input like PCL's VoxelGrid).
