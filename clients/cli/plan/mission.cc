@@ -30,8 +30,8 @@ Objectives:
            surfaces; the problem is an open-path TSP over those distances.
   total    transit plus each surface's coverage path length, choosing one path variant per
            surface (sweep direction x start corner); entry and exit at the path's two ends
-           (a generalised TSP). Needs the coverage module: not available in this build
-           (exit 2 "objective total needs the coverage module").
+           (a generalised TSP). The variants come from the coverage stage (sweep-plan
+           coverage with --width = sensor_width), each also flown reversed; `exact` only.
 
 Solvers:
   exact       (default) local search incumbent in milliseconds, then Held-Karp (<= 16

@@ -52,6 +52,7 @@ struct Shared {
   ProgressFn progress;
   std::chrono::steady_clock::time_point t0;
   double last_report = -1;
+  CbcModel* cbc = nullptr;  // to end the root cut loop on cancel (no events fire there)
 };
 
 int SiteOf(const MissionModel& m, int v) { return v < 0 ? m.num_sites() : m.variant(v).site; }
@@ -88,6 +89,14 @@ class SubtourCuts : public CglCutGenerator {
   bool needsOptimalBasis() const override { return false; }
 
   void generateCuts(const OsiSolverInterface& si, OsiCuts& cs, const CglTreeInfo /*info*/) override {
+    // On cancel or deadline: keep cutting off subtours of integer points (they must never be
+    // accepted) but stop the fractional separation, so the root cut loop ends (no events fire
+    // there) and the event handler stops CBC at its first node.
+    const bool stopping = sh_->stop.should_stop();
+    if (sh_->cbc && stopping) {
+      sh_->cbc->setMaximumSeconds(1e-3);
+      sh_->cbc->sayEventHappened();
+    }
     const MissionModel& m = *sh_->model;
     const auto& arcs = *sh_->arcs;
     const double* x = si.getColSolution();
@@ -121,7 +130,7 @@ class SubtourCuts : public CglCutGenerator {
       }
     }
     // 2) Fractional: max-flow from the depot to every site; a min cut below 1 is violated.
-    if (added == 0) {
+    if (added == 0 && !stopping) {
       std::vector<char> covered(N, 0), reach;
       for (int t = 0; t < N; ++t) {
         if (covered[t]) continue;
@@ -251,21 +260,25 @@ Expected<SolveResult> SolveBranchAndCut(const MissionModel& m, const Plan& incum
   std::vector<double> obj(ncol), lo(ncol, 0.0), hi(ncol, 1.0);
   const int nrow = N + V + 1;
   std::vector<double> rlo(nrow), rhi(nrow);
-  CoinPackedMatrix A(true, 0, 0);  // column-ordered
-  A.setDimensions(nrow, 0);
   for (int r = 0; r < N; ++r) rlo[r] = rhi[r] = 1.0;
   for (int r = N; r < N + V; ++r) rlo[r] = rhi[r] = 0.0;
   rlo[N + V] = rhi[N + V] = 1.0;
+  // Triplets, built once (appending columns one by one re-allocates quadratically).
+  std::vector<int> ri, ci;
+  std::vector<double> el;
+  ri.reserve(3 * static_cast<std::size_t>(ncol)), ci.reserve(3 * static_cast<std::size_t>(ncol)),
+      el.reserve(3 * static_cast<std::size_t>(ncol));
+  const auto put = [&](int r, int c, double v) { ri.push_back(r), ci.push_back(c), el.push_back(v); };
   for (int a = 0; a < ncol; ++a) {
     const auto [t, h] = arcs[a];
     obj[a] = t < 0 ? m.first(h) : (h < 0 ? 0.0 : m.arc(t, h));
-    std::vector<int> rows;
-    std::vector<double> vals;
-    if (h >= 0) rows.push_back(m.variant(h).site), vals.push_back(1.0), rows.push_back(N + h), vals.push_back(1.0);
-    if (t >= 0) rows.push_back(N + t), vals.push_back(-1.0);
-    else rows.push_back(N + V), vals.push_back(1.0);
-    A.appendCol(static_cast<int>(rows.size()), rows.data(), vals.data());
+    if (h >= 0) put(m.variant(h).site, a, 1.0), put(N + h, a, 1.0);
+    if (t >= 0) put(N + t, a, -1.0);
+    else put(N + V, a, 1.0);
   }
+  CoinPackedMatrix A(true, ri.data(), ci.data(), el.data(), static_cast<CoinBigIndex>(el.size()));
+  A.setDimensions(nrow, ncol);
+  if (stop.should_stop()) return Expected<SolveResult>(Status::kCancelled, "branch-and-cut: stopped before the LP");
   OsiClpSolverInterface solver;
   solver.messageHandler()->setLogLevel(0);
   solver.loadProblem(A, lo.data(), hi.data(), obj.data(), rlo.data(), rhi.data());
@@ -279,6 +292,7 @@ Expected<SolveResult> SolveBranchAndCut(const MissionModel& m, const Plan& incum
   sh.t0 = t0;
 
   CbcModel model(solver);
+  sh.cbc = &model;
   model.setLogLevel(0);
   model.messageHandler()->setLogLevel(0);
   OsiBabSolver bab(4);

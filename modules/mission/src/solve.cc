@@ -58,8 +58,12 @@ Expected<SolveResult> Solve(const MissionModel& m, const SolveOptions& o, const 
   {
     // With an exact phase to follow the local search gets its fraction of the time; without
     // one it may use most of it.
+    // Before Held-Karp or the branch-and-cut the incumbent only seeds the cutoff: a short
+    // search (the exact phase finds the optimum itself) keeps small proofs in milliseconds.
     const double frac = (hk_ok || bc_ok) ? o.local_search_fraction : 0.6;
-    Plan ls = LocalSearch(m, r.plan, o.seed, std::min(frac * o.time_limit_s, hk_ok ? 0.05 : 1e9), stop);
+    const double cap = hk_ok ? 0.05 : bc_ok ? 0.02 + 0.0005 * N : 1e9;
+    const double budget = std::min(frac * o.time_limit_s, cap);
+    Plan ls = FastIlsApplies(m) ? FastIls(m, r.plan, o.seed, budget, stop) : LocalSearch(m, r.plan, o.seed, budget, stop);
     if (m.PlanCost(ls) < r.cost) r.plan = ls, r.cost = m.PlanCost(ls), r.method = "local-search";
     report();
   }
@@ -111,7 +115,9 @@ Expected<SolveResult> Solve(const MissionModel& m, const SolveOptions& o, const 
     }
   } else if (!bc_ok && !stop.should_stop() && r.gap() > o.relative_gap) {
     // Too large for the dense LP: spend what is left improving the incumbent.
-    Plan ls = LocalSearch(m, r.plan, o.seed + 1, 0.8 * stop.deadline.remaining_s(), stop);
+    const double budget = 0.8 * stop.deadline.remaining_s();
+    Plan ls = FastIlsApplies(m) ? FastIls(m, r.plan, o.seed + 1, budget, stop)
+                                : LocalSearch(m, r.plan, o.seed + 1, budget, stop);
     if (m.PlanCost(ls) < r.cost) r.plan = ls, r.cost = m.PlanCost(ls), r.method = "local-search";
   }
   return finish();

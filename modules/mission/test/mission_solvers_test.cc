@@ -147,6 +147,32 @@ TEST(LocalSearch, NeverWorseThanNearestNeighbourAndOftenOptimal) {
   EXPECT_GE(optimal, 25);  // an iterated local search finds most 12-site optima
 }
 
+TEST(FastIls, ValidNeverWorseAndFindsSmallOptima) {
+  int optimal = 0;
+  for (std::uint64_t seed = 1; seed <= 30; ++seed) {
+    const MissionModel m = RandomTransit(9 + static_cast<int>(seed % 6), seed);
+    ASSERT_TRUE(FastIlsApplies(m));
+    const Plan nn = NearestNeighbour(m);
+    const Plan f = FastIls(m, nn, seed, 0.03, StopCondition{});
+    EXPECT_TRUE(m.CheckPlan(f).empty());
+    EXPECT_LE(m.PlanCost(f), m.PlanCost(nn) + 1e-12);
+    auto hk = SolveHeldKarp(m, StopCondition{});
+    EXPECT_GE(m.PlanCost(f), hk->cost - 1e-9);
+    optimal += m.PlanCost(f) <= hk->cost + 1e-9;
+  }
+  EXPECT_GE(optimal, 27);
+  EXPECT_FALSE(FastIlsApplies(RandomGtsp(10, 2, 1)));
+}
+
+TEST(FastIls, LargeInstanceCloseToTheOneTreeBound) {
+  const MissionModel m = RandomTransit(300, 11, 30.0);
+  const Plan f = FastIls(m, NearestNeighbour(m), 1, 0.5, StopCondition{});
+  ASSERT_TRUE(m.CheckPlan(f).empty());
+  const double lb = OneTreeBound(m, m.PlanCost(f), StopCondition{}, 0.5);
+  EXPECT_LE(lb, m.PlanCost(f));
+  EXPECT_LE(m.PlanCost(f), 1.03 * lb);  // Held-Karp bounds are within ~1 % of Euclidean optima
+}
+
 TEST(LocalSearch, GtspVariantsDeterministic) {
   const MissionModel m = RandomGtsp(20, 2, 3);
   const Plan a = LocalSearch(m, NearestNeighbour(m), 5, 0.05, StopCondition{});

@@ -12,6 +12,14 @@
 #include "sweep/geometry/polygon.h"
 #include "sweep/mission/paper_milp.h"
 #include "sweep/mission/solve.h"
+// The coverage stage (planner/coverage.h) provides the `total` objective's path variants; the
+// guard keeps this file building in a tree where that stage has not landed yet.
+#if __has_include("sweep/planner/coverage.h")
+#include "sweep/planner/coverage.h"
+#define SWEEP_MISSION_HAS_COVERAGE 1
+#else
+#define SWEEP_MISSION_HAS_COVERAGE 0
+#endif
 
 namespace sweep::planner {
 
@@ -126,6 +134,87 @@ Expected<MissionResult> PlanExactTransit(const MissionInstance& in, const Missio
   return r;
 }
 
+#if SWEEP_MISSION_HAS_COVERAGE
+// The `total` objective: transit plus each surface's coverage path length, entry and exit at
+// the ends of one of the surface's path variants (direction x start corner, from the coverage
+// stage, each also flown reversed). A generalised TSP: one cluster per surface, one node per
+// (variant, orientation). The bound is proven for that set of variants.
+Expected<MissionResult> PlanExactTotal(const MissionInstance& in, const MissionOptions& opt, const StopCondition& stop,
+                                       const MissionProgressFn& progress,
+                                       const std::vector<std::unique_ptr<geometry::MeshDistanceTree>>& trees,
+                                       MissionResult r) {
+  const int N = static_cast<int>(in.surfaces.size());
+  CoverageOptions co;
+  co.width = in.sensor_width;
+  co.measure = false;
+  mission::ModelData data;
+  data.num_sites = N;
+  struct Node {
+    Vec3 entry, exit;
+    double length;
+    int variant;
+    bool reversed;
+    std::string name;
+  };
+  std::vector<Node> nodes;
+  for (int s = 0; s < N; ++s) {
+    if (stop.should_stop())
+      return Expected<MissionResult>(stop.cancel.cancelled() ? Status::kCancelled : Status::kTimeLimit,
+                                     "stopped while planning the surfaces' coverage path variants");
+    const MissionSurface& surf = in.surfaces[s];
+    std::vector<PathVariant> vs;
+    try {
+      vs = surf.is_mesh ? CoverageVariants(surf.mesh, co) : CoverageVariants(surf.polygon, co);
+    } catch (const Error& e) {
+      throw Error(e.status(), fmt::format("surfaces[{}] (\"{}\"): coverage path variants: {}", s, surf.id, e.what()));
+    }
+    SWEEP_THROW_UNLESS(!vs.empty(), "surfaces[{}] (\"{}\"): the coverage stage returned no path variant", s, surf.id);
+    for (std::size_t k = 0; k < vs.size(); ++k) {
+      // The variant's ends lie on the surface; snap them onto the surface model used for the
+      // re-check (the coverage stage may clean or re-triangulate it).
+      const Vec3 a = trees[s]->Distance(vs[k].start).a, b = trees[s]->Distance(vs[k].end).a;
+      SWEEP_CHECK_MSG(std::isfinite(vs[k].length) && vs[k].length >= 0, "coverage variant length not finite");
+      const int v = static_cast<int>(nodes.size());
+      nodes.push_back({a, b, vs[k].length, static_cast<int>(k), false, vs[k].name});
+      nodes.push_back({b, a, vs[k].length, static_cast<int>(k), true, vs[k].name});
+      data.variants.push_back({s, v + 1, WDist(in.start, a, in.weights), vs[k].length});
+      data.variants.push_back({s, v, WDist(in.start, b, in.weights), vs[k].length});
+    }
+  }
+  const std::size_t V = nodes.size();
+  data.transit.assign(V * V, 0.0);
+  for (std::size_t a = 0; a < V; ++a)
+    for (std::size_t b = 0; b < V; ++b)
+      if (data.variants[a].site != data.variants[b].site)
+        data.transit[a * V + b] = WDist(nodes[a].exit, nodes[b].entry, in.weights);
+  const mission::MissionModel model = mission::MissionModel::Create(std::move(data));
+  mission::SolveOptions so;
+  so.time_limit_s = std::max(1e-3, std::min(opt.time_limit_s, stop.deadline.remaining_s()));
+  so.seed = opt.seed;
+  auto res = mission::Solve(model, so, stop, [&](const mission::SolveProgress& p) {
+    if (progress) progress({p.incumbent, p.lower_bound, p.gap, p.elapsed_s});
+  });
+  if (!res.ok()) return Expected<MissionResult>(res.failure());
+  for (const int v : res->plan) {
+    const Node& n = nodes[v];
+    MissionStep step;
+    step.surface = in.surfaces[model.variant(v).site].id;
+    step.entry = n.entry;
+    step.exit = n.exit;
+    step.path_length = n.length;
+    step.variant = n.variant;
+    step.variant_name = n.name;
+    step.reversed = n.reversed;
+    r.sequence.push_back(step);
+  }
+  r.cost = res->cost;
+  r.lower_bound = res->lower_bound;
+  r.method = res->method;
+  r.bound_method = res->bound_method;
+  return r;
+}
+#endif
+
 Expected<MissionResult> PlanPaperMilp(const MissionInstance& in, const MissionOptions& opt, const StopCondition& stop,
                                       const std::vector<std::unique_ptr<geometry::MeshDistanceTree>>& trees,
                                       MissionResult r) {
@@ -189,20 +278,27 @@ Expected<MissionResult> PlanMission(const MissionInstance& in, const MissionOpti
   StopCondition stop = outer;
   const Deadline own = Deadline::In(opt.time_limit_s);
   if (own.at() < stop.deadline.at()) stop.deadline = own;
-  // The `total` objective needs each surface's coverage path variants (direction x start
-  // corner, with their two ends) from the coverage module, which is not part of this build:
-  // refuse clearly (exit 2) instead of inventing paths.
+#if !SWEEP_MISSION_HAS_COVERAGE
   SWEEP_THROW_UNLESS(in.objective == Objective::kTransit,
                      "objective total needs the coverage module (coverage path variants per surface), which is "
                      "not available in this build; use objective \"transit\"");
+#endif
   const auto trees = BuildTrees(in);
   MissionResult r;
   r.solver = opt.solver;
   r.objective = ToString(in.objective);
   r.start = in.start;
   r.weights = in.weights;
-  Expected<MissionResult> out = opt.solver == "paper-milp" ? PlanPaperMilp(in, opt, stop, trees, r)
-                                                           : PlanExactTransit(in, opt, stop, progress, trees, r);
+  Expected<MissionResult> out = Expected<MissionResult>(Status::kInternal, "no solver ran");
+  if (opt.solver == "paper-milp") {
+    out = PlanPaperMilp(in, opt, stop, trees, r);
+  } else if (in.objective == Objective::kTotal) {
+#if SWEEP_MISSION_HAS_COVERAGE
+    out = PlanExactTotal(in, opt, stop, progress, trees, r);
+#endif
+  } else {
+    out = PlanExactTransit(in, opt, stop, progress, trees, r);
+  }
   if (!out.ok()) return out;
   MissionResult res = std::move(out).value();
   const std::string why = RecheckResult(in, trees, res);

@@ -192,7 +192,7 @@ Json ToJson(const MissionResult& r) {
   Json seq = Json::array();
   for (const MissionStep& s : r.sequence) {
     Json o{{"surface", s.surface}, {"entry", ToJson(s.entry)}, {"exit", ToJson(s.exit)}, {"path_length", s.path_length}};
-    if (s.variant >= 0) o["variant"] = s.variant;
+    if (s.variant >= 0) o["variant"] = s.variant, o["variant_name"] = s.variant_name, o["reversed"] = s.reversed;
     seq.push_back(o);
   }
   Json j{{"format", "sweep.mission_result.v1"},
@@ -246,6 +246,8 @@ MissionResult MissionResultFromJson(const Json& j) {
     st.exit = Vec3FromJson(s["exit"], where + ".exit");
     st.path_length = NumberField(s, "path_length", where, 0.0);
     if (s.contains("variant") && s["variant"].is_number_integer()) st.variant = s["variant"].get<int>();
+    if (s.contains("variant_name") && s["variant_name"].is_string()) st.variant_name = s["variant_name"].get<std::string>();
+    if (s.contains("reversed") && s["reversed"].is_boolean()) st.reversed = s["reversed"].get<bool>();
     r.sequence.push_back(st);
   }
   return r;

@@ -13,6 +13,12 @@
 #include "sweep/core/check.h"
 #include "sweep/geometry/distance.h"
 #include "sweep/geometry/polygon.h"
+#if __has_include("sweep/planner/coverage.h")
+#include "sweep/planner/coverage.h"
+#define SWEEP_MISSION_HAS_COVERAGE 1
+#else
+#define SWEEP_MISSION_HAS_COVERAGE 0
+#endif
 #include "sweep/planner/mission.h"
 
 namespace sweep::planner {
@@ -327,22 +333,104 @@ TEST(MissionInput, FilesNameThemselvesIncludingOverflowingNumbers) {
   std::filesystem::remove_all(dir);
 }
 
-TEST(MissionInput, BadOptionsAndTotalObjective) {
+#if SWEEP_MISSION_HAS_COVERAGE
+// Independent optimum of `total`: every order, and for each order a layered DP over the
+// (variant, orientation) choices of the coverage stage's variants.
+double BruteForceTotal(const MissionInstance& in) {
+  const int n = static_cast<int>(in.surfaces.size());
+  CoverageOptions co;
+  co.width = in.sensor_width;
+  struct End { Vec3 in, out; double len; };
+  std::vector<std::vector<End>> ends(n);
+  for (int i = 0; i < n; ++i)
+    for (const PathVariant& v : CoverageVariants(in.surfaces[i].polygon, co)) {
+      ends[i].push_back({v.start, v.end, v.length});
+      ends[i].push_back({v.end, v.start, v.length});
+    }
+  std::vector<int> p(n);
+  std::iota(p.begin(), p.end(), 0);
+  double best = 1e300;
+  do {
+    std::vector<double> dp;
+    for (const End& e : ends[p[0]]) dp.push_back(WDist(in.start, e.in, in.weights) + e.len);
+    for (int k = 1; k < n; ++k) {
+      std::vector<double> nx;
+      for (const End& e : ends[p[k]]) {
+        double c = 1e300;
+        for (std::size_t a = 0; a < dp.size(); ++a)
+          c = std::min(c, dp[a] + WDist(ends[p[k - 1]][a].out, e.in, in.weights) + e.len);
+        nx.push_back(c);
+      }
+      dp.swap(nx);
+    }
+    best = std::min(best, *std::min_element(dp.begin(), dp.end()));
+  } while (std::next_permutation(p.begin(), p.end()));
+  return best;
+}
+
+TEST(MissionTotal, ExactMatchesBruteForceOverOrdersAndVariants) {
+  for (std::uint64_t seed = 1; seed <= 12; ++seed) {
+    MissionInstance in = RandomInstance(1 + static_cast<int>(seed % 4), 300 + seed);
+    in.objective = Objective::kTotal;
+    in.sensor_width = 0.1;
+    if (seed % 3 == 0) in.weights = Vec3(1, 1, 4);
+    const MissionResult r = Plan(in);
+    ASSERT_TRUE(ValidResult(in, r)) << "seed " << seed;
+    EXPECT_EQ(r.objective, "total");
+    EXPECT_EQ(r.status, "optimal") << "seed " << seed;
+    EXPECT_NEAR(r.cost, BruteForceTotal(in), 1e-7 * (1 + r.cost)) << "seed " << seed;
+    for (const MissionStep& st : r.sequence) {
+      EXPECT_GT(st.path_length, 0.0);
+      EXPECT_GE(st.variant, 0);
+    }
+    // DESIGN.md: cheapest sweep per surface + the optimal transit-only path bounds it below.
+    MissionInstance tr = in;
+    tr.objective = Objective::kTransit;
+    double min_len = 0;
+    CoverageOptions co;
+    co.width = in.sensor_width;
+    for (const auto& s : in.surfaces) {
+      double m = 1e300;
+      for (const PathVariant& v : CoverageVariants(s.polygon, co)) m = std::min(m, v.length);
+      min_len += m;
+    }
+    EXPECT_GE(r.cost, Plan(tr).cost + min_len - 1e-9) << "seed " << seed;
+  }
+}
+
+TEST(MissionTotal, BranchAndCutSizeIsConsistent) {
+  MissionInstance in = RandomInstance(14, 77);
+  in.objective = Objective::kTotal;
+  in.sensor_width = 0.1;
+  const MissionResult r = Plan(in, "exact", 20.0);
+  ASSERT_TRUE(ValidResult(in, r));
+  EXPECT_LE(r.gap, 0.01) << r.method << "/" << r.bound_method;
   MissionOptions o;
-  o.time_limit_s = -1;
-  EXPECT_THROW(o.Validate(), Error);
-  o.time_limit_s = 1;
-  o.solver = "gurobi";
-  EXPECT_THROW(o.Validate(), Error);
+  o.solver = "paper-milp";
+  EXPECT_THROW((void)PlanMission(in, o, StopCondition{}), Error);  // the paper's MILP is transit only
+}
+#else
+TEST(MissionTotal, RefusedWithoutTheCoverageModule) {
   MissionInstance in = RandomInstance(3, 1);
   in.objective = Objective::kTotal;
   try {
     (void)PlanMission(in, MissionOptions{}, StopCondition{});
     ADD_FAILURE() << "total accepted";
   } catch (const Error& e) {
-    EXPECT_EQ(e.status(), Status::kInvalidArgument);
     EXPECT_NE(std::string(e.what()).find("objective total needs the coverage module"), std::string::npos) << e.what();
   }
+}
+#endif
+
+TEST(MissionInput, BadOptions) {
+  MissionOptions o;
+  o.time_limit_s = -1;
+  EXPECT_THROW(o.Validate(), Error);
+  o.time_limit_s = 1;
+  o.solver = "gurobi";
+  EXPECT_THROW(o.Validate(), Error);
+  EXPECT_THROW(MissionInstanceFromJson(ParseJson(R"({"start": [0,0,0], "sensor_width": 0,
+      "surfaces": [{"id": "a", "polygon": [[0,0,0],[1,0,0],[1,1,0]]}]})", "t"), ""), Error);
 }
 
 TEST(MissionJson, ResultRoundTripAndInstanceRoundTrip) {

@@ -79,6 +79,14 @@ Plan NearestNeighbour(const MissionModel& model);
 /// than `initial`.
 Plan LocalSearch(const MissionModel& model, const Plan& initial, std::uint64_t seed,
                  double max_seconds, const StopCondition& stop);
+/// True when FastIls applies: one variant per site, symmetric transit, no in-site cost, N >= 8.
+bool FastIlsApplies(const MissionModel& model);
+/// Iterated 2-opt + Or-opt with 10 nearest-neighbour candidate lists and don't-look bits,
+/// kicked by segment-local double bridges (Bentley, ORSA J. Computing 1992; Martin, Otto,
+/// Felten 1991): the incumbent for large transit instances. Requires FastIlsApplies(model).
+/// Deterministic for a seed up to the time limit; never returns a plan worse than `initial`.
+Plan FastIls(const MissionModel& model, const Plan& initial, std::uint64_t seed, double max_seconds,
+             const StopCondition& stop);
 /// Given the site order of `plan`, chooses the cost-minimal variant of every site (layered DP).
 Plan OptimalVariants(const MissionModel& model, const Plan& plan);
 

@@ -57,6 +57,8 @@ struct MissionStep {
   geometry::Vec3 entry = geometry::Vec3::Zero(), exit = geometry::Vec3::Zero();
   double path_length = 0;
   int variant = -1;  ///< index of the coverage variant used (`total`), -1 for `transit`
+  std::string variant_name;  ///< its name from the coverage stage ("dir<deg>deg-<corner>"), `total` only
+  bool reversed = false;     ///< `total`: the variant is flown from its end to its start
 };
 
 struct MissionResult {
@@ -97,8 +99,9 @@ using MissionProgressFn = std::function<void(const MissionProgress&)>;
 ///  - "paper-milp": the paper's MILP (mission/paper_milp.h), `transit` and polygons only;
 ///    its cost is recomputed as the true weighted distance of its points (snapped onto the
 ///    real surfaces), its bound is CBC's bound of the linearised MILP (a valid lower bound).
-/// Objective `total` is not available yet (it needs the coverage module's path variants):
-/// throws sweep::Error (kInvalidArgument) "objective total needs the coverage module ...".
+/// Objective `total` (exact only): each surface's path variants from planner::CoverageVariants
+/// (sensor_width lanes; each variant also flown reversed), a generalised TSP over them; the
+/// bound is proven for that set of variants. Coverage errors name the surface.
 /// Every plan is re-checked (each surface once, entry/exit on their surfaces within 1e-6 m,
 /// cost recomputed from the sequence) before it is returned; a plan failing it is kInternal.
 /// Throws sweep::Error for bad input (instance or options). Returns kTimeLimit / kCancelled
