@@ -10,6 +10,7 @@
 #include <queue>
 
 #include "sweep/core/check.h"
+#include "sweep/core/log.h"
 #include "sweep/coverage/coverage.h"
 #include "sweep/geometry/polygon.h"
 
@@ -184,7 +185,8 @@ struct DirectionPlan {
 
 // Lane positions along the sweep frame's y so that neighbouring lanes are at most `s3` apart
 // on the surface: y -> t(y) = integral of the band-wise max cross stretch.
-std::vector<double> PlaceLanes(const SurfaceMap& map, const DirectionPlan& d, double s3, double ymin, double ymax) {
+std::vector<double> PlaceLanes(const SurfaceMap& map, const DirectionPlan& d, double s3, double ymin, double ymax,
+                               bool correct) {
   const double H = ymax - ymin;
   const int nb = std::clamp(static_cast<int>(std::ceil(H / (s3 / 8))), 16, 20000);
   const double hb = H / nb;
@@ -198,7 +200,7 @@ std::vector<double> PlaceLanes(const SurfaceMap& map, const DirectionPlan& d, do
       lo = std::min(lo, y);
       hi = std::max(hi, y);
     }
-    const double st = map.CrossStretch(f, dperp_uv);
+    const double st = correct ? map.CrossStretch(f, dperp_uv) : 1.0;
     if (!std::isfinite(st)) continue;  // degenerate in the plane: carries no area
     const int b0 = std::clamp(static_cast<int>((lo - ymin) / hb), 0, nb - 1);
     const int b1 = std::clamp(static_cast<int>((hi - ymin) / hb), 0, nb - 1);
@@ -220,7 +222,7 @@ std::vector<double> PlaceLanes(const SurfaceMap& map, const DirectionPlan& d, do
   return ys;
 }
 
-DirectionPlan BuildDirection(const SurfaceMap& map, const Polygon2& poly, double theta, double s3) {
+DirectionPlan BuildDirection(const SurfaceMap& map, const Polygon2& poly, double theta, double s3, bool correct) {
   DirectionPlan d;
   d.theta = theta;
   d.c = std::cos(theta);
@@ -235,7 +237,7 @@ DirectionPlan BuildDirection(const SurfaceMap& map, const Polygon2& poly, double
     ymin = std::min(ymin, p.y());
     ymax = std::max(ymax, p.y());
   }
-  d.lane_y = PlaceLanes(map, d, s3, ymin, ymax);
+  d.lane_y = PlaceLanes(map, d, s3, ymin, ymax, correct);
   const int nl = static_cast<int>(d.lane_y.size());
   d.lanes.resize(nl);
   for (int k = 0; k < nl; ++k) {
@@ -617,7 +619,7 @@ SweepPlan PlanSweep(const SurfaceMap& map, const SweepOptions& o) {
   std::vector<DirectionPlan> dirs;
   std::vector<Scored> scored;
   for (double theta : CandidateDirections(poly, o.max_directions)) {
-    dirs.push_back(BuildDirection(map, poly, theta, s3));
+    dirs.push_back(BuildDirection(map, poly, theta, s3, o.correct_distortion));
     const DirectionPlan& d = dirs.back();
     const int C = static_cast<int>(d.cells.size());
     std::map<std::string, Candidate> best_per_corner;
@@ -634,6 +636,8 @@ SweepPlan PlanSweep(const SurfaceMap& map, const SweepOptions& o) {
       for (int v = 0; v < 4; ++v) consider(OrderCells(d, v));  // cell 0 (the lowest) in each variant
     }
     for (auto& [corner, c] : best_per_corner) {
+      log::Debug("sweep candidate: direction {:.1f} deg, corner {}, {} cells, {} lanes, plane length {:.4f}",
+                 theta * 180 / kPi, corner, C, d.lane_y.size(), c.cost);
       scored.push_back({c.cost, static_cast<int>(dirs.size()) - 1, c, corner});
     }
   }

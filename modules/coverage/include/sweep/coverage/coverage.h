@@ -24,6 +24,9 @@ struct SweepOptions {
   double max_step_fraction = 0.45;  ///< waypoints at most this x w apart in 3D (contract: <= 0.5)
   int max_directions = 6;         ///< sweep directions tried (longest polygon edge directions + principal axes)
   int max_variants = 4;           ///< path variants kept (direction x start corner)
+  /// true: lane spacing in the plane corrected by the map's measured distortion so lanes stay
+  /// w (1 - overlap) apart on the 3D surface; false: the paper's spacing (w in the plane).
+  bool correct_distortion = true;
   std::vector<std::string> Validate() const;
 };
 

@@ -1,0 +1,106 @@
+#pragma once
+// Coverage path of one surface (CONTRACTS.md section 5, sweep.path.v1): the surface model
+// (surface module) and the boustrophedon path and measure (coverage module) wired together.
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "sweep/coverage/coverage.h"
+#include "sweep/geometry/surface_map.h"
+#include "sweep/geometry/types.h"
+#include "sweep/planner/json_util.h"
+
+namespace sweep::planner {
+
+/// Options of a coverage plan (SI units).
+struct CoverageOptions {
+  double width = 0.05;      ///< sensor footprint width w (m): covered within w/2 of the path
+  double overlap = 0.0;     ///< fraction of w neighbouring lanes overlap, [0, 1)
+  double standoff = 0.0;    ///< tool tip at p + standoff n (m), >= 0
+  /// "default" (hinge unfolding / LSCM, lanes spaced by the measured distortion) or "paper"
+  /// (the paper's projection flattening and lanes w apart in its plane, for comparison)
+  std::string flattening = "default";
+  std::uint64_t seed = 1;   ///< coverage-measure sampling seed
+  double samples_per_m2 = 1e6;  ///< coverage-measure sample density (1e6: ~1 mm spacing)
+  int max_samples = 2000000;
+  std::optional<geometry::Vec3> viewpoint;  ///< open surfaces: normals towards this point (e.g. the camera)
+  bool measure = true;      ///< false: skip the coverage measure (coverage, max_gap, ... stay 0)
+  /// Every problem at once (empty when valid).
+  std::vector<std::string> Validate() const;
+};
+
+/// One waypoint: p on the surface (world frame, m), n the unit normal out of the material.
+struct Waypoint {
+  geometry::Vec3 p, n;
+};
+
+/// A path variant (sweep direction x start corner) for mission planning's `total` objective:
+/// the path runs from `start` to `end` with 3D length `length`; it may also be flown reversed
+/// (from `end` to `start`) at the same length.
+struct PathVariant {
+  std::string name;            ///< "dir<deg>deg-<corner>" of the first (largest) chart
+  double length = 0;           ///< 3D length of the whole path (m)
+  geometry::Vec3 start = geometry::Vec3::Zero(), end = geometry::Vec3::Zero();  ///< on the surface (W, m)
+};
+
+/// sweep.path.v1 plus diagnostics. variants[0] is the returned path (waypoints).
+struct CoveragePath {
+  std::string surface;
+  double sensor_width = 0, standoff = 0, length = 0, area = 0, coverage = 0, coverage_paper = 0, max_gap = 0,
+         seconds = 0;
+  std::vector<Waypoint> waypoints;
+  std::vector<PathVariant> variants;
+  // extra fields
+  double overlap = 0;
+  double length_ratio = 0;      ///< length / (area / sensor_width)
+  double mean_passes = 0;       ///< mean distinct passes over covered samples
+  double multi_pass_fraction = 0;
+  std::string flattening;       ///< method used: hinge, lscm, paper, plane
+  std::string surface_kind;     ///< disk, tube, closed, polygon
+  double max_stretch = 1, min_stretch = 1;  ///< extreme singular values of the flattening's d p3 / d uv
+  int cells = 0, lanes = 0, samples = 0;
+  int charts = 1;               ///< flattened charts the surface was split into
+};
+
+/// What PlanCoverage saw and built, for pictures and tests.
+struct CoverageDiagnostics {
+  std::vector<geometry::SurfaceMap> maps;    ///< the flattened, cut charts (largest first)
+  std::vector<coverage::SweepPlan> plans;    ///< one per chart
+  geometry::TriangleMesh surface;            ///< the true (cleaned, oriented, uncut) surface the measure samples
+  std::vector<coverage::PathPoint> path;     ///< the path's points (uv and lane valid on chart paths only)
+  coverage::CoverageReport report;
+};
+
+/// Coverage path of a triangle mesh (cleaned, oriented, cut into a disk, flattened).
+/// Throws sweep::Error: kInvalidArgument for invalid options, an empty/invalid mesh, a width
+/// larger than the surface (its bounding-box diagonal), genus > 0 or non-manifold surfaces.
+CoveragePath PlanCoverage(const geometry::TriangleMesh& mesh, const std::string& name, const CoverageOptions& options,
+                          CoverageDiagnostics* diagnostics = nullptr);
+/// Coverage path of a planar polygon with holes (validated: see geometry::ValidatePolygon3).
+CoveragePath PlanCoverage(const geometry::Polygon3& polygon, const std::string& name, const CoverageOptions& options,
+                          CoverageDiagnostics* diagnostics = nullptr);
+/// Coverage path of a selected point cloud (meshed first: surface::MeshPointCloud).
+CoveragePath PlanCoverageFromCloud(const geometry::PointCloud& cloud, const std::string& name,
+                                   const CoverageOptions& options, CoverageDiagnostics* diagnostics = nullptr);
+/// Dispatch on the file: .obj/.stl/.ply with faces -> mesh, .pcd/.ply without faces -> cloud,
+/// .json -> polygon. The surface name is the file's stem.
+CoveragePath PlanCoverageFile(const std::string& path, const CoverageOptions& options,
+                              CoverageDiagnostics* diagnostics = nullptr);
+
+/// Path variants for mission planning's `total` objective (CONTRACTS.md section 4): the
+/// few best (sweep direction x start corner) of the surface, shortest first, each with its
+/// two end points on the surface and its 3D length; each may also be flown reversed at the
+/// same length. Same surface model and sweep as PlanCoverage, without the coverage measure.
+/// Throws sweep::Error like PlanCoverage.
+std::vector<PathVariant> CoverageVariants(const geometry::TriangleMesh& mesh, const CoverageOptions& options);
+std::vector<PathVariant> CoverageVariants(const geometry::Polygon3& polygon, const CoverageOptions& options);
+
+/// sweep.path.v1 exactly per CONTRACTS.md section 5, plus "coverage_paper", "variants",
+/// "overlap" and the other extra fields.
+Json ToJson(const CoveragePath& path);
+/// Parses sweep.path.v1 (extra fields optional); throws sweep::Error naming the field.
+CoveragePath CoveragePathFromJson(const Json& j);
+
+}  // namespace sweep::planner

@@ -1,0 +1,443 @@
+#include "sweep/planner/coverage.h"
+
+#include <Eigen/Geometry>
+
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <optional>
+#include <queue>
+
+#include "sweep/core/check.h"
+#include "sweep/geometry/mesh_io.h"
+#include "sweep/geometry/polygon.h"
+#include "sweep/surface/surface.h"
+
+namespace sweep::planner {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+void CheckOptions(const CoverageOptions& o) {
+  const auto problems = o.Validate();
+  SWEEP_THROW_UNLESS(problems.empty(), "coverage options: {}", fmt::join(problems, "; "));
+}
+
+void CheckWidthFits(const geometry::TriangleMesh& m, double width, const std::string& name) {
+  Eigen::AlignedBox3d box;
+  for (const auto& v : m.vertices) box.extend(v);
+  const double diag = box.diagonal().norm();
+  SWEEP_THROW_UNLESS(width <= diag, "{}: sensor width {} m is larger than the surface (extent {:.4g} m)", name, width,
+                     diag);
+}
+
+// Shortest path along the edges of the true surface between two surface points (Dijkstra
+// from the vertex nearest to a to the vertex nearest to b): transitions between charts stay on
+// the surface instead of cutting through the material.
+class SurfaceRouter {
+ public:
+  explicit SurfaceRouter(const geometry::TriangleMesh& m) : m_(m), adj_(m.vertices.size()) {
+    for (const auto& f : m.faces) {
+      for (int k = 0; k < 3; ++k) {
+        adj_[f[k]].push_back(f[(k + 1) % 3]);
+        adj_[f[(k + 1) % 3]].push_back(f[k]);
+      }
+    }
+    normals_ = m.vertex_normals.size() == m.vertices.size() ? m.vertex_normals : geometry::ComputeVertexNormals(m);
+  }
+  int Nearest(const geometry::Vec3& p) const {
+    int best = 0;
+    double bd = std::numeric_limits<double>::infinity();
+    for (int i = 0; i < static_cast<int>(m_.vertices.size()); ++i) {
+      const double d = (m_.vertices[i] - p).squaredNorm();
+      if (d < bd) {
+        bd = d;
+        best = i;
+      }
+    }
+    return best;
+  }
+  // Interior points of the route from a to b (vertex positions and normals).
+  std::vector<coverage::PathPoint> Route(const geometry::Vec3& a, const geometry::Vec3& b) const {
+    const int s = Nearest(a), t = Nearest(b);
+    std::vector<coverage::PathPoint> out;
+    if (s == t) return out;
+    const int n = static_cast<int>(m_.vertices.size());
+    std::vector<double> dist(n, std::numeric_limits<double>::infinity());
+    std::vector<int> prev(n, -1);
+    using Item = std::pair<double, int>;
+    std::priority_queue<Item, std::vector<Item>, std::greater<>> pq;
+    dist[s] = 0;
+    pq.push({0, s});
+    while (!pq.empty()) {
+      auto [d, v] = pq.top();
+      pq.pop();
+      if (d > dist[v]) continue;
+      if (v == t) break;
+      for (int w : adj_[v]) {
+        const double nd = d + (m_.vertices[v] - m_.vertices[w]).norm();
+        if (nd < dist[w]) {
+          dist[w] = nd;
+          prev[w] = v;
+          pq.push({nd, w});
+        }
+      }
+    }
+    if (prev[t] < 0) return out;  // not connected (cannot happen after clean-up): straight
+    std::vector<int> verts{t};
+    while (verts.back() != s) verts.push_back(prev[verts.back()]);
+    std::reverse(verts.begin(), verts.end());
+    for (int v : verts) {
+      coverage::PathPoint pp;
+      pp.p = m_.vertices[v];
+      pp.n = normals_[v];
+      out.push_back(pp);
+    }
+    return out;
+  }
+
+ private:
+  const geometry::TriangleMesh& m_;
+  std::vector<std::vector<int>> adj_;
+  std::vector<geometry::Vec3> normals_;
+};
+
+// Appends `pts` to `path`, inserting points so that consecutive ones are at most max_step apart.
+void AppendResampled(std::vector<coverage::PathPoint>& path, const std::vector<coverage::PathPoint>& pts,
+                     double max_step) {
+  for (const auto& q : pts) {
+    if (!path.empty()) {
+      const coverage::PathPoint& last = path.back();
+      const double d = (q.p - last.p).norm();
+      if (d < 1e-12) continue;
+      const int k = static_cast<int>(std::ceil(d / max_step - 1e-9));
+      for (int i = 1; i < k; ++i) {
+        const double t = static_cast<double>(i) / k;
+        coverage::PathPoint m;
+        m.p = last.p + t * (q.p - last.p);
+        const geometry::Vec3 n = (1 - t) * last.n + t * q.n;
+        m.n = n.norm() > 1e-12 ? geometry::Vec3(n.normalized()) : q.n;
+        m.lane = -1;
+        path.push_back(m);
+      }
+    }
+    path.push_back(q);
+  }
+}
+
+double PolylineLength(const std::vector<coverage::PathPoint>& pts) {
+  double l = 0;
+  for (std::size_t i = 1; i < pts.size(); ++i) l += (pts[i].p - pts[i - 1].p).norm();
+  return l;
+}
+
+struct Combined {
+  std::string name;
+  std::vector<coverage::PathPoint> points;
+  double length = 0;
+  std::vector<std::vector<geometry::Vec3>> lanes3d;
+  std::vector<std::pair<int, int>> adjacent;
+};
+
+// The whole path: chart 0 in its variant `first`, then greedily the nearest unvisited chart's
+// variant (either direction), joined by routes on the true surface.
+Combined Combine(const std::vector<coverage::SweepPlan>& plans, int first, const SurfaceRouter* router,
+                 double max_step) {
+  Combined c;
+  std::vector<char> used(plans.size(), 0);
+  auto add_chart = [&](std::size_t ci, int v, bool reversed) {
+    used[ci] = 1;
+    std::vector<coverage::PathPoint> pts = plans[ci].variants[v].points;
+    if (reversed) std::reverse(pts.begin(), pts.end());
+    for (auto& p : pts) p.lane = -1;  // lane ids are per chart
+    if (!c.points.empty() && router) AppendResampled(c.points, router->Route(c.points.back().p, pts.front().p), max_step);
+    AppendResampled(c.points, pts, max_step);
+    // the paper measure's lanes and neighbours (those of the chart's best variant)
+    const int off = static_cast<int>(c.lanes3d.size());
+    for (const auto& l : plans[ci].lanes3d) c.lanes3d.push_back(l);
+    for (const auto& [x, y] : plans[ci].adjacent_lanes) c.adjacent.push_back({x + off, y + off});
+  };
+  c.name = plans[0].variants[first].name;
+  add_chart(0, first, false);
+  for (std::size_t step = 1; step < plans.size(); ++step) {
+    double bd = std::numeric_limits<double>::infinity();
+    std::size_t bc = 0;
+    int bv = 0;
+    bool brev = false;
+    for (std::size_t ci = 0; ci < plans.size(); ++ci) {
+      if (used[ci]) continue;
+      for (int v = 0; v < static_cast<int>(plans[ci].variants.size()); ++v) {
+        const auto& pts = plans[ci].variants[v].points;
+        for (bool rev : {false, true}) {
+          const double d = (c.points.back().p - (rev ? pts.back().p : pts.front().p)).norm();
+          if (d < bd) {
+            bd = d;
+            bc = ci;
+            bv = v;
+            brev = rev;
+          }
+        }
+      }
+    }
+    add_chart(bc, bv, brev);
+  }
+  c.length = PolylineLength(c.points);
+  return c;
+}
+
+// Path, measures and JSON fields from the flattened charts of a surface.
+CoveragePath Finish(const std::vector<const geometry::SurfaceMap*>& maps, const geometry::TriangleMesh& truth,
+                    const std::string& name, const std::string& kind, const std::string& flattening,
+                    const CoverageOptions& o, Clock::time_point t0, CoverageDiagnostics* diag) {
+  coverage::SweepOptions so;
+  so.width_m = o.width;
+  so.overlap = o.overlap;
+  // The paper's pipeline spaces lanes by w in its flattened plane (no distortion correction).
+  so.correct_distortion = o.flattening != "paper";
+  std::vector<coverage::SweepPlan> plans;
+  for (const auto* m : maps) plans.push_back(coverage::PlanSweep(*m, so));
+  const double max_step = so.max_step_fraction * o.width;
+  std::optional<SurfaceRouter> router;
+  if (plans.size() > 1) router.emplace(truth);
+  std::vector<Combined> combos;
+  for (int v = 0; v < static_cast<int>(plans[0].variants.size()); ++v) {
+    combos.push_back(Combine(plans, v, router ? &*router : nullptr, max_step));
+  }
+  std::stable_sort(combos.begin(), combos.end(), [](const Combined& a, const Combined& b) { return a.length < b.length; });
+  const Combined& best = combos.front();
+
+  CoveragePath out;
+  out.surface = name;
+  out.sensor_width = o.width;
+  out.standoff = o.standoff;
+  out.overlap = o.overlap;
+  out.length = best.length;
+  out.area = geometry::MeshArea(truth);
+  out.length_ratio = out.length / (out.area / o.width);
+  out.coverage_paper = coverage::PaperCoverage(best.lanes3d, best.adjacent, o.width);
+  coverage::CoverageReport rep;
+  if (o.measure) {
+    std::vector<geometry::Vec3> poly;
+    poly.reserve(best.points.size());
+    for (const auto& p : best.points) poly.push_back(p.p);
+    coverage::MeasureOptions mo;
+    mo.width_m = o.width;
+    mo.seed = o.seed;
+    mo.samples_per_m2 = o.samples_per_m2;
+    mo.max_samples = o.max_samples;
+    mo.min_samples = std::min(mo.min_samples, o.max_samples);
+    rep = coverage::MeasureCoverage(truth, poly, mo);
+    out.coverage = rep.coverage;
+    out.max_gap = rep.max_gap_m;
+    out.mean_passes = rep.mean_passes;
+    out.multi_pass_fraction = rep.multi_pass_fraction;
+    out.samples = rep.samples;
+  }
+  out.flattening = flattening;
+  out.surface_kind = kind;
+  out.charts = static_cast<int>(plans.size());
+  out.min_stretch = std::numeric_limits<double>::infinity();
+  out.max_stretch = 0;
+  for (const auto* m : maps) {
+    for (const auto& s : m->stretch()) {
+      if (!std::isfinite(s.sigma_max)) continue;
+      out.min_stretch = std::min(out.min_stretch, s.sigma_min);
+      out.max_stretch = std::max(out.max_stretch, s.sigma_max);
+    }
+  }
+  for (const auto& p : plans) {
+    out.cells += p.cells;
+    out.lanes += p.lanes;
+  }
+  for (const auto& p : best.points) out.waypoints.push_back({p.p, p.n});
+  for (const auto& c : combos) {
+    if (static_cast<int>(out.variants.size()) >= so.max_variants) break;
+    out.variants.push_back({c.name, c.length, c.points.front().p, c.points.back().p});
+  }
+  out.seconds = std::chrono::duration<double>(Clock::now() - t0).count();
+  if (diag) {
+    diag->maps.clear();
+    for (const auto* m : maps) diag->maps.push_back(*m);
+    diag->surface = truth;
+    diag->path = best.points;
+    diag->plans = std::move(plans);
+    diag->report = std::move(rep);
+  }
+  return out;
+}
+
+}  // namespace
+
+std::vector<std::string> CoverageOptions::Validate() const {
+  std::vector<std::string> e;
+  if (!(width > 0 && std::isfinite(width))) e.push_back(fmt::format("sensor width must be > 0, got {}", width));
+  if (!(overlap >= 0 && overlap < 1)) e.push_back(fmt::format("overlap must be in [0, 1), got {}", overlap));
+  if (!(standoff >= 0 && std::isfinite(standoff))) e.push_back(fmt::format("standoff must be >= 0, got {}", standoff));
+  if (flattening != "default" && flattening != "paper") {
+    e.push_back(fmt::format("flattening must be 'default' or 'paper', got '{}'", flattening));
+  }
+  if (!(samples_per_m2 > 0)) e.push_back(fmt::format("samples_per_m2 must be > 0, got {}", samples_per_m2));
+  if (max_samples < 100) e.push_back(fmt::format("max_samples must be >= 100, got {}", max_samples));
+  if (viewpoint && !viewpoint->allFinite()) e.push_back("viewpoint must be finite");
+  return e;
+}
+
+CoveragePath PlanCoverage(const geometry::TriangleMesh& mesh, const std::string& name, const CoverageOptions& o,
+                          CoverageDiagnostics* diag) {
+  const auto t0 = Clock::now();
+  CheckOptions(o);
+  geometry::ValidateMesh(mesh, name);
+  CheckWidthFits(mesh, o.width, name);
+  surface::SurfaceOptions so;
+  so.flatten.method = o.flattening;
+  so.orient.viewpoint = o.viewpoint;
+  const surface::PreparedSurface s = surface::PrepareSurface(mesh, so);
+  std::vector<const geometry::SurfaceMap*> maps;
+  std::string methods;
+  for (const auto& c : s.charts) {
+    maps.push_back(&c.map);
+    if (methods.find(c.flatten.method) == std::string::npos) methods += (methods.empty() ? "" : "+") + c.flatten.method;
+  }
+  return Finish(maps, s.surface, name, s.split ? s.topology.kind + " (split)" : s.topology.kind, methods, o, t0,
+                diag);
+}
+
+CoveragePath PlanCoverage(const geometry::Polygon3& polygon, const std::string& name, const CoverageOptions& o,
+                          CoverageDiagnostics* diag) {
+  const auto t0 = Clock::now();
+  CheckOptions(o);
+  const geometry::PlaneFrame f = geometry::ValidatePolygon3(polygon, name);
+  geometry::TriangleMesh mesh = geometry::TriangulatePolygon3(polygon, name);
+  CheckWidthFits(mesh, o.width, name);
+  // A plane polygon is its own flattening: the plane frame is an isometry (the paper's
+  // projection method gives the same map on a plane, so both options use it).
+  std::vector<geometry::Vec2> uv;
+  for (const auto& v : mesh.vertices) uv.push_back(f.To2(v));
+  const geometry::SurfaceMap map(mesh, std::move(uv), "plane");
+  return Finish({&map}, mesh, name, "polygon", "plane", o, t0, diag);
+}
+
+CoveragePath PlanCoverageFromCloud(const geometry::PointCloud& cloud, const std::string& name,
+                                   const CoverageOptions& o, CoverageDiagnostics* diag) {
+  CheckOptions(o);
+  const geometry::TriangleMesh mesh = surface::MeshPointCloud(cloud, surface::MeshingOptions{});
+  return PlanCoverage(mesh, name, o, diag);
+}
+
+CoveragePath PlanCoverageFile(const std::string& path, const CoverageOptions& o, CoverageDiagnostics* diag) {
+  std::string stem = path.substr(path.find_last_of('/') == std::string::npos ? 0 : path.find_last_of('/') + 1);
+  std::string ext;
+  if (const auto dot = stem.find_last_of('.'); dot != std::string::npos) {
+    ext = stem.substr(dot + 1);
+    stem = stem.substr(0, dot);
+  }
+  for (auto& ch : ext) ch = static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
+  if (ext == "obj" || ext == "stl") return PlanCoverage(geometry::LoadMesh(path), stem, o, diag);
+  if (ext == "ply") {
+    if (geometry::PlyHasFaces(path)) return PlanCoverage(geometry::LoadMesh(path), stem, o, diag);
+    return PlanCoverageFromCloud(geometry::LoadPointCloud(path), stem, o, diag);
+  }
+  if (ext == "pcd") return PlanCoverageFromCloud(geometry::LoadPointCloud(path), stem, o, diag);
+  if (ext == "json") return PlanCoverage(geometry::LoadPolygonJson(path), stem, o, diag);
+  SWEEP_THROW(Status::kInvalidArgument, "{}: unknown surface file type '{}' (obj, stl, ply, pcd, json)", path, ext);
+}
+
+std::vector<PathVariant> CoverageVariants(const geometry::TriangleMesh& mesh, const CoverageOptions& options) {
+  CoverageOptions o = options;
+  o.measure = false;
+  return PlanCoverage(mesh, "variants", o).variants;
+}
+
+std::vector<PathVariant> CoverageVariants(const geometry::Polygon3& polygon, const CoverageOptions& options) {
+  CoverageOptions o = options;
+  o.measure = false;
+  return PlanCoverage(polygon, "variants", o).variants;
+}
+
+Json ToJson(const CoveragePath& p) {
+  Json j;
+  j["format"] = "sweep.path.v1";
+  j["surface"] = p.surface;
+  j["sensor_width"] = p.sensor_width;
+  j["standoff"] = p.standoff;
+  j["length"] = p.length;
+  j["area"] = p.area;
+  j["coverage"] = p.coverage;
+  j["max_gap"] = p.max_gap;
+  j["seconds"] = p.seconds;
+  j["coverage_paper"] = p.coverage_paper;
+  j["overlap"] = p.overlap;
+  j["length_ratio"] = p.length_ratio;
+  j["mean_passes"] = p.mean_passes;
+  j["multi_pass_fraction"] = p.multi_pass_fraction;
+  j["flattening"] = p.flattening;
+  j["surface_kind"] = p.surface_kind;
+  j["stretch"] = {p.min_stretch, p.max_stretch};
+  j["cells"] = p.cells;
+  j["lanes"] = p.lanes;
+  j["samples"] = p.samples;
+  j["charts"] = p.charts;
+  Json vars = Json::array();
+  for (const auto& v : p.variants) {
+    vars.push_back({{"name", v.name}, {"length", v.length}, {"start", ToJson(v.start)}, {"end", ToJson(v.end)}});
+  }
+  j["variants"] = vars;
+  Json wps = Json::array();
+  for (const auto& w : p.waypoints) wps.push_back({{"p", ToJson(w.p)}, {"n", ToJson(w.n)}});
+  j["waypoints"] = wps;
+  return j;
+}
+
+CoveragePath CoveragePathFromJson(const Json& j) {
+  const std::string where = "sweep.path.v1";
+  SWEEP_THROW_UNLESS(j.is_object(), "{}: must be a JSON object", where);
+  SWEEP_THROW_UNLESS(StringField(j, "format", where) == "sweep.path.v1", "{}: format must be 'sweep.path.v1', got '{}'",
+                     where, StringField(j, "format", where));
+  CoveragePath p;
+  p.surface = StringField(j, "surface", where);
+  p.sensor_width = NumberField(j, "sensor_width", where);
+  p.standoff = NumberField(j, "standoff", where);
+  p.length = NumberField(j, "length", where);
+  p.area = NumberField(j, "area", where);
+  p.coverage = NumberField(j, "coverage", where);
+  p.max_gap = NumberField(j, "max_gap", where);
+  p.seconds = NumberField(j, "seconds", where);
+  p.coverage_paper = NumberField(j, "coverage_paper", where, 0.0);
+  p.overlap = NumberField(j, "overlap", where, 0.0);
+  p.length_ratio = NumberField(j, "length_ratio", where, 0.0);
+  p.mean_passes = NumberField(j, "mean_passes", where, 0.0);
+  p.multi_pass_fraction = NumberField(j, "multi_pass_fraction", where, 0.0);
+  if (j.contains("flattening")) p.flattening = StringField(j, "flattening", where);
+  if (j.contains("surface_kind")) p.surface_kind = StringField(j, "surface_kind", where);
+  if (j.contains("stretch") && j["stretch"].is_array() && j["stretch"].size() == 2) {
+    p.min_stretch = j["stretch"][0].get<double>();
+    p.max_stretch = j["stretch"][1].get<double>();
+  }
+  p.cells = static_cast<int>(NumberField(j, "cells", where, 0.0));
+  p.lanes = static_cast<int>(NumberField(j, "lanes", where, 0.0));
+  p.samples = static_cast<int>(NumberField(j, "samples", where, 0.0));
+  p.charts = static_cast<int>(NumberField(j, "charts", where, 1.0));
+  SWEEP_THROW_UNLESS(j.contains("waypoints") && j["waypoints"].is_array(), "{}: missing array 'waypoints'", where);
+  for (std::size_t i = 0; i < j["waypoints"].size(); ++i) {
+    const auto& w = j["waypoints"][i];
+    const std::string f = fmt::format("waypoints[{}]", i);
+    SWEEP_THROW_UNLESS(w.is_object() && w.contains("p") && w.contains("n"), "{}: {} needs 'p' and 'n'", where, f);
+    p.waypoints.push_back({Vec3FromJson(w["p"], f + ".p"), Vec3FromJson(w["n"], f + ".n")});
+  }
+  if (j.contains("variants")) {
+    SWEEP_THROW_UNLESS(j["variants"].is_array(), "{}: 'variants' must be an array", where);
+    for (std::size_t i = 0; i < j["variants"].size(); ++i) {
+      const auto& v = j["variants"][i];
+      const std::string f = fmt::format("variants[{}]", i);
+      PathVariant pv;
+      pv.name = StringField(v, "name", f);
+      pv.length = NumberField(v, "length", f);
+      pv.start = Vec3FromJson(v.at("start"), f + ".start");
+      pv.end = Vec3FromJson(v.at("end"), f + ".end");
+      p.variants.push_back(pv);
+    }
+  }
+  return p;
+}
+
+}  // namespace sweep::planner

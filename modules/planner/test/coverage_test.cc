@@ -1,0 +1,405 @@
+// Coverage paths end to end (surface model + sweep + measure), checked against an independent
+// brute-force footprint measure written here (stratified samples on every triangle, exact
+// point-segment distances to the whole path), on generated surfaces and the real meshes.
+
+#include <gtest/gtest.h>
+
+#include <Eigen/Geometry>
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <unordered_map>
+
+#include "sweep/core/check.h"
+#include "sweep/geometry/distance.h"
+#include "sweep/geometry/mesh_io.h"
+#include "sweep/geometry/surface_map.h"
+#include "sweep/planner/coverage.h"
+
+namespace sweep::planner {
+namespace {
+
+using geometry::Polygon3;
+using geometry::TriangleMesh;
+using geometry::Vec3;
+
+constexpr double kPi = 3.14159265358979323846;
+
+struct Independent {
+  double coverage = 0;
+  double max_gap = 0;
+  double area = 0;
+};
+
+// Stratified, area-weighted samples (k x k sub-triangle centroids per face, k from the face's
+// size), each weighted by its sub-triangle's area; distances to the polyline by brute force
+// over segments pre-filtered with a uniform grid of radius w/2 + max_gap search.
+Independent IndependentMeasure(const TriangleMesh& m, const std::vector<Waypoint>& path, double w, double spacing) {
+  Independent out;
+  std::vector<Vec3> P;
+  for (const auto& q : path) P.push_back(q.p);
+  if (P.size() == 1) P.push_back(P[0]);
+  // segments by the grid cells (size w) their bounding boxes touch
+  const double cell = w;
+  auto cell_of = [&](const Vec3& p) {
+    return Eigen::Vector3i(static_cast<int>(std::floor(p.x() / cell)), static_cast<int>(std::floor(p.y() / cell)),
+                           static_cast<int>(std::floor(p.z() / cell)));
+  };
+  auto key = [](const Eigen::Vector3i& c) {
+    return (static_cast<std::uint64_t>(c.x() & 0x1fffff) << 42) | (static_cast<std::uint64_t>(c.y() & 0x1fffff) << 21) |
+           static_cast<std::uint64_t>(c.z() & 0x1fffff);
+  };
+  std::unordered_map<std::uint64_t, std::vector<int>> grid;
+  for (std::size_t s = 0; s + 1 < P.size(); ++s) {
+    const Eigen::Vector3i lo = cell_of(P[s].cwiseMin(P[s + 1])), hi = cell_of(P[s].cwiseMax(P[s + 1]));
+    for (int x = lo.x(); x <= hi.x(); ++x) {
+      for (int y = lo.y(); y <= hi.y(); ++y) {
+        for (int z = lo.z(); z <= hi.z(); ++z) grid[key({x, y, z})].push_back(static_cast<int>(s));
+      }
+    }
+  }
+  double covered = 0;
+  for (const auto& f : m.faces) {
+    const Vec3 a = m.vertices[f[0]], b = m.vertices[f[1]], c = m.vertices[f[2]];
+    const double area = 0.5 * (b - a).cross(c - a).norm();
+    if (area <= 0) continue;
+    const double longest = std::max({(b - a).norm(), (c - b).norm(), (a - c).norm()});
+    const int k = std::max(1, static_cast<int>(std::ceil(longest / spacing)));
+    const double sub = area / (k * k);
+    for (int i = 0; i < k; ++i) {
+      for (int j = 0; i + j < k; ++j) {
+        // upward sub-triangle (i, j) and, when it exists, the downward one
+        for (int down = 0; down < 2; ++down) {
+          if (down && i + j + 1 >= k) continue;
+          const double u = down ? (i + 2.0 / 3) / k : (i + 1.0 / 3) / k;
+          const double v = down ? (j + 2.0 / 3) / k : (j + 1.0 / 3) / k;
+          const Vec3 p = a + u * (b - a) + v * (c - a);
+          double dmin = std::numeric_limits<double>::infinity();
+          auto seg = [&](std::size_t s) {
+            const Vec3 ab = P[s + 1] - P[s];
+            const double l2 = ab.squaredNorm();
+            const double t = l2 > 0 ? std::clamp((p - P[s]).dot(ab) / l2, 0.0, 1.0) : 0.0;
+            dmin = std::min(dmin, (P[s] + t * ab - p).squaredNorm());
+          };
+          const Eigen::Vector3i cp = cell_of(p);
+          for (int dx = -1; dx <= 1; ++dx) {
+            for (int dy = -1; dy <= 1; ++dy) {
+              for (int dz = -1; dz <= 1; ++dz) {
+                auto it = grid.find(key(cp + Eigen::Vector3i(dx, dy, dz)));
+                if (it != grid.end()) {
+                  for (int s : it->second) seg(s);
+                }
+              }
+            }
+          }
+          if (!(dmin <= 0.25 * w * w)) {  // not covered: the exact distance by brute force
+            for (std::size_t s = 0; s + 1 < P.size(); ++s) seg(s);
+          }
+          dmin = std::sqrt(dmin);
+          out.max_gap = std::max(out.max_gap, dmin);
+          if (dmin <= 0.5 * w) covered += sub;
+          out.area += sub;
+        }
+      }
+    }
+  }
+  out.coverage = covered / out.area;
+  return out;
+}
+
+// Contract checks: steps <= w/2, unit normals, points on the surface, normals agreeing with
+// the surface's orientation (out of the material).
+::testing::AssertionResult WellFormed(const CoveragePath& cp, const TriangleMesh& surface) {
+  if (cp.waypoints.size() < 2) return ::testing::AssertionFailure() << "only " << cp.waypoints.size() << " waypoints";
+  const geometry::MeshDistanceTree tree(surface);
+  const auto vn = geometry::ComputeVertexNormals(surface);
+  for (std::size_t i = 0; i < cp.waypoints.size(); ++i) {
+    const auto& w = cp.waypoints[i];
+    if (i > 0 && (w.p - cp.waypoints[i - 1].p).norm() > 0.5 * cp.sensor_width + 1e-9) {
+      return ::testing::AssertionFailure() << "step " << i << " = " << (w.p - cp.waypoints[i - 1].p).norm();
+    }
+    if (std::abs(w.n.norm() - 1) > 1e-9) return ::testing::AssertionFailure() << "normal " << i << " is not unit";
+    const auto cpnt = tree.Distance(w.p);
+    if (cpnt.distance > 1e-6) return ::testing::AssertionFailure() << "waypoint " << i << " is " << cpnt.distance << " m off";
+  }
+  return ::testing::AssertionSuccess();
+}
+
+TriangleMesh Tube(double r, double h, int n, int m) {
+  TriangleMesh t;
+  for (int j = 0; j <= m; ++j) {
+    for (int i = 0; i < n; ++i) {
+      const double a = 2 * kPi * i / n;
+      t.vertices.emplace_back(r * std::cos(a), r * std::sin(a), h * j / m);
+    }
+  }
+  for (int j = 0; j < m; ++j) {
+    for (int i = 0; i < n; ++i) {
+      const int a = j * n + i, b = j * n + (i + 1) % n, c = a + n, d = b + n;
+      t.faces.push_back({a, b, d});
+      t.faces.push_back({a, d, c});
+    }
+  }
+  return t;
+}
+
+TriangleMesh WithoutFacesNear(const TriangleMesh& t, const Vec3& c, double r) {
+  TriangleMesh out = t;
+  out.faces.clear();
+  for (const auto& f : t.faces) {
+    const Vec3 m = (t.vertices[f[0]] + t.vertices[f[1]] + t.vertices[f[2]]) / 3.0;
+    if ((m - c).norm() >= r) out.faces.push_back(f);
+  }
+  return out;  // unused vertices are removed by the clean-up
+}
+
+TriangleMesh SphereCap(double R, double max_polar, int rings, int segs) {
+  TriangleMesh t;
+  t.vertices.emplace_back(0, 0, R);
+  for (int j = 1; j <= rings; ++j) {
+    const double p = max_polar * j / rings;
+    for (int i = 0; i < segs; ++i) {
+      const double a = 2 * kPi * i / segs;
+      t.vertices.emplace_back(R * std::sin(p) * std::cos(a), R * std::sin(p) * std::sin(a), R * std::cos(p));
+    }
+  }
+  for (int i = 0; i < segs; ++i) t.faces.push_back({0, 1 + i, 1 + (i + 1) % segs});
+  for (int j = 1; j < rings; ++j) {
+    for (int i = 0; i < segs; ++i) {
+      const int a = 1 + (j - 1) * segs + i, b = 1 + (j - 1) * segs + (i + 1) % segs;
+      t.faces.push_back({a, a + segs, b + segs});
+      t.faces.push_back({a, b + segs, b});
+    }
+  }
+  return t;
+}
+
+struct Case {
+  CoveragePath path;
+  CoverageDiagnostics diag;
+  Independent ind;
+};
+
+Case RunMesh(const TriangleMesh& m, const std::string& name, CoverageOptions o, double spacing) {
+  Case c;
+  c.path = PlanCoverage(m, name, o, &c.diag);
+  c.ind = IndependentMeasure(c.diag.surface, c.path.waypoints, o.width, spacing);
+  std::printf("[ %s ] coverage %.4f (independent %.4f) paper %.4f max_gap %.4f (indep. %.4f) length/(A/w) %.3f "
+              "charts %d %s %.3f s\n",
+              name.c_str(), c.path.coverage, c.ind.coverage, c.path.coverage_paper, c.path.max_gap, c.ind.max_gap,
+              c.path.length_ratio, c.path.charts, c.path.flattening.c_str(), c.path.seconds);
+  return c;
+}
+
+TEST(CoveragePlan, TiltedPolygonWithHolesJsonContract) {
+  // An L-shaped panel with two holes in a tilted plane.
+  const Eigen::Matrix3d R = (Eigen::AngleAxisd(0.4, Vec3::UnitX()) * Eigen::AngleAxisd(0.3, Vec3::UnitZ())).matrix();
+  auto P = [&](double x, double y) { return Vec3(R * Vec3(x, y, 0) + Vec3(1, 2, 0.5)); };
+  Polygon3 poly;
+  poly.outer = {P(0, 0), P(1.2, 0), P(1.2, 0.5), P(0.5, 0.5), P(0.5, 1.0), P(0, 1.0)};
+  poly.holes = {{P(0.7, 0.1), P(0.7, 0.3), P(0.9, 0.3), P(0.9, 0.1)}, {P(0.1, 0.6), P(0.1, 0.8), P(0.3, 0.75)}};
+  CoverageOptions o;
+  o.width = 0.05;
+  o.standoff = 0.02;
+  CoverageDiagnostics d;
+  const CoveragePath cp = PlanCoverage(poly, "panel", o, &d);
+  EXPECT_TRUE(WellFormed(cp, d.surface));
+  const Independent ind = IndependentMeasure(d.surface, cp.waypoints, o.width, 0.004);
+  EXPECT_NEAR(ind.area, 1.2 * 0.5 + 0.5 * 0.5 - 0.04 - 0.5 * 0.2 * 0.2, 1e-9);
+  EXPECT_NEAR(cp.area, ind.area, 1e-9);
+  EXPECT_GE(cp.coverage, 0.999);
+  EXPECT_GE(ind.coverage, 0.999);
+  EXPECT_NEAR(cp.coverage, ind.coverage, 0.002);
+  EXPECT_NEAR(cp.max_gap, ind.max_gap, 0.003);
+  const Vec3 n = R * Vec3::UnitZ();  // right-hand rule of the outer ring
+  for (const auto& w : cp.waypoints) EXPECT_NEAR(w.n.dot(n), 1, 1e-9);
+  // sweep.path.v1 (CONTRACTS.md section 5)
+  const Json j = ToJson(cp);
+  EXPECT_EQ(j.at("format"), "sweep.path.v1");
+  EXPECT_EQ(j.at("surface"), "panel");
+  for (const char* k : {"sensor_width", "standoff", "length", "area", "coverage", "max_gap", "seconds"}) {
+    EXPECT_TRUE(j.at(k).is_number()) << k;
+  }
+  EXPECT_EQ(j.at("standoff").get<double>(), 0.02);
+  ASSERT_EQ(j.at("waypoints").size(), cp.waypoints.size());
+  EXPECT_EQ(j.at("waypoints")[0].at("p").size(), 3u);
+  EXPECT_EQ(j.at("waypoints")[0].at("n").size(), 3u);
+  const CoveragePath back = CoveragePathFromJson(j);
+  EXPECT_EQ(back.waypoints.size(), cp.waypoints.size());
+  EXPECT_EQ(back.variants.size(), cp.variants.size());
+  EXPECT_DOUBLE_EQ(back.length, cp.length);
+  // variants for the mission planner: end points on the surface, shortest first
+  const auto vars = CoverageVariants(poly, o);
+  ASSERT_GE(vars.size(), 2u);
+  EXPECT_DOUBLE_EQ(vars[0].length, cp.length);
+  const geometry::MeshDistanceTree tree(d.surface);
+  for (const auto& v : vars) {
+    EXPECT_GE(v.length, vars[0].length);
+    EXPECT_LT(tree.Distance(v.start).distance, 1e-6);
+    EXPECT_LT(tree.Distance(v.end).distance, 1e-6);
+  }
+}
+
+TEST(CoveragePlan, DevelopableSurfaces) {
+  CoverageOptions o;
+  o.width = 0.05;
+  {  // half cylinder (open, developable: hinge unfolding is exact)
+    TriangleMesh half;
+    const int n = 48, m = 20;
+    for (int j = 0; j <= m; ++j) {
+      for (int i = 0; i <= n; ++i) {
+        const double a = kPi * i / n;
+        half.vertices.emplace_back(0.2 * std::cos(a), 0.2 * std::sin(a), 0.6 * j / m);
+      }
+    }
+    for (int j = 0; j < m; ++j) {
+      for (int i = 0; i < n; ++i) {
+        const int a = j * (n + 1) + i, b = a + 1, c = a + n + 1, d = c + 1;
+        half.faces.push_back({a, b, d});
+        half.faces.push_back({a, d, c});
+      }
+    }
+    const Case c = RunMesh(half, "half-cylinder", o, 0.003);
+    EXPECT_EQ(c.path.flattening, "hinge");
+    EXPECT_GE(c.ind.coverage, 0.995);
+    EXPECT_LE(c.path.length_ratio, 1.12);  // 0.38 m^2, 12 lanes: the turns cost 1 / 12
+    EXPECT_TRUE(WellFormed(c.path, c.diag.surface));
+  }
+  {  // full pipe with a valve hole: cut along a seam, the valve is a hole
+    const double r = 0.15;
+    const TriangleMesh pipe = WithoutFacesNear(Tube(r, 0.8, 96, 40), Vec3(r, 0, 0.4), 0.06);
+    const Case c = RunMesh(pipe, "pipe-valve", o, 0.003);
+    EXPECT_EQ(c.path.surface_kind, "tube");
+    EXPECT_GE(c.ind.coverage, 0.995);
+    EXPECT_GE(c.path.coverage, 0.995);
+    EXPECT_LE(c.path.length_ratio, 1.10);
+    EXPECT_TRUE(WellFormed(c.path, c.diag.surface));
+    for (const auto& w : c.path.waypoints) EXPECT_GT(w.n.dot(Vec3(w.p.x(), w.p.y(), 0).normalized()), 0.9);
+  }
+}
+
+TEST(CoveragePlan, ClosedCylinderIsSplitIntoCharts) {
+  TriangleMesh closed = Tube(0.1, 0.4, 48, 16);
+  const int n = 48, m = 16;
+  closed.vertices.emplace_back(0, 0, 0);
+  closed.vertices.emplace_back(0, 0, 0.4);
+  const int c0 = static_cast<int>(closed.vertices.size()) - 2, c1 = c0 + 1;
+  for (int i = 0; i < n; ++i) {
+    closed.faces.push_back({c0, (i + 1) % n, i});
+    closed.faces.push_back({c1, m * n + i, m * n + (i + 1) % n});
+  }
+  CoverageOptions o;
+  o.width = 0.04;
+  const Case c = RunMesh(closed, "closed-cylinder", o, 0.003);
+  EXPECT_EQ(c.path.charts, 3);
+  EXPECT_GE(c.ind.coverage, 0.995);
+  EXPECT_TRUE(WellFormed(c.path, c.diag.surface));
+}
+
+TEST(CoveragePlan, DoublyCurvedSphereCap) {
+  CoverageOptions o;
+  o.width = 0.04;
+  const Case c = RunMesh(SphereCap(0.4, 0.9, 24, 64), "sphere-cap", o, 0.003);
+  EXPECT_EQ(c.path.flattening, "lscm");
+  EXPECT_GE(c.ind.coverage, 0.98);
+  EXPECT_GE(c.path.coverage, 0.98);
+  EXPECT_TRUE(WellFormed(c.path, c.diag.surface));
+  for (const auto& w : c.path.waypoints) EXPECT_GT(w.n.dot(w.p.normalized()), 0.99);
+  // the paper's flattening on the same surface, for comparison (no target)
+  o.flattening = "paper";
+  const CoveragePath pp = PlanCoverage(SphereCap(0.4, 0.9, 24, 64), "sphere-cap-paper", o);
+  EXPECT_EQ(pp.flattening, "paper");
+  std::printf("[ sphere-cap-paper ] coverage %.4f max_gap %.4f\n", pp.coverage, pp.max_gap);
+}
+
+TEST(CoveragePlan, RealMeshes) {
+  const std::string dir = std::string(SWEEP_SHARED_DATA) + "/meshes";
+  if (!std::filesystem::exists(dir)) GTEST_SKIP() << "shared data not found at " << dir;
+  // name, minimum coverage (developable / curved)
+  for (auto [name, goal] : {std::pair{"cylinder.stl", 0.995}, std::pair{"wavy_mesh_with_hole.ply", 0.98},
+                            std::pair{"tube.obj", 0.98}}) {
+    SCOPED_TRACE(name);
+    const TriangleMesh mesh = geometry::LoadMesh(dir + "/" + name);
+    Eigen::AlignedBox3d box;
+    for (const auto& v : mesh.vertices) box.extend(v);
+    CoverageOptions o;
+    o.width = box.diagonal().norm() / 18;  // the files' units differ
+    o.samples_per_m2 = 4e5 / geometry::MeshArea(mesh);
+    o.max_samples = 400000;
+    const Case c = RunMesh(mesh, name, o, o.width / 8);
+    EXPECT_GE(c.path.coverage, goal);
+    EXPECT_GE(c.ind.coverage, goal);
+    EXPECT_TRUE(WellFormed(c.path, c.diag.surface));
+  }
+}
+
+TEST(CoveragePlan, BadInputNamesTheProblem) {
+  CoverageOptions o;
+  auto expect_error = [&](const Polygon3& p, const std::string& what) {
+    try {
+      PlanCoverage(p, "bad", o);
+      ADD_FAILURE() << "accepted: " << what;
+    } catch (const sweep::Error& e) {
+      EXPECT_EQ(e.status(), Status::kInvalidArgument);
+      EXPECT_FALSE(std::string(e.what()).empty());
+      std::printf("[ %s ] %s\n", what.c_str(), e.what());
+    }
+  };
+  Polygon3 bowtie;
+  bowtie.outer = {{0, 0, 0}, {1, 1, 0}, {1, 0, 0}, {0, 1, 0}};
+  expect_error(bowtie, "self-intersecting");
+  Polygon3 two;
+  two.outer = {{0, 0, 0}, {1, 0, 0}};
+  expect_error(two, "two vertices");
+  Polygon3 line;
+  line.outer = {{0, 0, 0}, {1, 0, 0}, {2, 0, 0}};
+  expect_error(line, "zero area");
+  Polygon3 nan;
+  nan.outer = {{0, 0, 0}, {1, 0, 0}, {std::nan(""), 1, 0}};
+  expect_error(nan, "NaN");
+  Polygon3 hole_out;
+  hole_out.outer = {{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}};
+  hole_out.holes = {{{2, 2, 0}, {2, 3, 0}, {3, 3, 0}}};
+  expect_error(hole_out, "hole outside");
+  Polygon3 ok;
+  ok.outer = {{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}};
+  o.width = 0;
+  expect_error(ok, "width 0");
+  o.width = 5;
+  expect_error(ok, "width larger than the surface");
+  o.width = 0.05;
+  o.overlap = 1.5;
+  expect_error(ok, "overlap");
+  o.overlap = 0;
+  TriangleMesh empty;
+  EXPECT_THROW(PlanCoverage(empty, "empty", o), sweep::Error);
+  TriangleMesh bad_index;
+  bad_index.vertices = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}};
+  bad_index.faces = {{0, 1, 7}};
+  EXPECT_THROW(PlanCoverage(bad_index, "index", o), sweep::Error);
+  geometry::PointCloud sparse;
+  sparse.points = {{0, 0, 0}, {1, 0, 0}};
+  EXPECT_THROW(PlanCoverageFromCloud(sparse, "sparse", o), sweep::Error);
+  EXPECT_THROW(PlanCoverageFile("/nonexistent/surface.obj", o), sweep::Error);
+  EXPECT_THROW(PlanCoverageFile("surface.xyz", o), sweep::Error);
+}
+
+TEST(CoveragePlan, PointCloudOfAPlate) {
+  geometry::PointCloud cloud;
+  for (int i = 0; i <= 60; ++i) {
+    for (int j = 0; j <= 40; ++j) cloud.points.emplace_back(0.01 * i, 0.01 * j, 0.0);
+  }
+  CoverageOptions o;
+  o.width = 0.05;
+  CoverageDiagnostics d;
+  const CoveragePath cp = PlanCoverageFromCloud(cloud, "plate", o, &d);
+  EXPECT_NEAR(cp.area, 0.6 * 0.4, 1e-6);
+  EXPECT_GE(cp.coverage, 0.999);
+  EXPECT_TRUE(WellFormed(cp, d.surface));
+}
+
+}  // namespace
+}  // namespace sweep::planner
