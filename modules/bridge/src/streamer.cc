@@ -1,0 +1,550 @@
+#include "sweep/bridge/streamer.h"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <thread>
+
+#include "sweep/core/check.h"
+
+namespace sweep::bridge {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+using Dof = std::array<double, robot::kMaxDof>;
+
+std::string Join(const std::vector<std::string>& v, std::size_t max_items = 12) {
+  std::string s;
+  for (std::size_t i = 0; i < v.size() && i < max_items; ++i) s += (i ? "; " : "") + v[i];
+  if (v.size() > max_items) s += fmt::format("; ... ({} problems in all)", v.size());
+  return s;
+}
+
+const char* Unit(const robot::Joint& j) {
+  return j.type == robot::JointType::kPrismatic ? "m" : "rad";
+}
+
+/// Tangents of a monotone piecewise cubic Hermite interpolant, zero at both ends (the robot starts
+/// and ends at rest): F. N. Fritsch and J. Butland, "A method for constructing local monotone
+/// piecewise cubic interpolants", SIAM J. Sci. Stat. Comput. 5(2), 1984 (the weighted harmonic
+/// mean of the neighbouring slopes, 0 at a local extremum; after Fritsch & Carlson 1980). No
+/// overshoot between waypoints, so waypoints inside the position limits give positions inside.
+void MonotoneTangents(const std::vector<double>& t, const std::vector<double>& q, int n,
+                      std::vector<double>& m) {
+  const std::size_t K = t.size();
+  m.assign(q.size(), 0.0);
+  for (std::size_t k = 1; k + 1 < K; ++k) {
+    const double h0 = t[k] - t[k - 1], h1 = t[k + 1] - t[k];
+    for (int i = 0; i < n; ++i) {
+      const double s0 = (q[k * n + i] - q[(k - 1) * n + i]) / h0;
+      const double s1 = (q[(k + 1) * n + i] - q[k * n + i]) / h1;
+      if (s0 * s1 <= 0) continue;
+      const double w1 = 2 * h1 + h0, w2 = h1 + 2 * h0;
+      m[k * n + i] = (w1 + w2) / (w1 / s0 + w2 / s1);
+    }
+  }
+}
+
+/// A 1 us histogram of durations (allocated once, before the loop).
+class Histogram {
+ public:
+  explicit Histogram(std::size_t bins) : h_(bins, 0) {}
+  void Add(double us) {
+    if (!(us >= 0)) us = 0;
+    max_ = std::max(max_, us);
+    const std::size_t b = std::min(static_cast<std::size_t>(us), h_.size() - 1);
+    ++h_[b];
+    ++n_;
+  }
+  std::int64_t count() const { return n_; }
+  double max() const { return max_; }
+  /// Upper edge of the bin holding quantile p (at most the exact maximum).
+  double Quantile(double p) const {
+    if (n_ == 0) return 0;
+    const auto need = static_cast<std::int64_t>(std::ceil(p * static_cast<double>(n_)));
+    std::int64_t c = 0;
+    for (std::size_t b = 0; b < h_.size(); ++b) {
+      c += h_[b];
+      if (c >= std::max<std::int64_t>(need, 1)) return std::min(static_cast<double>(b) + 1.0, max_);
+    }
+    return max_;
+  }
+  const std::vector<std::int64_t>& bins() const { return h_; }
+
+ private:
+  std::vector<std::int64_t> h_;
+  std::int64_t n_ = 0;
+  double max_ = 0;
+};
+
+}  // namespace
+
+std::string_view ToString(ExecutionStatus s) {
+  switch (s) {
+    case ExecutionStatus::kCompleted: return "completed";
+    case ExecutionStatus::kCancelled: return "cancelled";
+    case ExecutionStatus::kEstopped: return "estopped";
+    case ExecutionStatus::kSourceLost: return "source_lost";
+    case ExecutionStatus::kBackendLost: return "backend_lost";
+    case ExecutionStatus::kRefused: return "refused";
+  }
+  return "refused";
+}
+
+std::vector<std::string> StreamerOptions::Validate() const {
+  std::vector<std::string> p;
+  if (!(rate_hz >= 1 && rate_hz <= 10000))
+    p.push_back(fmt::format("rate_hz must be in [1, 10000], got {}", rate_hz));
+  if (!(start_tolerance > 0) || !std::isfinite(start_tolerance))
+    p.push_back(fmt::format("start_tolerance must be > 0, got {}", start_tolerance));
+  if (watchdog_periods < 1)
+    p.push_back(fmt::format("watchdog_periods must be >= 1, got {}", watchdog_periods));
+  if (backend_periods < 1)
+    p.push_back(fmt::format("backend_periods must be >= 1, got {}", backend_periods));
+  if (!(progress_rate_hz > 0) || !std::isfinite(progress_rate_hz))
+    p.push_back(fmt::format("progress_rate_hz must be > 0, got {}", progress_rate_hz));
+  if (!(record_rate_hz > 0 && record_rate_hz <= rate_hz))
+    p.push_back(fmt::format("record_rate_hz must be in (0, rate_hz = {}], got {}", rate_hz,
+                            record_rate_hz));
+  if (!(goal_tolerance > 0) || !std::isfinite(goal_tolerance))
+    p.push_back(fmt::format("goal_tolerance must be > 0, got {}", goal_tolerance));
+  if (!(settle_s >= 0) || !std::isfinite(settle_s))
+    p.push_back(fmt::format("settle_s must be >= 0, got {}", settle_s));
+  return p;
+}
+
+Streamer::Streamer(const robot::RobotModel& model, RobotBackend& backend, StreamerOptions options)
+    : model_(model), backend_(backend), options_(std::move(options)) {
+  const auto problems = options_.Validate();
+  SWEEP_THROW_UNLESS(problems.empty(), "invalid streamer options: {}", Join(problems));
+  SWEEP_THROW_UNLESS(model.num_joints() > 0 && model.num_joints() <= robot::kMaxDof,
+                     "robot '{}' has {} joints, the bridge streams 1..{}", model.name(),
+                     model.num_joints(), robot::kMaxDof);
+  const auto& names = backend.joint_names();
+  SWEEP_THROW_UNLESS(names == model.joint_names(),
+                     "backend '{}' has joints [{}], robot '{}' has [{}]", backend.name(),
+                     fmt::join(names, ", "), model.name(), fmt::join(model.joint_names(), ", "));
+  const double ts = backend.time_scale();
+  SWEEP_THROW_UNLESS(ts >= 1 && std::isfinite(ts), "backend '{}' time scale must be >= 1, got {}",
+                     backend.name(), ts);
+}
+
+std::vector<std::string> Streamer::Check(const motion::Trajectory& traj) const {
+  std::vector<std::string> p;
+  if (traj.points.empty()) p.push_back("trajectory has no points");
+  auto more = motion::ValidateTrajectory(traj, model_);
+  p.insert(p.end(), more.begin(), more.end());
+  return p;
+}
+
+ExecutionResult Streamer::Run(const motion::Trajectory& traj, const StreamHooks& hooks) {
+  const auto problems = Check(traj);
+  SWEEP_THROW_UNLESS(problems.empty(), "trajectory refused: {}", Join(problems));
+
+  const int n = model_.num_joints();
+  const auto nz = static_cast<std::size_t>(n);
+  const std::size_t K = traj.points.size();
+  const double period_s = 1.0 / options_.rate_hz;
+  const double dt = period_s * backend_.time_scale();  // robot time per tick
+  const double t0 = traj.points.front().t;
+  const double D = traj.points.back().t - t0;
+
+  ExecutionResult r;
+  r.joints = model_.joint_names();
+  r.duration_s = D;
+  r.loop.nominal_period_us = period_s * 1e6;
+
+  // --- Everything the loop touches is allocated here. ---
+  std::vector<double> T(K), Q(K * nz), M;
+  for (std::size_t k = 0; k < K; ++k) {
+    T[k] = traj.points[k].t;
+    for (std::size_t i = 0; i < nz; ++i) Q[k * nz + i] = traj.points[k].q[i];
+  }
+  MonotoneTangents(T, Q, n, M);
+  Dof lower{}, upper{}, vmax{}, amax{};
+  for (int i = 0; i < n; ++i) {
+    const auto& j = model_.joint(i);
+    lower[i] = j.lower;
+    upper[i] = j.upper;
+    vmax[i] = j.velocity;
+    amax[i] = j.acceleration;
+  }
+  const auto ticks_for = [&](double s) { return static_cast<std::int64_t>(std::ceil(s / dt)); };
+  double max_stop_s = 0;
+  for (int i = 0; i < n; ++i) max_stop_s = std::max(max_stop_s, vmax[i] / amax[i]);
+  const std::int64_t max_ticks = ticks_for(D) + ticks_for(options_.settle_s) +
+                                 ticks_for(max_stop_s) + 8;
+  // Performed samples: one at the first tick at or after each 1/record_rate_hz of robot time.
+  const double record_dt = 1.0 / options_.record_rate_hz;
+  const std::int64_t record_every =
+      std::max<std::int64_t>(1, static_cast<std::int64_t>(std::floor(record_dt / dt)));
+  double next_record_t = 0;
+  const std::int64_t progress_every =
+      std::max<std::int64_t>(1, std::llround(options_.rate_hz / options_.progress_rate_hz));
+  r.samples.reserve(static_cast<std::size_t>(max_ticks / record_every + 4));
+  const auto hist_bins = static_cast<std::size_t>(std::min(4 * r.loop.nominal_period_us + 1000, 2e6));
+  Histogram periods(hist_bins), late(hist_bins);
+
+  JointStateSample meas;
+  JointCommandSample cmd;
+  cmd.n = n;
+  cmd.dt_s = dt;
+  Dof q_cmd{}, v_cmd{}, decel{};
+  Dof goal{};
+  for (int i = 0; i < n; ++i) goal[i] = Q[(K - 1) * nz + i];
+
+  const auto finish_refused = [&](Status code, std::string msg) {
+    r.status = ExecutionStatus::kRefused;
+    r.code = code;
+    r.message = std::move(msg);
+    return r;
+  };
+
+  // --- Start-state check. ---
+  if (hooks.estop && hooks.estop->load()) {
+    r.status = ExecutionStatus::kEstopped;
+    r.code = Status::kUnavailable;
+    r.message = "e-stop engaged: not started";
+    r.stop_tick = 0;
+    return r;
+  }
+  if (!backend_.Read(meas) || meas.n != n)
+    return finish_refused(Status::kUnavailable,
+                          fmt::format("backend '{}' gives no joint state", backend_.name()));
+  {
+    int worst = -1;
+    double worst_d = 0;
+    for (int i = 0; i < n; ++i) {
+      const double d = std::abs(meas.position[i] - Q[i]);
+      if (!(d <= worst_d) || worst < 0) {
+        worst = i;
+        worst_d = d;
+      }
+    }
+    if (!(worst_d <= options_.start_tolerance)) {
+      const auto& j = model_.joint(worst);
+      return finish_refused(
+          Status::kInvalidArgument,
+          fmt::format("start state: {} is at {:.4f} {}, the trajectory starts at {:.4f}: {:.4f} {} "
+                      "apart (tolerance {} {})",
+                      j.name, meas.position[worst], Unit(j), Q[static_cast<std::size_t>(worst)],
+                      worst_d, Unit(j), options_.start_tolerance, Unit(j)));
+    }
+  }
+  for (int i = 0; i < n; ++i) q_cmd[i] = meas.position[i];  // continue from where the robot is
+
+  // --- The loop: no allocation from here to its end. ---
+  const auto period = std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(period_s));
+  Clock::time_point next = Clock::now() + period, prev_wake{};
+  std::size_t seg = 0;
+  int silent = 0, no_state = 0;
+  bool stopping = false;
+  double settle_elapsed = 0, err = 0;
+  std::int64_t k = 0;
+  ExecutionStatus status = ExecutionStatus::kCompleted;
+  bool done = false;
+
+  const auto stamp = [&] {
+    cmd.seq = static_cast<std::uint64_t>(k);
+    cmd.stamp_ns = std::chrono::duration_cast<std::chrono::nanoseconds>(
+                       Clock::now().time_since_epoch()).count();
+  };
+  // Sends cmd.position; velocity and acceleration are the step's, so the limits hold on exactly
+  // what is sent.
+  const auto send = [&] {
+    double vr = 0, ar = 0;
+    for (int i = 0; i < n; ++i) {
+      const double v = (cmd.position[i] - q_cmd[i]) / dt;
+      cmd.acceleration[i] = (v - v_cmd[i]) / dt;
+      cmd.velocity[i] = v;
+      vr = std::max(vr, std::abs(v) / vmax[i]);
+      ar = std::max(ar, std::abs(cmd.acceleration[i]) / amax[i]);
+      q_cmd[i] = cmd.position[i];
+      v_cmd[i] = v;
+    }
+    r.max_command_velocity_ratio = std::max(r.max_command_velocity_ratio, vr);
+    r.max_command_acceleration_ratio = std::max(r.max_command_acceleration_ratio, ar);
+    stamp();
+    backend_.Write(cmd);
+  };
+  // An immediate hold (e-stop, lost source or backend): position `at`, zero velocity, without
+  // regard to the acceleration limit (ros2_control's joint trajectory controller does the same).
+  const auto hold = [&](const Dof& at) {
+    for (int i = 0; i < n; ++i) {
+      cmd.position[i] = at[i];
+      cmd.velocity[i] = 0;
+      cmd.acceleration[i] = 0;
+      q_cmd[i] = at[i];
+      v_cmd[i] = 0;
+    }
+    stamp();
+    backend_.Write(cmd);
+  };
+
+  for (;; ++k) {
+    if (options_.pace) std::this_thread::sleep_until(next);
+    const Clock::time_point now = Clock::now();
+    if (options_.pace) {
+      const double late_us = std::chrono::duration<double, std::micro>(now - next).count();
+      late.Add(late_us);
+      if (now - next > period) {
+        ++r.loop.overruns;
+        next = now;  // do not burst to catch up
+      }
+    }
+    if (k > 0) periods.Add(std::chrono::duration<double, std::micro>(now - prev_wake).count());
+    prev_wake = now;
+    next += period;
+
+    // Measured state (a missed read keeps the previous one).
+    const bool have_state = backend_.Read(meas) && meas.n == n;
+    // Emergency stop wins over everything: hold where the robot is, now.
+    if (hooks.estop && hooks.estop->load(std::memory_order_relaxed)) {
+      Dof at{};
+      for (int i = 0; i < n; ++i)
+        at[i] = have_state ? std::clamp(meas.position[i], lower[i], upper[i]) : q_cmd[i];
+      hold(at);
+      status = ExecutionStatus::kEstopped;
+      r.stop_tick = k;
+      ++k;
+      break;
+    }
+    if (have_state) {
+      no_state = 0;
+    } else {
+      ++r.missed_reads;
+      if (++no_state >= options_.backend_periods) {
+        hold(q_cmd);
+        status = ExecutionStatus::kBackendLost;
+        r.stop_tick = k;
+        ++k;
+        break;
+      }
+    }
+    err = 0;
+    for (int i = 0; i < n; ++i) err = std::max(err, std::abs(meas.position[i] - q_cmd[i]));
+    r.max_tracking_error = std::max(r.max_tracking_error, err);
+
+    // Watchdog: the source silent for watchdog_periods consecutive ticks -> hold and stop. A
+    // controlled stop under way needs nothing from the source and is not interrupted.
+    if (hooks.source_alive && !stopping) {
+      silent = hooks.source_alive() ? 0 : silent + 1;
+      if (silent >= options_.watchdog_periods) {
+        hold(q_cmd);
+        status = ExecutionStatus::kSourceLost;
+        r.stop_tick = k;
+        ++k;
+        break;
+      }
+    }
+    // Cancel: a synchronised stop, every joint at (at most) its acceleration limit, so the
+    // robot stays on its current path direction in joint space.
+    if (!stopping && hooks.cancel.cancelled()) {
+      stopping = true;
+      r.stop_tick = k;
+      double t_stop = 0;
+      for (int i = 0; i < n; ++i) t_stop = std::max(t_stop, std::abs(v_cmd[i]) / amax[i]);
+      for (int i = 0; i < n; ++i) decel[i] = t_stop > 0 ? std::abs(v_cmd[i]) / t_stop : 0.0;
+    }
+
+    if (stopping) {
+      bool at_rest = true;
+      for (int i = 0; i < n; ++i) {
+        const double dv = decel[i] * dt;
+        double v = v_cmd[i];
+        v = v > 0 ? std::max(0.0, v - dv) : std::min(0.0, v + dv);
+        if (std::abs(v) < 1e-12) v = 0;
+        at_rest &= v == 0;
+        double q = q_cmd[i] + v * dt;
+        if (q < lower[i] || q > upper[i]) {
+          q = std::clamp(q, lower[i], upper[i]);
+          ++r.clamps.position;
+        }
+        cmd.position[i] = q;
+      }
+      send();
+      if (at_rest) {
+        status = ExecutionStatus::kCancelled;
+        done = true;
+      }
+    } else {
+      // Desired state at the trajectory time this command stands for.
+      const double tau = std::min(static_cast<double>(k + 1) * dt, D);
+      r.t_reached = tau;
+      const double ta = t0 + tau;
+      while (seg + 2 < K && T[seg + 1] <= ta) ++seg;
+      const bool settling = static_cast<double>(k + 1) * dt >= D;
+      for (int i = 0; i < n; ++i) {
+        double qd, vd;
+        if (K == 1 || settling) {
+          qd = goal[i];
+          vd = 0;
+        } else {
+          const std::size_t a = seg * nz + static_cast<std::size_t>(i), b = a + nz;
+          const double h = T[seg + 1] - T[seg], s = std::clamp((ta - T[seg]) / h, 0.0, 1.0);
+          const double s2 = s * s, s3 = s2 * s;
+          qd = (2 * s3 - 3 * s2 + 1) * Q[a] + (s3 - 2 * s2 + s) * h * M[a] +
+               (-2 * s3 + 3 * s2) * Q[b] + (s3 - s2) * h * M[b];
+          vd = (6 * s2 - 6 * s) / h * Q[a] + (3 * s2 - 4 * s + 1) * M[a] +
+               (-6 * s2 + 6 * s) / h * Q[b] + (3 * s2 - 2 * s) * M[b];
+        }
+        // Limits on every command. The step's velocity v = (q - q_prev) / dt is what is sent.
+        const double e = qd - q_cmd[i];
+        double v = e / dt;
+        // Braking bound: never faster than what still lets the joint meet the target's
+        // velocity with deceleration amax (discrete: sum of the remaining steps' distances).
+        const double vb = amax[i] * (-dt / 2 + std::sqrt(dt * dt / 4 + 2 * std::abs(e) / amax[i])) +
+                          (vd * e > 0 ? std::abs(vd) : 0.0);
+        bool acc_limited = false, vel_limited = false;
+        if (std::abs(v) > vb * (1 + 1e-9)) {
+          v = std::copysign(vb, v);
+          acc_limited = true;
+        }
+        if (std::abs(v) > vmax[i]) {
+          v = std::copysign(vmax[i], v);
+          vel_limited = true;
+        }
+        const double dv = amax[i] * dt;
+        if (v > v_cmd[i] + dv * (1 + 1e-9)) {
+          v = v_cmd[i] + dv;
+          acc_limited = true;
+        } else if (v < v_cmd[i] - dv * (1 + 1e-9)) {
+          v = v_cmd[i] - dv;
+          acc_limited = true;
+        }
+        double q = q_cmd[i] + v * dt;
+        if (q < lower[i] || q > upper[i]) {
+          q = std::clamp(q, lower[i], upper[i]);
+          ++r.clamps.position;
+        }
+        r.clamps.velocity += vel_limited;
+        r.clamps.acceleration += acc_limited;
+        cmd.position[i] = q;
+      }
+      send();
+      if (settling) {
+        settle_elapsed += dt;
+        double ge = 0, gc = 0;
+        for (int i = 0; i < n; ++i) {
+          ge = std::max(ge, std::abs(meas.position[i] - goal[i]));
+          gc = std::max(gc, std::abs(q_cmd[i] - goal[i]) + std::abs(v_cmd[i]) * dt);
+        }
+        if ((ge <= options_.goal_tolerance && gc <= 1e-12) || settle_elapsed > options_.settle_s) {
+          status = ExecutionStatus::kCompleted;
+          done = true;
+        }
+      }
+    }
+
+    const double t_meas = static_cast<double>(k) * dt;
+    if (t_meas >= next_record_t - 1e-9 * dt && r.samples.size() < r.samples.capacity()) {
+      next_record_t += record_dt;
+      PerformedSample& ps = r.samples.emplace_back();
+      ps.t = t0 + t_meas;
+      for (int i = 0; i < n; ++i) ps.q[i] = meas.position[i];
+      ps.tracking_error = err;
+    }
+    if (hooks.on_progress && k % progress_every == 0)
+      hooks.on_progress(Progress{D > 0 ? r.t_reached / D : 1.0, t0 + r.t_reached, err, k});
+    if (done) {
+      ++k;
+      break;
+    }
+    SWEEP_CHECK_MSG(k < 4 * max_ticks + 1000, "streaming loop ran past its bound");
+  }
+
+  // --- After the loop. ---
+  r.ticks = k;
+  r.status = status;
+  if (backend_.Read(meas) && meas.n == n) {
+    PerformedSample& ps = r.samples.emplace_back();
+    ps.t = t0 + static_cast<double>(k) * dt;
+    double e2 = 0;
+    for (int i = 0; i < n; ++i) {
+      ps.q[i] = meas.position[i];
+      e2 = std::max(e2, std::abs(meas.position[i] - q_cmd[i]));
+      r.final_error = std::max(r.final_error, std::abs(meas.position[i] - goal[i]));
+    }
+    ps.tracking_error = e2;
+  }
+  if (r.status == ExecutionStatus::kCompleted) r.t_reached = D;
+  switch (status) {
+    case ExecutionStatus::kCompleted:
+      r.code = Status::kOk;
+      r.message = r.final_error <= options_.goal_tolerance
+                      ? fmt::format("completed: {} ticks, final error {:.2e}", k, r.final_error)
+                      : fmt::format("completed, not settled within {} s: final error {:.2e} > "
+                                    "goal tolerance {}",
+                                    options_.settle_s, r.final_error, options_.goal_tolerance);
+      break;
+    case ExecutionStatus::kCancelled:
+      r.code = Status::kCancelled;
+      r.message = fmt::format("cancelled at t = {:.3f} s: decelerated to rest in {} ticks",
+                              t0 + r.t_reached, k - r.stop_tick);
+      break;
+    case ExecutionStatus::kEstopped:
+      r.code = Status::kUnavailable;
+      r.message = fmt::format("e-stop at tick {} (t = {:.3f} s): held at the measured position",
+                              r.stop_tick, t0 + r.t_reached);
+      break;
+    case ExecutionStatus::kSourceLost:
+      r.code = Status::kUnavailable;
+      r.message = fmt::format("trajectory source silent for {} periods at tick {} (t = {:.3f} s): "
+                              "held the last command and stopped",
+                              options_.watchdog_periods, r.stop_tick, t0 + r.t_reached);
+      break;
+    case ExecutionStatus::kBackendLost:
+      r.code = Status::kUnavailable;
+      r.message = fmt::format("backend '{}' gave no joint state for {} periods at tick {}: held "
+                              "the last command and stopped",
+                              backend_.name(), options_.backend_periods, r.stop_tick);
+      break;
+    case ExecutionStatus::kRefused:
+      break;
+  }
+
+  // Loop statistics.
+  r.loop.ticks = k;
+  r.loop.period_median_us = periods.Quantile(0.5);
+  r.loop.period_p99_us = periods.Quantile(0.99);
+  r.loop.period_max_us = periods.max();
+  {
+    // |period - nominal| from the period histogram (bin centres), exact maximum separately.
+    Histogram jit(hist_bins);
+    const auto& b = periods.bins();
+    for (std::size_t i = 0; i < b.size(); ++i)
+      for (std::int64_t c = 0; c < b[i]; ++c)
+        jit.Add(std::abs(static_cast<double>(i) + 0.5 - r.loop.nominal_period_us));
+    r.loop.jitter_median_us = jit.Quantile(0.5);
+    r.loop.jitter_p99_us = jit.Quantile(0.99);
+    r.loop.jitter_max_us = periods.count() ? std::max(std::abs(periods.max() - r.loop.nominal_period_us),
+                                                      jit.max())
+                                           : 0;
+  }
+  r.loop.wake_late_p99_us = late.Quantile(0.99);
+  r.loop.wake_late_max_us = late.max();
+  return r;
+}
+
+motion::Trajectory PerformedTrajectory(const ExecutionResult& result,
+                                       const motion::Trajectory& planned) {
+  motion::Trajectory t;
+  t.robot = planned.robot;
+  t.mode = planned.mode;
+  t.ee = planned.ee;
+  t.joints = result.joints;
+  t.points.reserve(result.samples.size());
+  for (const auto& s : result.samples) {
+    if (!t.points.empty() && !(s.t > t.points.back().t)) continue;
+    motion::TrajectoryPoint p;
+    p.t = s.t;
+    p.q.assign(s.q.begin(), s.q.begin() + static_cast<std::ptrdiff_t>(result.joints.size()));
+    t.points.push_back(std::move(p));
+  }
+  return t;
+}
+
+}  // namespace sweep::bridge
