@@ -14,4 +14,4 @@ max_upload_mb: 2048         # largest scan bundle accepted
 reply_cache: 512            # answered requests kept per service for idempotent retries
 mission_time_limit_s: 10    # default time limit of mission requests that give none
 robot_urdf: ""              # whole-body robot model; "" = config/robots default
-robot_ee: probe             # its end-effector link
+robot_ee: ""                # its end-effector link; "" = the model default (probe_tip)

@@ -11,10 +11,7 @@ sweep_set_warnings(sweep_daemon_common)
 
 file(GLOB _sweepd CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/sweepd/*.cc)
 add_executable(sweepd ${_sweepd})
-target_link_libraries(sweepd PRIVATE sweep_daemon_common sweep::transport sweep::store)
-if(TARGET sweep::planner AND SWEEP_DAEMON_PLANNER)
-  target_link_libraries(sweepd PRIVATE sweep::planner)
-endif()
+target_link_libraries(sweepd PRIVATE sweep_daemon_common sweep::transport sweep::store sweep::planner)
 sweep_set_warnings(sweepd)
 
 file(GLOB _bridge CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/bridge/*.cc)

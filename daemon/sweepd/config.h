@@ -21,7 +21,7 @@ struct SweepdConfig {
   int reply_cache = 512;                ///< answered requests kept per service for retries
   double mission_time_limit_s = 10.0;   ///< default for mission requests that give none
   std::string robot_urdf;               ///< whole-body model; "" = the default robot
-  std::string robot_ee = "probe";       ///< end-effector link of robot_urdf
+  std::string robot_ee;                 ///< end-effector link of robot_urdf; "" = the model's default (probe_tip)
 
   /// Every problem at once, one line each; empty when valid.
   std::vector<std::string> Validate() const;

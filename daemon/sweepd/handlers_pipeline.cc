@@ -1,0 +1,348 @@
+// sweepd: the pipeline services. Each loads its inputs from the store, runs the planner stage
+// (the same functions sweep-plan calls, so the documents are the same), stores what it made
+// under a new id and replies with the contract document.
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+#include <memory>
+
+#include "daemon.h"
+#include "sweep/core/check.h"
+#include "sweep/core/ids.h"
+#include "sweep/core/log.h"
+#include "sweep/geometry/mesh_io.h"
+#include "sweep/planner/coverage.h"
+#include "sweep/planner/mission.h"
+#include "sweep/planner/perception.h"
+#include "sweep/planner/trajectory.h"
+#include "sweep/robot/kinematics.h"
+#include "sweep/surface/surface.h"
+#include "sweep/transport/bundle.h"
+
+namespace fs = std::filesystem;
+
+namespace sweep::daemon {
+namespace {
+
+using planner::Json;
+
+/// A scratch directory under the store that is removed when it goes out of scope.
+class Scratch {
+ public:
+  explicit Scratch(const Daemon& d) : path_(d.store->dir() + "/tmp/" + NewId("job")) {
+    fs::create_directories(path_);
+  }
+  ~Scratch() {
+    std::error_code ec;
+    fs::remove_all(path_, ec);
+  }
+  const std::string& path() const { return path_; }
+
+ private:
+  std::string path_;
+};
+
+store::Item Need(const Daemon& d, const std::string& kind, const std::string& id) {
+  SWEEP_THROW_UNLESS(!id.empty(), "no {} id given", kind);
+  auto it = d.store->Get(kind, id);
+  if (!it) SWEEP_THROW(Status::kNotFound, "no {} '{}' in the store", kind, id);
+  return *it;
+}
+
+std::string ReadBlob(const Daemon& d, const std::string& kind, const std::string& id) {
+  std::ifstream in(d.store->BlobPath(kind, id), std::ios::binary);
+  SWEEP_THROW_UNLESS(in.good(), "{} '{}' has no data in the store", kind, id);
+  return std::string(std::istreambuf_iterator<char>(in), {});
+}
+
+geometry::TriangleMesh LoadSurfaceMesh(const Daemon& d, const std::string& id) {
+  Need(d, "surface", id);
+  Scratch s(d);
+  const std::string ply = s.path() + "/surface.ply";
+  fs::copy_file(d.store->BlobPath("surface", id), ply);
+  return geometry::LoadMesh(ply);
+}
+
+void Check(const CancelToken& t, const char* what) {
+  if (t.cancelled()) SWEEP_THROW(Status::kCancelled, "{} cancelled by the client", what);
+}
+
+std::string DefaultRobotUrdf() {
+  std::error_code ec;
+  const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
+  for (const fs::path rel : {"../share/sweep/config/robots/quadruped_gen3.urdf",
+                             "../../config/robots/quadruped_gen3.urdf"}) {
+    const fs::path p = exe.parent_path() / rel;
+    if (fs::exists(p)) return fs::canonical(p).string();
+  }
+  return "";
+}
+
+struct Pipeline {
+  Daemon& d;
+  std::shared_ptr<robot::RobotModel> robot;
+  std::string robot_problem;
+
+  explicit Pipeline(Daemon& daemon) : d(daemon) {
+    std::string urdf = d.config.robot_urdf.empty() ? DefaultRobotUrdf() : d.config.robot_urdf;
+    try {
+      SWEEP_THROW_UNLESS(!urdf.empty(), "no robot_urdf configured and no default robot installed");
+      robot = std::make_shared<robot::RobotModel>(planner::LoadRobot(urdf, d.config.robot_ee, false));
+      log::Info("robot model {} from {}: {} joints, end effector {}", robot->name(), urdf,
+                robot->num_joints(), robot->ee_link());
+    } catch (const std::exception& e) {
+      robot_problem = e.what();
+      log::Warn("no robot model: {} (trajectory requests will fail)", robot_problem);
+    }
+  }
+
+  const robot::RobotModel& Robot() const {
+    if (!robot) SWEEP_THROW(Status::kUnavailable, "this daemon has no robot model: {}", robot_problem);
+    return *robot;
+  }
+
+  // ---- ProcessScan: scan -> scene --------------------------------------------------------
+  transport::Document ProcessScan(const transport::ProcessScanArgs& a, transport::CallContext& ctx) {
+    const auto scan = Need(d, "scan", a.scan);
+    const auto meta = planner::ParseJson(scan.meta, "scan meta");
+    const std::string kind = meta.value("kind", "");
+    auto cfg = planner::PerceptionConfigFromJson(
+        planner::ParseJson(a.options_json.empty() ? "{}" : a.options_json, "perception options"), "options");
+    JobScope job(d, "scan " + a.scan);
+    Scratch s(d);
+    const auto files = transport::UnpackBundle(d.store->BlobPath("scan", a.scan), s.path() + "/scan");
+    planner::ScanSource src;
+    if (kind == "tum") {
+      src.tum_dir = s.path() + "/scan";
+    } else if (kind == "rgbd") {
+      src.rgbd_dir = s.path() + "/scan";
+    } else if (kind == "cloud") {
+      SWEEP_THROW_UNLESS(files.size() == 1, "cloud scan '{}' holds {} files, expected 1", a.scan, files.size());
+      src.cloud_file = s.path() + "/scan/" + files[0];
+    } else {
+      SWEEP_THROW(Status::kInvalidArgument, "scan '{}' has unknown kind '{}'", a.scan, kind);
+    }
+    const std::string id = NewId("scene");
+    const CancelToken cancel = ctx.stop.cancel;
+    auto scene = planner::ReconstructScene(src, cfg, id, [&](double f) {
+      Check(cancel, "scan processing");
+      job.Progress(f);
+      transport::ProgressUpdate u;
+      u.progress = f;
+      u.message = "reconstructing";
+      ctx.Progress(u);
+    });
+    Json doc = planner::ToJson(scene);
+    doc["scene"] = id;
+    doc["scan"] = a.scan;
+    const std::string bytes = planner::SerializeScene(scene);
+    store::Item it;
+    it.kind = "scene";
+    it.id = id;
+    it.meta = Json{{"scan", a.scan}, {"points", scene.points}, {"segments", scene.segments.size()}}.dump();
+    it.doc = doc.dump();
+    d.store->PutBytes(it, std::vector<std::uint8_t>(bytes.begin(), bytes.end()));
+    log::Info("scan {} -> scene {}: {} points, {} segments", a.scan, id, scene.points, scene.segments.size());
+    return {id, it.doc};
+  }
+
+  // ---- Select: scene segments / boxes -> meshed surfaces ---------------------------------
+  transport::Document Select(const transport::SelectArgs& a, transport::CallContext&) {
+    Need(d, "scene", a.scene);
+    const auto scene = planner::DeserializeScene(ReadBlob(d, "scene", a.scene), "scene " + a.scene);
+    std::vector<perception::OrientedBox> boxes;
+    for (const auto& b : a.boxes) {
+      perception::OrientedBox o;
+      o.center = b.center;
+      o.half_extents = b.half_extents;
+      o.roll = b.rpy.x();
+      o.pitch = b.rpy.y();
+      o.yaw = b.rpy.z();
+      boxes.push_back(o);
+    }
+    const auto sel = planner::SelectSurfaces(scene, a.segments, boxes, a.merge);
+    Json out = {{"scene", a.scene}, {"surfaces", Json::array()}};
+    Scratch s(d);
+    std::string first;
+    for (const auto& sf : sel) {
+      std::string model;
+      geometry::TriangleMesh mesh;
+      try {
+        mesh = surface::MeshPointCloud(sf.points, surface::MeshingOptions{}, &model);
+      } catch (const Error& e) {
+        SWEEP_THROW(e.status(), "{} of scene {} cannot be meshed: {}", sf.name, a.scene, e.what());
+      }
+      const std::string id = NewId("surf");
+      const std::string ply = s.path() + "/" + id + ".ply";
+      geometry::SaveMeshPly(ply, mesh);
+      Json entry = {{"surface", id}, {"area", sf.area}, {"points", sf.points.points.size()},
+                    {"name", sf.name}, {"model", model}, {"triangles", mesh.faces.size()}};
+      store::Item it;
+      it.kind = "surface";
+      it.id = id;
+      Json doc = entry;
+      doc["scene"] = a.scene;
+      it.meta = doc.dump();
+      it.doc = doc.dump();
+      d.store->Put(it, ply);
+      out["surfaces"].push_back(entry);
+      if (first.empty()) first = id;
+    }
+    return {first, out.dump()};
+  }
+
+  // ---- Coverage of a stored surface ------------------------------------------------------
+  transport::Document Coverage(const transport::CoverageArgs& a, transport::CallContext&) {
+    const auto mesh = LoadSurfaceMesh(d, a.surface);
+    planner::CoverageOptions o;
+    o.width = a.width;
+    o.overlap = a.overlap;
+    o.standoff = a.standoff;
+    const auto problems = o.Validate();
+    SWEEP_THROW_UNLESS(problems.empty(), "coverage options: {}", fmt::join(problems, "; "));
+    JobScope job(d, "coverage " + a.surface);
+    const auto path = planner::PlanCoverage(mesh, a.surface, o);
+    Json doc = planner::ToJson(path);
+    doc["surface"] = a.surface;
+    return {a.surface, doc.dump()};
+  }
+
+  // ---- Mission ---------------------------------------------------------------------------
+  geometry::Vec3 CurrentEndEffector() {
+    // The end of the last execution when there is one, else the robot's rest pose.
+    const auto execs = d.store->List("execution", true);
+    if (!execs.empty()) {
+      const auto j = Json::parse(execs.back().doc, nullptr, false);
+      if (j.is_object() && j.contains("end_effector")) return planner::Vec3FromJson(j["end_effector"], "end_effector");
+    }
+    const auto& m = Robot();
+    return robot::EndEffectorPose(m, m.MidConfiguration()).translation();
+  }
+
+  transport::Document Mission(const transport::MissionArgs& a, transport::CallContext& ctx) {
+    planner::MissionInstance inst;
+    if (a.surfaces.empty()) {
+      SWEEP_THROW_UNLESS(!a.instance_json.empty(), "a mission needs an instance or stored surfaces");
+      inst = planner::MissionInstanceFromJson(planner::ParseJson(a.instance_json, "mission instance"), "");
+    } else {
+      for (const auto& id : a.surfaces) {
+        planner::MissionSurface s;
+        s.id = id;
+        s.is_mesh = true;
+        s.mesh = LoadSurfaceMesh(d, id);
+        inst.surfaces.push_back(std::move(s));
+      }
+      inst.start = a.has_start ? a.start : CurrentEndEffector();
+      inst.sensor_width = a.sensor_width > 0 ? a.sensor_width : 0.05;
+    }
+    if (!a.objective.empty()) inst.objective = planner::ObjectiveFromString(a.objective);
+    planner::ValidateMissionInstance(inst);
+    planner::MissionOptions o;
+    o.solver = a.solver.empty() ? "exact" : a.solver;
+    o.time_limit_s = a.time_limit_s > 0 ? a.time_limit_s : d.config.mission_time_limit_s;
+    o.seed = a.seed;
+    o.Validate();
+    JobScope job(d, "mission");
+    StopCondition stop = ctx.stop;
+    const Deadline limit = Deadline::In(o.time_limit_s + 5);
+    if (limit.remaining_s() < stop.deadline.remaining_s()) stop.deadline = limit;
+    auto r = planner::PlanMission(inst, o, stop, [&](const planner::MissionProgress& p) {
+      transport::ProgressUpdate u;
+      u.progress = std::min(1.0, p.elapsed_s / o.time_limit_s);
+      u.incumbent = p.incumbent;
+      u.lower_bound = p.lower_bound;
+      u.gap = p.gap;
+      u.elapsed_s = p.elapsed_s;
+      job.Progress(u.progress);
+      ctx.Progress(u);
+    });
+    if (!r) throw Error(r.failure().status, r.failure().message);
+    const std::string id = NewId("plan");
+    Json doc = planner::ToJson(*r);
+    doc["plan"] = id;
+    store::Item it;
+    it.kind = "plan";
+    it.id = id;
+    it.meta = Json{{"surfaces", inst.surfaces.size()}, {"cost", r->cost}, {"status", r->status},
+                   {"objective", planner::ToString(inst.objective)}}
+                  .dump();
+    it.doc = doc.dump();
+    const std::string instance = planner::ToJson(inst).dump();  // the geometry, for trajectories
+    d.store->PutBytes(it, std::vector<std::uint8_t>(instance.begin(), instance.end()));
+    log::Info("plan {}: {} surfaces, {} cost {:.4f}", id, inst.surfaces.size(), r->status, r->cost);
+    return {id, it.doc};
+  }
+
+  // ---- Trajectory of a plan --------------------------------------------------------------
+  transport::Document Trajectory(const transport::TrajectoryArgs& a, transport::CallContext& ctx) {
+    const auto plan = Need(d, "plan", a.plan);
+    const auto& model = Robot();
+    const auto result = planner::MissionResultFromJson(planner::ParseJson(plan.doc, "plan " + a.plan));
+    const auto inst = planner::MissionInstanceFromJson(
+        planner::ParseJson(ReadBlob(d, "plan", a.plan), "plan instance"), "");
+    JobScope job(d, "trajectory " + a.plan);
+    std::vector<planner::PathInput> paths;
+    for (const auto& step : result.sequence) {
+      Check(ctx.stop.cancel, "trajectory");
+      const auto it = std::find_if(inst.surfaces.begin(), inst.surfaces.end(),
+                                   [&](const planner::MissionSurface& s) { return s.id == step.surface; });
+      SWEEP_CHECK(it != inst.surfaces.end());
+      planner::CoverageOptions co;
+      co.width = inst.sensor_width;
+      co.measure = false;
+      const auto path = it->is_mesh ? planner::PlanCoverage(it->mesh, it->id, co)
+                                    : planner::PlanCoverage(it->polygon, it->id, co);
+      planner::PathInput in;
+      in.surface = it->id;
+      for (const auto& w : path.waypoints) {
+        in.p.push_back(w.p);
+        in.n.push_back(w.n);
+      }
+      SWEEP_THROW_UNLESS(!in.p.empty(), "surface {} has an empty coverage path", it->id);
+      // Fly the path from the end nearer to the plan's entry point.
+      if ((in.p.back() - step.entry).norm() < (in.p.front() - step.entry).norm()) {
+        std::reverse(in.p.begin(), in.p.end());
+        std::reverse(in.n.begin(), in.n.end());
+      }
+      paths.push_back(std::move(in));
+    }
+    planner::TrajectoryOptions o;
+    o.mode = a.mode.empty() ? "onestep" : a.mode;
+    o.dt = a.dt > 0 ? a.dt : 0;
+    const auto problems = o.Validate();
+    SWEEP_THROW_UNLESS(problems.empty(), "trajectory options: {}", fmt::join(problems, "; "));
+    auto t = planner::PlanTrajectory(model, paths, o, ctx.stop, [&](double f) {
+      transport::ProgressUpdate u;
+      u.progress = f;
+      job.Progress(f);
+      ctx.Progress(u);
+    });
+    if (!t) throw Error(t.failure().status, t.failure().message);
+    const std::string id = NewId("traj");
+    Json doc = planner::ToJson(*t);
+    doc["trajectory"] = id;
+    doc["plan"] = a.plan;
+    const int unreached = planner::CountUnreached(*t);
+    store::Item it;
+    it.kind = "trajectory";
+    it.id = id;
+    it.meta = Json{{"plan", a.plan}, {"points", t->points.size()}, {"unreached", unreached}}.dump();
+    it.doc = doc.dump();
+    d.store->Put(it);
+    log::Info("trajectory {} of plan {}: {} points, {} waypoints unreached", id, a.plan, t->points.size(), unreached);
+    return {id, it.doc};
+  }
+};
+
+const bool kPipeline = RegisterHandlers([](Daemon& d, transport::ServiceHost& host) {
+  auto p = std::make_shared<Pipeline>(d);
+  host.OnProcessScan([p](const auto& a, auto& ctx) { return p->ProcessScan(a, ctx); });
+  host.OnSelect([p](const auto& a, auto& ctx) { return p->Select(a, ctx); });
+  host.OnCoverage([p](const auto& a, auto& ctx) { return p->Coverage(a, ctx); });
+  host.OnMission([p](const auto& a, auto& ctx) { return p->Mission(a, ctx); });
+  host.OnTrajectory([p](const auto& a, auto& ctx) { return p->Trajectory(a, ctx); });
+});
+
+}  // namespace
+}  // namespace sweep::daemon

@@ -1,0 +1,150 @@
+// The mission pipeline through the real sweepd over DDS, driven by the real sweepctl:
+// synth scene -> scan upload -> select -> coverage -> mission -> trajectory, with the stored
+// items surviving a restart, sweepctl printing what sweep-plan prints, and bad requests
+// answered with errors while the daemon keeps serving.
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "daemon_harness.h"
+
+namespace sweep::testing {
+namespace {
+
+using nlohmann::json;
+
+class PipelineTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    UseLoopback();
+    dir_ = TempDir("pipeline");
+    domain_ = 150 + static_cast<int>(::getpid() % 30);
+    Start();
+  }
+  void TearDown() override { daemon_.Signal(SIGTERM); }
+  void Start() {
+    daemon_.Start(Bin("sweepd"), {"--domain", std::to_string(domain_), "--store", dir_ + "/store"}, {},
+                  dir_ + "/sweepd.log");
+  }
+  /// Runs sweepctl --json ARGS; returns the exit code, `out` the parsed JSON when rc == 0.
+  int Ctl(const std::string& args, json* out, std::string* err = nullptr) {
+    std::string text;
+    const int rc = RunCommand(fmt("{} --domain {} --timeout 60 --json {} 2>{}/ctl.err", Bin("sweepctl"),
+                                  domain_, args, dir_), &text);
+    if (err) *err = ReadAll(dir_ + "/ctl.err");
+    if (rc == 0 && out) *out = json::parse(text);
+    return rc;
+  }
+  static std::string ReadAll(const std::string& p) {
+    std::ifstream i(p);
+    return std::string(std::istreambuf_iterator<char>(i), {});
+  }
+  template <typename... A>
+  static std::string fmt(const char* f, A&&... a) {
+    std::string s = f;
+    (Replace(s, a), ...);
+    return s;
+  }
+  template <typename T>
+  static void Replace(std::string& s, const T& v) {
+    const auto at = s.find("{}");
+    std::ostringstream o;
+    o << v;
+    s.replace(at, 2, o.str());
+  }
+  std::string dir_;
+  int domain_ = 0;
+  Process daemon_;
+};
+
+TEST_F(PipelineTest, ScanToTrajectoryThroughTheDaemon) {
+  ASSERT_EQ(RunCommand(Bin("sweep-plan") + " synth-scene --out " + dir_ + "/scan > /dev/null"), 0);
+  json scene, sel, path, plan, traj;
+  std::string err;
+  ASSERT_EQ(Ctl("scan upload --rgbd " + dir_ + "/scan", &scene, &err), 0) << err;
+  EXPECT_EQ(scene["format"], "sweep.scene.v1");
+  const std::string scene_id = scene["scene"];
+  // A wall panel (the second largest plane piece; the largest is the floor) and a pipe (the
+  // second largest object; the largest, the domed tank, does not mesh into a disk yet).
+  std::vector<int> objects, planes;
+  for (const auto& s : scene["segments"])
+    (s["kind"] == "object" ? objects : planes).push_back(s["id"]);
+  ASSERT_GE(objects.size(), 2u) << scene.dump();
+  ASSERT_GE(planes.size(), 2u) << scene.dump();
+
+  ASSERT_EQ(Ctl(fmt("select --scene {} --segment {} --segment {}", scene_id, planes[1], objects[1]), &sel, &err), 0) << err;
+  ASSERT_EQ(sel["surfaces"].size(), 2u);
+  const std::string s0 = sel["surfaces"][0]["surface"], s1 = sel["surfaces"][1]["surface"];
+
+  ASSERT_EQ(Ctl("coverage --surface " + s0 + " --width 0.05", &path, &err), 0) << err;
+  EXPECT_EQ(path["format"], "sweep.path.v1");
+  EXPECT_EQ(path["surface"], s0);
+  EXPECT_GT(path["coverage"].get<double>(), 0.9);
+  EXPECT_FALSE(path["waypoints"].empty());
+
+  ASSERT_EQ(Ctl("mission --surfaces " + s0 + " " + s1 + " --start 0 0 1", &plan, &err), 0) << err;
+  EXPECT_EQ(plan["format"], "sweep.mission_result.v1");
+  EXPECT_EQ(plan["status"], "optimal");
+  EXPECT_EQ(plan["sequence"].size(), 2u);
+  const std::string plan_id = plan["plan"];
+
+  json plans;
+  ASSERT_EQ(Ctl("plans", &plans), 0);
+  ASSERT_EQ(plans.size(), 1u);
+  EXPECT_EQ(plans[0]["plan"], plan_id);
+
+  ASSERT_EQ(Ctl("trajectory --plan " + plan_id, &traj, &err), 0) << err;
+  EXPECT_EQ(traj["format"], "sweep.trajectory.v1");
+  EXPECT_FALSE(traj["points"].empty());
+  double t_prev = -1;
+  for (const auto& p : traj["points"]) {
+    EXPECT_GT(p["t"].get<double>(), t_prev);
+    t_prev = p["t"];
+  }
+
+  // Everything acknowledged is still there after a hard kill.
+  daemon_.Kill();
+  Start();
+  json shown;
+  ASSERT_EQ(Ctl("plans show " + plan_id, &shown, &err), 0) << err;
+  EXPECT_EQ(shown["cost"], plan["cost"]);
+  ASSERT_EQ(Ctl("coverage --surface " + s1, &path, &err), 0) << err;
+}
+
+TEST_F(PipelineTest, SweepctlPrintsWhatSweepPlanPrints) {
+  const std::string inst = dir_ + "/instance.json";
+  std::ofstream(inst) << R"({"format": "sweep.mission.v1", "start": [0, 0, 0], "weights": [1, 1, 1],
+    "objective": "transit", "surfaces": [
+      {"id": "a", "polygon": [[1, 0, 0], [2, 0, 0], [2, 1, 0], [1, 1, 0]]},
+      {"id": "b", "polygon": [[0, 3, 0], [1, 3, 0], [1, 4, 0], [0, 4, 0]]},
+      {"id": "c", "polygon": [[3, 3, 1], [4, 3, 1], [4, 4, 1]]}]})";
+  json ctl, offline;
+  std::string err, text;
+  ASSERT_EQ(Ctl("mission " + inst, &ctl, &err), 0) << err;
+  ASSERT_EQ(RunCommand(Bin("sweep-plan") + " --json mission " + inst, &text), 0);
+  offline = json::parse(text);
+  for (auto* j : {&ctl, &offline}) {
+    j->erase("seconds");
+    j->erase("plan");
+  }
+  EXPECT_EQ(ctl, offline);
+}
+
+TEST_F(PipelineTest, BadRequestsGetClearErrorsAndTheDaemonKeepsServing) {
+  std::string err;
+  json out;
+  EXPECT_EQ(Ctl("select --scene nosuchscene --segment 1", &out, &err), 2);
+  EXPECT_NE(err.find("nosuchscene"), std::string::npos) << err;
+  EXPECT_EQ(Ctl("coverage --surface nosuch", &out, &err), 2);
+  EXPECT_EQ(Ctl("trajectory --plan nosuch", &out, &err), 2);
+  EXPECT_EQ(Ctl("coverage --surface s --width -1", &out, &err), 2);
+  const std::string bad = dir_ + "/bad.json";
+  std::ofstream(bad) << R"({"format": "sweep.mission.v1", "start": [0, 0, 0], "surfaces": []})";
+  EXPECT_EQ(Ctl("mission " + bad, &out, &err), 2) << err;
+  ASSERT_EQ(Ctl("status", &out, &err), 0) << err;
+  EXPECT_EQ(out["robot"], "robot1");
+}
+
+}  // namespace
+}  // namespace sweep::testing
