@@ -12,5 +12,5 @@ if(TARGET sweepd AND TARGET sweep-plan AND TARGET sweepctl)
     SOURCES pipeline_integration_test.cc
     LIBS sweep::core nlohmann_json::nlohmann_json
     LABELS integration TIMEOUT 600)
-  add_dependencies(pipeline_integration_test sweepd sweepctl sweep-plan)
+  add_dependencies(pipeline_integration_test sweepd sweepctl sweep-plan sweep-bridge)
 endif()

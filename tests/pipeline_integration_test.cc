@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <fstream>
+#include <thread>
 #include <nlohmann/json.hpp>
 
 #include "daemon_harness.h"
@@ -144,6 +145,56 @@ TEST_F(PipelineTest, BadRequestsGetClearErrorsAndTheDaemonKeepsServing) {
   EXPECT_EQ(Ctl("mission " + bad, &out, &err), 2) << err;
   ASSERT_EQ(Ctl("status", &out, &err), 0) << err;
   EXPECT_EQ(out["robot"], "robot1");
+}
+
+TEST_F(PipelineTest, ExecuteThroughTheBridgeMeasuresPerformedCoverageAndObeysTheEstop) {
+  Process bridge;
+  bridge.Start(Bin("sweep-bridge"), {"--domain", std::to_string(domain_), "--time-scale", "20"}, {},
+               dir_ + "/bridge.log");
+  const std::string inst = dir_ + "/wall.json";
+  // A 0.3 m x 0.3 m wall panel in front of the robot, facing it.
+  std::ofstream(inst) << R"({"format": "sweep.mission.v1", "start": [0.5, 0, 0.8], "sensor_width": 0.05,
+    "surfaces": [{"id": "panel", "polygon": [[0.9, -0.15, 0.55], [0.9, 0.15, 0.55], [0.9, 0.15, 0.85], [0.9, -0.15, 0.85]]}]})";
+  json plan, traj, exec;
+  std::string err;
+  ASSERT_EQ(Ctl("mission " + inst, &plan, &err), 0) << err;
+  ASSERT_EQ(Ctl("trajectory --plan " + plan["plan"].get<std::string>(), &traj, &err), 0) << err;
+  const std::string traj_id = traj["trajectory"];
+  ASSERT_EQ(Ctl("execute --trajectory " + traj_id, &exec, &err), 0) << err << ReadAll(dir_ + "/bridge.log");
+  EXPECT_EQ(exec["status"], "completed");
+  ASSERT_EQ(exec["coverage"].size(), 1u);
+  EXPECT_GT(exec["coverage"][0]["planned"].get<double>(), 0.95) << exec.dump();
+  EXPECT_GT(exec["coverage"][0]["performed"].get<double>(), 0.9) << exec.dump();
+  json status;
+  ASSERT_EQ(Ctl("status", &status), 0);
+  EXPECT_EQ(status["executions"], 1);
+
+  // The e-stop wins: an execution under way ends "estopped" and the next one is refused. The
+  // robot now stands at the end of the first run: a new trajectory starts from there (the
+  // daemon plans from the bridge's joint_states), the old one would be refused.
+  EXPECT_NE(Ctl("execute --trajectory " + traj_id, &exec, &err), 0);
+  EXPECT_NE(err.find("start state"), std::string::npos) << err;
+  ASSERT_EQ(Ctl("trajectory --plan " + plan["plan"].get<std::string>(), &traj, &err), 0) << err;
+  const std::string traj2 = traj["trajectory"];
+  FILE* p = ::popen((Bin("sweepctl") + " --domain " + std::to_string(domain_) + " --json execute --trajectory " +
+                     traj2 + " 2>/dev/null").c_str(), "r");
+  ASSERT_NE(p, nullptr);
+  std::this_thread::sleep_for(std::chrono::milliseconds(1500));
+  json es;
+  ASSERT_EQ(Ctl("estop", &es, &err), 0) << err;
+  EXPECT_TRUE(es["bridge_seen"].get<bool>());
+  std::string text;
+  char buf[4096];
+  std::size_t n;
+  while ((n = std::fread(buf, 1, sizeof(buf), p)) > 0) text.append(buf, n);
+  const int st = ::pclose(p);
+  EXPECT_EQ(WEXITSTATUS(st), 1) << text;
+  ASSERT_FALSE(text.empty());
+  EXPECT_EQ(json::parse(text)["status"], "estopped") << text;
+  EXPECT_NE(Ctl("execute --trajectory " + traj2, &exec, &err), 0);
+  EXPECT_NE(err.find("emergency stop"), std::string::npos) << err;
+  ASSERT_EQ(Ctl("estop --release", &es, &err), 0) << err;
+  EXPECT_EQ(bridge.Signal(SIGTERM), 0);
 }
 
 }  // namespace

@@ -17,6 +17,7 @@ namespace sweep::daemon {
 struct Daemon {
   SweepdConfig config;
   store::Store* store = nullptr;
+  transport::Participant* participant = nullptr;  ///< for calls to this robot's bridge
   std::chrono::steady_clock::time_point started = std::chrono::steady_clock::now();
   std::atomic<int> jobs{0};              ///< long jobs in progress
   std::mutex job_mu;

@@ -2,6 +2,8 @@
 #include <algorithm>
 #include <iterator>
 
+#include <nlohmann/json.hpp>
+
 #include "daemon.h"
 #include "sweep/core/check.h"
 
@@ -9,6 +11,16 @@ namespace sweep::daemon {
 namespace {
 const bool kDocuments = RegisterHandlers([](Daemon& d, transport::ServiceHost& host) {
   host.OnGetDocument([&d](const transport::GetDocumentArgs& a, transport::CallContext&) {
+    // "trajectory-of-plan" / "execution-of-plan": the newest such item made from plan `id`.
+    for (const std::string kind : {"trajectory", "execution"}) {
+      if (a.kind != kind + "-of-plan") continue;
+      const auto items = d.store->List(kind, true);
+      for (auto it = items.rbegin(); it != items.rend(); ++it) {
+        const auto meta = nlohmann::json::parse(it->meta, nullptr, false);
+        if (meta.is_object() && meta.value("plan", "") == a.id) return transport::Document{it->id, it->doc};
+      }
+      SWEEP_THROW(Status::kNotFound, "no {} of plan '{}' in the store", kind, a.id);
+    }
     const bool known = std::any_of(std::begin(store::kKinds), std::end(store::kKinds),
                                    [&](const char* k) { return a.kind == k; });
     SWEEP_THROW_UNLESS(known, "unknown item kind '{}' (scan, scene, surface, plan, trajectory, execution)",

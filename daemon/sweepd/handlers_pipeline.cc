@@ -8,6 +8,7 @@
 #include <memory>
 
 #include "daemon.h"
+#include "paths.h"
 #include "sweep/core/check.h"
 #include "sweep/core/ids.h"
 #include "sweep/core/log.h"
@@ -18,7 +19,11 @@
 #include "sweep/planner/trajectory.h"
 #include "sweep/robot/kinematics.h"
 #include "sweep/surface/surface.h"
+#include "sweep/coverage/coverage.h"
+#include "sweep/geometry/polygon.h"
 #include "sweep/transport/bundle.h"
+#include "sweep/transport/client.h"
+#include "sweep/transport/robot_io.h"
 
 namespace fs = std::filesystem;
 
@@ -68,23 +73,14 @@ void Check(const CancelToken& t, const char* what) {
   if (t.cancelled()) SWEEP_THROW(Status::kCancelled, "{} cancelled by the client", what);
 }
 
-std::string DefaultRobotUrdf() {
-  std::error_code ec;
-  const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
-  for (const fs::path rel : {"../share/sweep/config/robots/quadruped_gen3.urdf",
-                             "../../config/robots/quadruped_gen3.urdf"}) {
-    const fs::path p = exe.parent_path() / rel;
-    if (fs::exists(p)) return fs::canonical(p).string();
-  }
-  return "";
-}
-
 struct Pipeline {
   Daemon& d;
   std::shared_ptr<robot::RobotModel> robot;
   std::string robot_problem;
+  std::unique_ptr<transport::JointStateMonitor> joints;
 
   explicit Pipeline(Daemon& daemon) : d(daemon) {
+    if (d.participant) joints = std::make_unique<transport::JointStateMonitor>(*d.participant, d.config.robot);
     std::string urdf = d.config.robot_urdf.empty() ? DefaultRobotUrdf() : d.config.robot_urdf;
     try {
       SWEEP_THROW_UNLESS(!urdf.empty(), "no robot_urdf configured and no default robot installed");
@@ -217,7 +213,9 @@ struct Pipeline {
       if (j.is_object() && j.contains("end_effector")) return planner::Vec3FromJson(j["end_effector"], "end_effector");
     }
     const auto& m = Robot();
-    return robot::EndEffectorPose(m, m.MidConfiguration()).translation();
+    const auto q = CurrentJoints(m);
+    return robot::EndEffectorPose(m, Eigen::Map<const Eigen::VectorXd>(q.data(), static_cast<Eigen::Index>(q.size())))
+        .translation();
   }
 
   transport::Document Mission(const transport::MissionArgs& a, transport::CallContext& ctx) {
@@ -274,6 +272,16 @@ struct Pipeline {
     return {id, it.doc};
   }
 
+  /// The robot's joints now (its bridge's joint_states), in model order; the model's rest
+  /// configuration (where a fresh sim bridge starts) when no bridge publishes.
+  std::vector<double> CurrentJoints(const robot::RobotModel& model) {
+    const auto mid = model.MidConfiguration();
+    std::vector<double> q(mid.data(), mid.data() + mid.size());
+    const auto js = joints ? joints->Latest() : std::nullopt;
+    if (js && js->names == model.joint_names() && js->position.size() == q.size()) q = js->position;
+    return q;
+  }
+
   // ---- Trajectory of a plan --------------------------------------------------------------
   transport::Document Trajectory(const transport::TrajectoryArgs& a, transport::CallContext& ctx) {
     const auto plan = Need(d, "plan", a.plan);
@@ -308,6 +316,7 @@ struct Pipeline {
       paths.push_back(std::move(in));
     }
     planner::TrajectoryOptions o;
+    o.q_start = CurrentJoints(model);
     o.mode = a.mode.empty() ? "onestep" : a.mode;
     o.dt = a.dt > 0 ? a.dt : 0;
     const auto problems = o.Validate();
@@ -333,6 +342,95 @@ struct Pipeline {
     log::Info("trajectory {} of plan {}: {} points, {} waypoints unreached", id, a.plan, t->points.size(), unreached);
     return {id, it.doc};
   }
+
+  // ---- Execute: through the bridge, then the performed path and its coverage ------------
+  transport::Document Execute(const transport::ExecuteArgs& a, transport::CallContext& ctx) {
+    const auto titem = Need(d, "trajectory", a.trajectory);
+    const auto& model = Robot();
+    const Json tdoc = planner::ParseJson(titem.doc, "trajectory " + a.trajectory);
+    const std::string plan_id = tdoc.value("plan", "");
+    const auto traj = planner::TrajectoryFromJson(tdoc);
+    SWEEP_THROW_UNLESS(traj.joints == model.joint_names(),
+                       "trajectory {} is for other joints than this robot's", a.trajectory);
+    const std::string id = NewId("exec");
+    JobScope job(d, "execution " + id);
+    transport::ClientOptions co;
+    co.robot = d.config.robot;
+    co.timeout_s = 10;
+    transport::ServiceClient bridge(*d.participant, co);
+    transport::JobOptions o;
+    o.timeout_s = (traj.points.empty() ? 0 : traj.points.back().t) + 60;
+    o.cancel = ctx.stop.cancel;
+    o.feedback = [&](const transport::ProgressUpdate& u) {
+      job.Progress(u.progress);
+      ctx.Progress(u);
+    };
+    log::Info("execution {} of trajectory {}: {} points, {:.1f} s", id, a.trajectory, traj.points.size(),
+              traj.points.empty() ? 0.0 : traj.points.back().t);
+    auto r = bridge.BridgeExecute({id, titem.doc}, o);
+    if (!r) throw Error(r.failure().status, "sweep-bridge: " + r.failure().message);
+    const Json res = planner::ParseJson(r->json, "bridge result");
+
+    // Performed end-effector path by our forward kinematics, per surface planned vs performed.
+    auto fk = [&](const std::vector<double>& q) {
+      return robot::EndEffectorPose(model, Eigen::Map<const Eigen::VectorXd>(q.data(), static_cast<Eigen::Index>(q.size())))
+          .translation();
+    };
+    std::vector<std::pair<double, geometry::Vec3>> performed;
+    for (const auto& smp : res.at("samples")) performed.emplace_back(smp.at("t").get<double>(), fk(smp.at("q").get<std::vector<double>>()));
+    Json cov = Json::array();
+    if (!plan_id.empty() && d.store->Get("plan", plan_id)) {
+      const auto inst = planner::MissionInstanceFromJson(planner::ParseJson(ReadBlob(d, "plan", plan_id), "plan instance"), "");
+      for (const auto& sf : inst.surfaces) {
+        std::vector<geometry::Vec3> planned_path, performed_path;
+        double t0 = 1e300, t1 = -1e300;
+        for (const auto& p : traj.points) {
+          if (p.surface != sf.id || p.waypoint < 0) continue;
+          planned_path.push_back(fk(p.q));
+          t0 = std::min(t0, p.t);
+          t1 = std::max(t1, p.t);
+        }
+        if (planned_path.empty()) continue;
+        for (const auto& [t, x] : performed)
+          if (t >= t0 && t <= t1) performed_path.push_back(x);
+        const auto mesh = sf.is_mesh ? sf.mesh : geometry::TriangulatePolygon3(sf.polygon, sf.id);
+        coverage::MeasureOptions mo;
+        mo.width_m = inst.sensor_width;
+        mo.samples_per_m2 = 2e5;
+        const auto rp = coverage::MeasureCoverage(mesh, planned_path, mo);
+        const double performed_cov =
+            performed_path.size() >= 2 ? coverage::MeasureCoverage(mesh, performed_path, mo).coverage : 0.0;
+        cov.push_back({{"surface", sf.id}, {"planned", rp.coverage}, {"performed", performed_cov},
+                       {"planned_max_gap", rp.max_gap_m}});
+      }
+    }
+    Json doc = {{"execution", id}, {"status", res.value("status", "")}, {"message", res.value("message", "")},
+                {"trajectory", a.trajectory}, {"plan", plan_id}, {"coverage", cov},
+                {"duration_s", res.value("duration_s", 0.0)}, {"max_tracking_error", res.value("max_tracking_error", 0.0)},
+                {"clamps", res.value("clamps", Json::object())}, {"loop", res.value("loop", Json::object())},
+                {"performed_samples", performed.size()}};
+    if (!performed.empty()) doc["end_effector"] = planner::ToJson(performed.back().second);
+    // Planned and performed tool paths (W, m; performed decimated to 20 Hz) for the report.
+    Json planned_xyz = Json::array(), performed_xyz = Json::array();
+    for (const auto& p : traj.points) planned_xyz.push_back(planner::ToJson(fk(p.q)));
+    double last_t = -1;
+    for (const auto& [t, x] : performed)
+      if (t - last_t >= 0.05) {
+        performed_xyz.push_back(planner::ToJson(x));
+        last_t = t;
+      }
+    doc["planned_path"] = planned_xyz;
+    doc["performed_path"] = performed_xyz;
+    store::Item it;
+    it.kind = "execution";
+    it.id = id;
+    it.meta = Json{{"trajectory", a.trajectory}, {"plan", plan_id}, {"status", doc["status"]}}.dump();
+    it.doc = doc.dump();
+    const std::string raw = r->json;
+    d.store->PutBytes(it, std::vector<std::uint8_t>(raw.begin(), raw.end()));
+    log::Info("execution {}: {}", id, doc["status"].get<std::string>());
+    return {id, it.doc};
+  }
 };
 
 const bool kPipeline = RegisterHandlers([](Daemon& d, transport::ServiceHost& host) {
@@ -342,6 +440,7 @@ const bool kPipeline = RegisterHandlers([](Daemon& d, transport::ServiceHost& ho
   host.OnCoverage([p](const auto& a, auto& ctx) { return p->Coverage(a, ctx); });
   host.OnMission([p](const auto& a, auto& ctx) { return p->Mission(a, ctx); });
   host.OnTrajectory([p](const auto& a, auto& ctx) { return p->Trajectory(a, ctx); });
+  host.OnExecute([p](const auto& a, auto& ctx) { return p->Execute(a, ctx); });
 });
 
 }  // namespace

@@ -99,6 +99,7 @@ int Run(int argc, char** argv) {
     return 1;
   }
 
+  d.participant = participant.get();
   transport::HostOptions ho;
   ho.robot = cfg.robot;
   ho.workers = cfg.workers;

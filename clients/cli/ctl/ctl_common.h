@@ -2,6 +2,7 @@
 // Shared by the sweepctl subcommands: the client from the global flags, failures to exit codes.
 #include <iostream>
 #include <functional>
+#include <thread>
 #include <memory>
 
 #include <nlohmann/json.hpp>

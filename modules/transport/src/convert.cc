@@ -112,6 +112,34 @@ void ToIdl(const GetDocumentArgs& d, sweep_v1_GetDocumentRequest& m) {
 }
 GetDocumentArgs FromIdl(const sweep_v1_GetDocumentRequest& m) { return GetDocumentArgs{m.kind, m.id}; }
 
+void ToIdl(const BridgeExecuteArgs& d, sweep_v1_BridgeExecuteRequest& m) {
+  SetChecked(m.execution, d.execution, "execution id");
+  SetString(m.trajectory_json, d.trajectory_json);
+}
+BridgeExecuteArgs FromIdl(const sweep_v1_BridgeExecuteRequest& m) {
+  return BridgeExecuteArgs{m.execution, Str(m.trajectory_json)};
+}
+
+void ToIdl(const JointStateInfo& d, sweep_v1_JointState& m) {
+  SetChecked(m.robot, d.robot, "robot id");
+  m.stamp_ns = d.stamp_ns;
+  AllocSeq<dds_sequence_string64, char[65]>(m.names, d.names.size());
+  for (std::size_t i = 0; i < d.names.size(); ++i) SetChecked(m.names._buffer[i], d.names[i], "joint name");
+  AllocSeq<dds_sequence_double, double>(m.position, d.position.size());
+  std::copy(d.position.begin(), d.position.end(), m.position._buffer);
+  AllocSeq<dds_sequence_double, double>(m.velocity, d.velocity.size());
+  std::copy(d.velocity.begin(), d.velocity.end(), m.velocity._buffer);
+}
+JointStateInfo FromIdl(const sweep_v1_JointState& m) {
+  JointStateInfo d;
+  d.robot = m.robot;
+  d.stamp_ns = m.stamp_ns;
+  for (std::uint32_t i = 0; i < m.names._length; ++i) d.names.emplace_back(m.names._buffer[i]);
+  d.position.assign(m.position._buffer, m.position._buffer + m.position._length);
+  d.velocity.assign(m.velocity._buffer, m.velocity._buffer + m.velocity._length);
+  return d;
+}
+
 void ToIdl(const Document& d, sweep_v1_DocumentReply& m) {
   SetChecked(m.id, d.id, "stored id");
   SetString(m.document, d.json);

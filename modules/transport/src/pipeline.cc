@@ -72,6 +72,9 @@ void ServiceHost::OnTrajectory(DocumentHandler<TrajectoryArgs> fn) {
 void ServiceHost::OnExecute(DocumentHandler<ExecuteArgs> fn) {
   AddDocumentService<sweep_v1_ExecuteRequest>(*impl_, "Execute", true, std::move(fn));
 }
+void ServiceHost::OnBridgeExecute(DocumentHandler<BridgeExecuteArgs> fn) {
+  AddDocumentService<sweep_v1_BridgeExecuteRequest>(*impl_, "BridgeExecute", true, std::move(fn));
+}
 void ServiceHost::OnGetDocument(DocumentHandler<GetDocumentArgs> fn) {
   AddDocumentService<sweep_v1_GetDocumentRequest>(*impl_, "GetDocument", false, std::move(fn));
 }
@@ -129,6 +132,9 @@ Expected<Document> ServiceClient::Trajectory(const TrajectoryArgs& a, const JobO
 }
 Expected<Document> ServiceClient::Execute(const ExecuteArgs& a, const JobOptions& o) {
   return CallDocument<sweep_v1_ExecuteRequest>(*this, "Execute", true, a, o);
+}
+Expected<Document> ServiceClient::BridgeExecute(const BridgeExecuteArgs& a, const JobOptions& o) {
+  return CallDocument<sweep_v1_BridgeExecuteRequest>(*this, "BridgeExecute", true, a, o);
 }
 Expected<Document> ServiceClient::GetDocument(const GetDocumentArgs& a, const JobOptions& o) {
   return CallDocument<sweep_v1_GetDocumentRequest>(*this, "GetDocument", false, a, o);

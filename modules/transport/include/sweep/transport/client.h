@@ -65,6 +65,8 @@ class ServiceClient {
   Expected<Document> Trajectory(const TrajectoryArgs& a, const JobOptions& o = {});
   Expected<Document> Execute(const ExecuteArgs& a, const JobOptions& o = {});
   Expected<Document> GetDocument(const GetDocumentArgs& a, const JobOptions& o = {});
+  /// sweepd -> sweep-bridge of the same robot.
+  Expected<Document> BridgeExecute(const BridgeExecuteArgs& a, const JobOptions& o = {});
 
   /// Asks the daemon to cancel the goal `goal_id` ("<client_id>/<seq>").
   Expected<bool> Cancel(const std::string& goal_id, double timeout_s = -1);

@@ -70,6 +70,8 @@ class ServiceHost {
   void OnTrajectory(DocumentHandler<TrajectoryArgs> fn);
   void OnExecute(DocumentHandler<ExecuteArgs> fn);
   void OnGetDocument(DocumentHandler<GetDocumentArgs> fn);
+  /// sweep-bridge's side of an execution (an action).
+  void OnBridgeExecute(DocumentHandler<BridgeExecuteArgs> fn);
 
   /// Generic registration used by the per-service files of the daemon (typed on domain
   /// types in host_services.h).

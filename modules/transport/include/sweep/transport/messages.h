@@ -102,6 +102,20 @@ struct ExecuteArgs {
   std::string trajectory;
 };
 
+/// sweepd -> sweep-bridge: a trajectory document to stream.
+struct BridgeExecuteArgs {
+  std::string execution;
+  std::string trajectory_json;  ///< sweep.trajectory.v1
+};
+
+/// The robot's joints (rt/<robot>/joint_states).
+struct JointStateInfo {
+  std::string robot;
+  std::int64_t stamp_ns = 0;
+  std::vector<std::string> names;
+  std::vector<double> position, velocity;
+};
+
 struct GetDocumentArgs {
   std::string kind, id;
 };
