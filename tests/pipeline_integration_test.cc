@@ -20,7 +20,7 @@ class PipelineTest : public ::testing::Test {
   void SetUp() override {
     UseLoopback();
     dir_ = TempDir("pipeline");
-    domain_ = 150 + static_cast<int>(::getpid() % 30);
+    domain_ = 150 + static_cast<int>(::getpid() % 60);  // 150..209: apart from the daemon tests (101..108)
     Start();
   }
   void TearDown() override { daemon_.Signal(SIGTERM); }
@@ -168,6 +168,11 @@ TEST_F(PipelineTest, ExecuteThroughTheBridgeMeasuresPerformedCoverageAndObeysThe
   json status;
   ASSERT_EQ(Ctl("status", &status), 0);
   EXPECT_EQ(status["executions"], 1);
+  json report;
+  ASSERT_EQ(Ctl("report --plan " + plan["plan"].get<std::string>() + " --out " + dir_ + "/report", &report, &err), 0) << err;
+  for (const char* f : {"plan.json", "trajectory.json", "execution.json", "task_cost.svg", "joints.svg", "paths_top.svg",
+                        "summary.md"})
+    EXPECT_TRUE(std::filesystem::exists(dir_ + "/report/" + f)) << f;
 
   // The e-stop wins: an execution under way ends "estopped" and the next one is refused. The
   // robot now stands at the end of the first run: a new trajectory starts from there (the

@@ -11,9 +11,10 @@ namespace sweep::daemon {
 namespace {
 const bool kDocuments = RegisterHandlers([](Daemon& d, transport::ServiceHost& host) {
   host.OnGetDocument([&d](const transport::GetDocumentArgs& a, transport::CallContext&) {
-    // "trajectory-of-plan" / "execution-of-plan": the newest such item made from plan `id`.
-    for (const std::string kind : {"trajectory", "execution"}) {
-      if (a.kind != kind + "-of-plan") continue;
+    // "traj-of-plan" / "exec-of-plan": the newest trajectory / execution made from plan `id`.
+    for (const auto& [alias, kind] : {std::pair<std::string, std::string>{"traj-of-plan", "trajectory"},
+                                      std::pair<std::string, std::string>{"exec-of-plan", "execution"}}) {
+      if (a.kind != alias) continue;
       const auto items = d.store->List(kind, true);
       for (auto it = items.rbegin(); it != items.rend(); ++it) {
         const auto meta = nlohmann::json::parse(it->meta, nullptr, false);

@@ -82,8 +82,8 @@ const bool kRegistered = sweep::cli::Register(45, [](CLI::App& root, const sweep
     auto c = sweep::cli::MakeClient(g);
     const auto p = c->raw().GetDocument({"plan", *plan});
     if (!p) return sweep::cli::Fail(p.failure());
-    const auto t = c->raw().GetDocument({"trajectory-of-plan", *plan});
-    const auto e = c->raw().GetDocument({"execution-of-plan", *plan});
+    const auto t = c->raw().GetDocument({"traj-of-plan", *plan});
+    const auto e = c->raw().GetDocument({"exec-of-plan", *plan});
     fs::create_directories(*out);
     std::vector<std::string> files;
     const fs::path dir(*out);

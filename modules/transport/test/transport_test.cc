@@ -224,7 +224,7 @@ class InProcess : public ::testing::Test {
  protected:
   void SetUp() override {
     ParticipantOptions po;
-    po.domain = 140 + static_cast<int>(::getpid() % 40);
+    po.domain = 110 + static_cast<int>(::getpid() % 30);  // 110..139
     po.config = "file://" SWEEP_SOURCE_DIR "/config/cyclonedds-loopback.xml";
     server_p_ = std::make_unique<Participant>(po);
     client_p_ = std::make_unique<Participant>(po);
