@@ -69,6 +69,12 @@ geometry::TriangleMesh LoadSurfaceMesh(const Daemon& d, const std::string& id) {
   return geometry::LoadMesh(ply);
 }
 
+/// The tool position p_WE of `model` at joint positions `q` (model order).
+geometry::Vec3 ToolPosition(const robot::RobotModel& model, const std::vector<double>& q) {
+  return robot::EndEffectorPose(model, Eigen::Map<const Eigen::VectorXd>(q.data(), static_cast<Eigen::Index>(q.size())))
+      .translation();
+}
+
 void Check(const CancelToken& t, const char* what) {
   if (t.cancelled()) SWEEP_THROW(Status::kCancelled, "{} cancelled by the client", what);
 }
@@ -213,9 +219,7 @@ struct Pipeline {
       if (j.is_object() && j.contains("end_effector")) return planner::Vec3FromJson(j["end_effector"], "end_effector");
     }
     const auto& m = Robot();
-    const auto q = CurrentJoints(m);
-    return robot::EndEffectorPose(m, Eigen::Map<const Eigen::VectorXd>(q.data(), static_cast<Eigen::Index>(q.size())))
-        .translation();
+    return ToolPosition(m, CurrentJoints(m));
   }
 
   transport::Document Mission(const transport::MissionArgs& a, transport::CallContext& ctx) {
@@ -372,10 +376,7 @@ struct Pipeline {
     const Json res = planner::ParseJson(r->json, "bridge result");
 
     // Performed end-effector path by our forward kinematics, per surface planned vs performed.
-    auto fk = [&](const std::vector<double>& q) {
-      return robot::EndEffectorPose(model, Eigen::Map<const Eigen::VectorXd>(q.data(), static_cast<Eigen::Index>(q.size())))
-          .translation();
-    };
+    auto fk = [&](const std::vector<double>& q) { return ToolPosition(model, q); };
     std::vector<std::pair<double, geometry::Vec3>> performed;
     for (const auto& smp : res.at("samples")) performed.emplace_back(smp.at("t").get<double>(), fk(smp.at("q").get<std::vector<double>>()));
     Json cov = Json::array();

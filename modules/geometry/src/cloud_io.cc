@@ -8,31 +8,15 @@
 #include <sstream>
 #include <string_view>
 
+#include "file_util.h"
 #include "sweep/core/check.h"
 #include "sweep/core/log.h"
 
 namespace sweep::geometry {
 namespace {
 
-std::string Lower(std::string s) {
-  std::transform(s.begin(), s.end(), s.begin(), [](unsigned char c) { return std::tolower(c); });
-  return s;
-}
-
-std::string Extension(const std::string& path) {
-  const auto dot = path.find_last_of('.');
-  const auto slash = path.find_last_of('/');
-  if (dot == std::string::npos || (slash != std::string::npos && dot < slash)) return "";
-  return Lower(path.substr(dot + 1));
-}
-
-std::string ReadWholeFile(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  SWEEP_THROW_UNLESS(in.good(), "cannot open point cloud file '{}'", path);
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+using detail::Extension;
+using detail::Lower;
 
 // Scalar types of PCD (TYPE I/U/F with SIZE) and PLY (char ... double).
 enum class Scalar { kI8, kU8, kI16, kU16, kI32, kU32, kF32, kF64 };
@@ -165,7 +149,7 @@ std::string LzfDecompress(const unsigned char* in, std::size_t in_len, std::size
 }
 
 PointCloud LoadPcd(const std::string& path, const CloudLoadOptions& options) {
-  const std::string text = ReadWholeFile(path);
+  const std::string text = detail::ReadWholeFile(path, "point cloud file");
   std::size_t pos = 0;
   std::vector<PcdField> fields;
   std::vector<int> sizes, counts;
@@ -383,7 +367,7 @@ Scalar PlyType(const std::string& t, const std::string& path) {
 }
 
 PointCloud LoadPly(const std::string& path, const CloudLoadOptions& options) {
-  const std::string text = ReadWholeFile(path);
+  const std::string text = detail::ReadWholeFile(path, "point cloud file");
   std::size_t pos = 0;
   auto next_line = [&]() -> std::string {
     std::size_t eol = text.find('\n', pos);

@@ -10,30 +10,14 @@
 #include <sstream>
 #include <unordered_map>
 
+#include "file_util.h"
 #include "sweep/core/check.h"
 
 namespace sweep::geometry {
 namespace {
 
-std::string Lower(std::string s) {
-  std::transform(s.begin(), s.end(), s.begin(), [](unsigned char c) { return std::tolower(c); });
-  return s;
-}
-
-std::string Extension(const std::string& path) {
-  const auto dot = path.find_last_of('.');
-  const auto slash = path.find_last_of('/');
-  if (dot == std::string::npos || (slash != std::string::npos && dot < slash)) return "";
-  return Lower(path.substr(dot + 1));
-}
-
-std::string ReadAll(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  SWEEP_THROW_UNLESS(in.good(), "cannot open file '{}'", path);
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+using detail::Extension;
+using detail::Lower;
 
 void CheckFinite(const Vec3& v, const std::string& path, const std::string& where) {
   SWEEP_THROW_UNLESS(v.allFinite(), "{}: non-finite coordinate at {}", path, where);
@@ -89,7 +73,7 @@ TriangleMesh LoadObj(const std::string& path) {
 
 // ---------------------------------------------------------------- STL
 TriangleMesh LoadStl(const std::string& path) {
-  const std::string data = ReadAll(path);
+  const std::string data = detail::ReadWholeFile(path, "file");
   TriangleMesh m;
   std::vector<Vec3> corners;
   bool binary = false;
@@ -249,7 +233,7 @@ struct PlyData {
 
 // Reads vertices (with normals/colours) and faces of a PLY file.
 PlyData LoadPly(const std::string& path) {
-  const std::string data = ReadAll(path);
+  const std::string data = detail::ReadWholeFile(path, "file");
   const PlyHeader h = ReadPlyHeader(data, path);
   PlyData out;
   const bool ascii = h.format == "ascii";
@@ -343,7 +327,7 @@ PlyData LoadPly(const std::string& path) {
 
 // ---------------------------------------------------------------- PCD
 PointCloud LoadPcd(const std::string& path) {
-  const std::string data = ReadAll(path);
+  const std::string data = detail::ReadWholeFile(path, "file");
   std::vector<std::string> fields, types;
   std::vector<int> sizes, counts;
   std::size_t points = 0;

@@ -21,6 +21,18 @@ void EstopQos(dds_qos_t* q) {
   dds_qset_durability(q, DDS_DURABILITY_TRANSIENT_LOCAL);
   dds_qset_history(q, DDS_HISTORY_KEEP_LAST, 1);
 }
+/// Takes every sample waiting in `reader`, one at a time, and hands the valid ones to `fn`.
+template <typename T, typename Fn>
+void TakeEach(dds_entity_t reader, Fn&& fn) {
+  void* bufs[1] = {nullptr};
+  dds_sample_info_t info;
+  for (;;) {
+    const dds_return_t n = dds_take(reader, bufs, &info, 1, 1);
+    if (n <= 0) break;
+    if (info.valid_data) fn(*static_cast<const T*>(bufs[0]));
+    dds_return_loan(reader, bufs, n);
+  }
+}
 }  // namespace
 
 struct JointStatePublisher::Impl {
@@ -59,14 +71,8 @@ JointStateMonitor::JointStateMonitor(Participant& p, const std::string& robot) :
 JointStateMonitor::~JointStateMonitor() = default;
 std::optional<JointStateInfo> JointStateMonitor::Latest() {
   std::lock_guard<std::mutex> lk(impl_->mu);
-  void* bufs[1] = {nullptr};
-  dds_sample_info_t info;
-  for (;;) {
-    const dds_return_t n = dds_take(impl_->reader.get(), bufs, &info, 1, 1);
-    if (n <= 0) break;
-    if (info.valid_data) impl_->latest = FromIdl(*static_cast<sweep_v1_JointState*>(bufs[0]));
-    dds_return_loan(impl_->reader.get(), bufs, n);
-  }
+  TakeEach<sweep_v1_JointState>(impl_->reader.get(),
+                                [&](const sweep_v1_JointState& m) { impl_->latest = FromIdl(m); });
   return impl_->latest;
 }
 
@@ -119,18 +125,10 @@ EstopMonitor::EstopMonitor(Participant& p, const std::string& robot) : impl_(std
 EstopMonitor::~EstopMonitor() = default;
 bool EstopMonitor::Engaged(std::string* source) {
   std::lock_guard<std::mutex> lk(impl_->mu);
-  void* bufs[1] = {nullptr};
-  dds_sample_info_t info;
-  for (;;) {
-    const dds_return_t n = dds_take(impl_->reader.get(), bufs, &info, 1, 1);
-    if (n <= 0) break;
-    if (info.valid_data) {
-      const auto* m = static_cast<const sweep_v1_EmergencyStop*>(bufs[0]);
-      impl_->engaged = m->engaged;
-      impl_->source = m->source;
-    }
-    dds_return_loan(impl_->reader.get(), bufs, n);
-  }
+  TakeEach<sweep_v1_EmergencyStop>(impl_->reader.get(), [&](const sweep_v1_EmergencyStop& m) {
+    impl_->engaged = m.engaged;
+    impl_->source = m.source;
+  });
   if (source) *source = impl_->source;
   return impl_->engaged;
 }
