@@ -14,3 +14,17 @@ if(TARGET sweepd AND TARGET sweep-plan AND TARGET sweepctl)
     LABELS integration TIMEOUT 600)
   add_dependencies(pipeline_integration_test sweepd sweepctl sweep-plan sweep-bridge)
 endif()
+
+# sweep-fake-robot: a ROS 2 robot on DDS (plain Cyclone C API + the ROS 2 message types) for the
+# ros2 backend's integration tests and bench; not installed.
+find_package(CLI11 REQUIRED)
+add_executable(sweep-fake-robot fake_robot/main.cc)
+target_link_libraries(sweep-fake-robot PRIVATE sweep::ros2_idl CLI11::CLI11)
+sweep_set_warnings(sweep-fake-robot)
+if(TARGET sweepd AND TARGET sweepctl AND TARGET sweep-bridge)
+  sweep_add_test(NAME execution_safety_test
+    SOURCES execution_safety_test.cc
+    LIBS sweep::core sweep::robot nlohmann_json::nlohmann_json
+    LABELS integration TIMEOUT 300)
+  add_dependencies(execution_safety_test sweepd sweepctl sweep-bridge sweep-fake-robot)
+endif()

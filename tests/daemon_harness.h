@@ -39,12 +39,17 @@ class Process {
 
   /// Starts `exe` with `args`; `env` entries ("K=V") are added to this process's environment.
   void Start(const std::string& exe, const std::vector<std::string>& args,
-             const std::vector<std::string>& env = {}, const std::string& log_file = "") {
+             const std::vector<std::string>& env = {}, const std::string& log_file = "",
+             const std::string& stdout_file = "") {
     pid_ = ::fork();
     if (pid_ == 0) {
       for (const auto& e : env) ::putenv(const_cast<char*>(e.c_str()));
       if (!log_file.empty()) {
         FILE* f = std::freopen(log_file.c_str(), "a", stderr);
+        (void)f;
+      }
+      if (!stdout_file.empty()) {
+        FILE* f = std::freopen(stdout_file.c_str(), "w", stdout);
         (void)f;
       }
       std::vector<char*> argv;

@@ -1,17 +1,25 @@
 // sweep-bridge: the hardware bridge. Joins the domain as the robot's bridge, serves the
-// BridgeExecute action of sweepd (streams a trajectory to the backend at a fixed rate through
-// bridge::Streamer: limits, watchdog, e-stop, controlled stop on cancel), publishes
-// joint_states at 100 Hz and its status on the fleet topic. A (re)started bridge is "idle"
-// with the robot holding still; nothing moves unless sweepd sends a trajectory.
+// BridgeExecute action of sweepd under rq/<robot>/bridge/... (streams a trajectory to the
+// backend at a fixed rate through bridge::Streamer: per-joint limits, controlled stop on cancel
+// or when sweepd's heartbeat stops, the latched e-stop, no non-finite number to a motor),
+// publishes joint_states at 100 Hz and its status on the fleet topic. Cancel and the e-stop
+// are served on threads of their own, never behind a running execution (CONTRACTS.md
+// section 11). A (re)started bridge is "idle" with the robot holding still, or "estop" when the
+// latched e-stop in its state directory is engaged; nothing moves unless sweepd asks.
 #include <CLI/CLI.hpp>
 
 #include <atomic>
+#include <cstdlib>
+#include <filesystem>
 #include <iostream>
 #include <mutex>
 #include <thread>
 
+#include "estop_latch.h"
 #include "paths.h"
+#include "ros2_backend.h"
 #include "sweep/bridge/backend.h"
+#include "sweep/bridge/limits.h"
 #include "sweep/bridge/streamer.h"
 #include "sweep/core/check.h"
 #include "sweep/core/log.h"
@@ -30,14 +38,98 @@ using planner::Json;
 namespace {
 
 struct BridgeConfig {
-  std::string robot = "robot1", backend = "sim", log_level = "info", dds_config, robot_urdf, robot_ee;
+  std::string robot = "robot1", backend = "sim", log_level = "info", dds_config, robot_urdf, robot_ee, state_dir;
   int domain = 0;
   double time_scale = 1.0, status_period_s = 1.0, joint_state_rate_hz = 100;
+  double heartbeat_timeout_s = 0.25;  ///< no heartbeat of sweepd this long -> controlled stop
   bridge::StreamerOptions streamer;
   bridge::SimBackendOptions sim;
+  bridge::LimitConfig limits;
+  daemon::Ros2BackendOptions ros2;
+
+  /// Every problem of the values that need no robot model (all at once).
+  std::vector<std::string> Validate() const {
+    std::vector<std::string> p = streamer.Validate();
+    auto s = sim.Validate();
+    p.insert(p.end(), s.begin(), s.end());
+    if (!(heartbeat_timeout_s >= 0.02 && heartbeat_timeout_s <= 10))
+      p.push_back(fmt::format("heartbeat_timeout_s must be in [0.02, 10] s, got {}", heartbeat_timeout_s));
+    if (!(status_period_s >= 0.05 && status_period_s <= 60))
+      p.push_back(fmt::format("status_period_s must be in [0.05, 60] s, got {}", status_period_s));
+    if (!(joint_state_rate_hz >= 1 && joint_state_rate_hz <= 1000))
+      p.push_back(fmt::format("joint_state_rate_hz must be in [1, 1000], got {}", joint_state_rate_hz));
+    if (!(time_scale >= 1 && time_scale <= 1000))
+      p.push_back(fmt::format("time_scale must be in [1, 1000], got {}", time_scale));
+    if (backend != "sim" && backend != "ros2")
+      p.push_back(fmt::format("backend must be sim or ros2, got '{}'", backend));
+    if (backend == "ros2" && time_scale != 1)
+      p.push_back(fmt::format("time_scale {} needs the sim backend: a real robot runs in real time", time_scale));
+    return p;
+  }
 };
 
-Json ResultJson(const std::string& execution, const bridge::ExecutionResult& r) {
+void ReadConfig(const std::string& file, BridgeConfig& c) {
+  daemon::ConfigReader r(daemon::LoadYamlFile(file), file);
+  r.Read("robot", c.robot);
+  r.Read("domain", c.domain);
+  r.Read("dds_config", c.dds_config);
+  r.Read("backend", c.backend);
+  r.Read("log_level", c.log_level);
+  r.Read("state_dir", c.state_dir);
+  r.Read("status_period_s", c.status_period_s);
+  r.Read("joint_state_rate_hz", c.joint_state_rate_hz);
+  r.Read("rate_hz", c.streamer.rate_hz);
+  r.Read("watchdog_periods", c.streamer.watchdog_periods);
+  r.Read("heartbeat_timeout_s", c.heartbeat_timeout_s);
+  r.Read("start_tolerance_rad", c.streamer.start_tolerance);
+  r.Read("goal_tolerance", c.streamer.goal_tolerance);
+  r.Read("settle_s", c.streamer.settle_s);
+  r.Read("time_scale", c.time_scale);
+  r.Read("robot_urdf", c.robot_urdf);
+  r.Read("robot_ee", c.robot_ee);
+  r.Read("sim_time_constant_s", c.sim.time_constant_s);
+  r.Read("sim_position_noise", c.sim.position_noise);
+  r.Read("default_acceleration", c.limits.default_acceleration);
+  r.Read("acceleration_limits", c.limits.acceleration);
+  r.Read("velocity_limits", c.limits.velocity);
+  r.Section("base_limits", [&](daemon::ConfigReader& b) {
+    b.Read("linear_velocity", c.limits.base.linear_velocity);
+    b.Read("linear_acceleration", c.limits.base.linear_acceleration);
+    b.Read("angular_velocity", c.limits.base.angular_velocity);
+    b.Read("angular_acceleration", c.limits.base.angular_acceleration);
+  });
+  r.Section("ros2", [&](daemon::ConfigReader& q) {
+    q.Read("namespace", c.ros2.ns);
+    q.Read("controller", c.ros2.controller);
+    q.Read("arm_joints", c.ros2.arm_joints);
+    q.Read("state_timeout_s", c.ros2.state_timeout_s);
+    q.Section("base_gains", [&](daemon::ConfigReader& g) {
+      g.Read("k_xy", c.ros2.gains.k_xy);
+      g.Read("k_yaw", c.ros2.gains.k_yaw);
+    });
+  });
+  r.Finish();
+  if (!r.problems().empty()) {
+    std::string msg = "invalid configuration:";
+    for (const auto& p : r.problems()) msg += "\n  " + p;
+    SWEEP_THROW(Status::kInvalidArgument, "{}", msg);
+  }
+}
+
+/// $STATE_DIRECTORY (systemd StateDirectory=), else $XDG_STATE_HOME/sweep/bridge-<robot>, else
+/// ~/.local/state/sweep/bridge-<robot>.
+std::string DefaultStateDir(const std::string& robot) {
+  if (const char* s = std::getenv("STATE_DIRECTORY"); s && *s) {
+    std::string d = s;
+    if (auto colon = d.find(':'); colon != std::string::npos) d.resize(colon);  // several: the first
+    return d;
+  }
+  if (const char* x = std::getenv("XDG_STATE_HOME"); x && *x) return std::string(x) + "/sweep/bridge-" + robot;
+  if (const char* h = std::getenv("HOME"); h && *h) return std::string(h) + "/.local/state/sweep/bridge-" + robot;
+  return "/var/lib/sweep-bridge";
+}
+
+Json ResultJson(const std::string& execution, const std::string& backend, const bridge::ExecutionResult& r) {
   Json samples = Json::array();
   const std::size_t n = r.joints.size();
   for (const auto& s : r.samples)
@@ -46,6 +138,7 @@ Json ResultJson(const std::string& execution, const bridge::ExecutionResult& r) 
   return {{"execution", execution},
           {"status", bridge::ToString(r.status)},
           {"message", r.message},
+          {"backend", backend},
           {"joints", r.joints},
           {"duration_s", r.duration_s},
           {"t_reached", r.t_reached},
@@ -54,34 +147,41 @@ Json ResultJson(const std::string& execution, const bridge::ExecutionResult& r) 
           {"max_command_velocity_ratio", r.max_command_velocity_ratio},
           {"max_command_acceleration_ratio", r.max_command_acceleration_ratio},
           {"clamps", {{"position", r.clamps.position}, {"velocity", r.clamps.velocity}, {"acceleration", r.clamps.acceleration}}},
+          {"stop", {{"tick", r.stop_tick}, {"stamp_ns", r.stop_stamp_ns}, {"start_stamp_ns", r.start_stamp_ns},
+                    {"ticks", r.ticks}}},
           {"loop", {{"ticks", r.loop.ticks}, {"nominal_period_us", r.loop.nominal_period_us},
                     {"period_median_us", r.loop.period_median_us}, {"period_p99_us", r.loop.period_p99_us},
                     {"period_max_us", r.loop.period_max_us}, {"jitter_p99_us", r.loop.jitter_p99_us},
-                    {"overruns", r.loop.overruns}}},
+                    {"jitter_max_us", r.loop.jitter_max_us}, {"overruns", r.loop.overruns}}},
           {"samples", samples}};
 }
 
 int Run(int argc, char** argv) {
   CLI::App app{
-      "sweep-bridge: the hardware bridge between sweepd and a robot backend. It serves sweepd's\n"
-      "trajectory executions (commands at --rate Hz with position, velocity and acceleration\n"
-      "limits from the URDF, a watchdog, the emergency stop on rt/<robot>/estop, a controlled\n"
-      "stop on cancel), publishes joint_states and its status on the fleet topic. A restarted\n"
-      "bridge starts idle, holding still.",
+      "sweep-bridge: the hardware bridge between sweepd and a robot. It serves sweepd's trajectory\n"
+      "executions: joint commands at --rate Hz within per-joint position, velocity and acceleration\n"
+      "limits (URDF + bridge.yaml), a controlled stop on cancel or when sweepd's heartbeat stops\n"
+      "(heartbeat_timeout_s), a latched emergency stop kept in --state-dir (survives restarts;\n"
+      "released only by `sweepctl estop --release`), and a stop on any non-finite number.\n"
+      "Backends: sim (kinematic simulator) or ros2 (a ROS 2 robot over DDS: forward position\n"
+      "controller commands, cmd_vel, joint_states, odom; see CONTRACTS.md section 10).\n"
+      "A restarted bridge starts idle (or latched in e-stop), holding still.",
       "sweep-bridge"};
   BridgeConfig c;
-  std::string config_file;
+  std::string config_file, backend, robot, log_level, state_dir;
   int domain = -1;
-  double time_scale = -1, rate = -1;
-  std::string backend, robot, log_level;
+  double time_scale = -1, rate = -1, heartbeat = -1;
   app.set_version_flag("--version", std::string(Version()));
   app.add_option("--config", config_file, "YAML config (bridge.yaml)");
   app.add_option("--robot", robot, "Robot id (default robot1)");
   app.add_option("--domain", domain, "DDS domain id (overrides SWEEP_DOMAIN and the config)");
-  app.add_option("--backend", backend, "Robot backend: sim (default) | dds")->check(CLI::IsMember({"sim", "dds"}));
+  app.add_option("--backend", backend, "Robot backend: sim (default) | ros2")->check(CLI::IsMember({"sim", "ros2"}));
   app.add_option("--time-scale", time_scale, "Run the sim backend K times faster than real time (default 1)")
       ->check(CLI::Range(1.0, 1000.0));
   app.add_option("--rate", rate, "Command rate, Hz (default 500)")->check(CLI::Range(1.0, 10000.0));
+  app.add_option("--heartbeat-timeout", heartbeat, "Stop when sweepd's heartbeat is absent this long, s (default 0.25)");
+  app.add_option("--state-dir", state_dir,
+                 "Where the latched e-stop is kept (default $STATE_DIRECTORY, else ~/.local/state/sweep/bridge-<robot>)");
   app.add_option("--log-level", log_level, "trace|debug|info|warn|error|off");
   try {
     app.parse(argc, argv);
@@ -90,69 +190,85 @@ int Run(int argc, char** argv) {
     return code == 0 ? 0 : 2;
   }
   daemon::BlockTerminationSignals();
+  std::unique_ptr<robot::RobotModel> model;
   try {
-    if (!config_file.empty()) {
-      daemon::ConfigReader r(daemon::LoadYamlFile(config_file), config_file);
-      r.Read("robot", c.robot);
-      r.Read("domain", c.domain);
-      r.Read("dds_config", c.dds_config);
-      r.Read("backend", c.backend);
-      r.Read("log_level", c.log_level);
-      r.Read("status_period_s", c.status_period_s);
-      r.Read("rate_hz", c.streamer.rate_hz);
-      r.Read("watchdog_periods", c.streamer.watchdog_periods);
-      r.Read("start_tolerance_rad", c.streamer.start_tolerance);
-      r.Read("time_scale", c.time_scale);
-      r.Read("robot_urdf", c.robot_urdf);
-      r.Read("robot_ee", c.robot_ee);
-      r.Read("sim_time_constant_s", c.sim.time_constant_s);
-      r.Read("sim_position_noise", c.sim.position_noise);
-      r.Finish();
-      if (!r.problems().empty()) {
-        std::string msg = "invalid configuration:";
-        for (const auto& p : r.problems()) msg += "\n  " + p;
-        SWEEP_THROW(Status::kInvalidArgument, "{}", msg);
-      }
-    }
+    if (!config_file.empty()) ReadConfig(config_file, c);
     if (!robot.empty()) c.robot = robot;
     if (!backend.empty()) c.backend = backend;
     if (!log_level.empty()) c.log_level = log_level;
     if (time_scale > 0) c.time_scale = time_scale;
     if (rate > 0) c.streamer.rate_hz = rate;
+    if (heartbeat >= 0) c.heartbeat_timeout_s = heartbeat;
+    if (!state_dir.empty()) c.state_dir = state_dir;
+    if (c.state_dir.empty()) c.state_dir = DefaultStateDir(c.robot);
     c.domain = transport::DomainFromEnv(c.domain);
     if (domain >= 0) c.domain = domain;
-    SWEEP_THROW_UNLESS(c.backend == "sim",
-                       "backend '{}' is not built yet: only the sim backend exists (see README)", c.backend);
-    const auto problems = c.streamer.Validate();
-    SWEEP_THROW_UNLESS(problems.empty(), "invalid streamer settings: {}", fmt::join(problems, "; "));
+    auto problems = c.Validate();
+    const std::string urdf = c.robot_urdf.empty() ? daemon::DefaultRobotUrdf() : c.robot_urdf;
+    if (urdf.empty()) {
+      problems.push_back("no robot_urdf configured and no default robot installed");
+    } else {
+      try {
+        model = std::make_unique<robot::RobotModel>(planner::LoadRobot(urdf, c.robot_ee, false));
+      } catch (const Error& e) {
+        problems.push_back(std::string("robot model: ") + e.what());
+      }
+    }
+    if (model) {
+      auto lp = c.limits.Validate(*model);
+      problems.insert(problems.end(), lp.begin(), lp.end());
+      if (c.backend == "ros2") {
+        auto rp = c.ros2.Validate(*model);
+        problems.insert(problems.end(), rp.begin(), rp.end());
+      }
+    }
+    if (!problems.empty()) {
+      std::string msg = "invalid configuration:";
+      for (const auto& p : problems) msg += "\n  " + p;
+      SWEEP_THROW(Status::kInvalidArgument, "{}", msg);
+    }
+    c.streamer.limits = bridge::ResolveLimits(*model, c.limits);
+    c.ros2.base_limits = c.limits.base;
   } catch (const Error& e) {
     std::cerr << "sweep-bridge: " << e.what() << "\n";
     return 2;
   }
   log::Init("sweep-bridge", log::ParseLevel(c.log_level));
 
-  const std::string urdf = c.robot_urdf.empty() ? daemon::DefaultRobotUrdf() : c.robot_urdf;
-  std::unique_ptr<robot::RobotModel> model;
+  std::unique_ptr<daemon::EstopLatch> latch;
   try {
-    SWEEP_THROW_UNLESS(!urdf.empty(), "no robot_urdf configured and no default robot installed");
-    model = std::make_unique<robot::RobotModel>(planner::LoadRobot(urdf, c.robot_ee, false));
+    latch = std::make_unique<daemon::EstopLatch>(c.state_dir);
   } catch (const Error& e) {
-    std::cerr << "sweep-bridge: robot model: " << e.what() << "\n";
+    std::cerr << "sweep-bridge: " << e.what() << "\n";
     return 2;
   }
-  c.sim.time_scale = c.time_scale;
-  const Eigen::VectorXd mid = model->MidConfiguration();
-  c.sim.initial_q.assign(mid.data(), mid.data() + mid.size());  // where sweepd plans from by default
-  bridge::SimBackend backend_impl(*model, c.sim);
 
   transport::ParticipantOptions po;
   po.domain = c.domain;
   po.config = c.dds_config;
   transport::Participant participant(po);
+
+  std::unique_ptr<bridge::RobotBackend> backend_impl;
+  if (c.backend == "sim") {
+    c.sim.time_scale = c.time_scale;
+    const Eigen::VectorXd mid = model->MidConfiguration();
+    c.sim.initial_q.assign(mid.data(), mid.data() + mid.size());  // where sweepd plans from by default
+    backend_impl = std::make_unique<bridge::SimBackend>(*model, c.sim);
+  } else {
+    try {
+      backend_impl = std::make_unique<daemon::Ros2Backend>(participant, *model, c.ros2);
+    } catch (const Error& e) {
+      std::cerr << "sweep-bridge: ros2 backend: " << e.what() << "\n";
+      return 2;
+    }
+  }
+
   transport::StatusPublisher status(participant, c.robot, "sweep-bridge", 3.0 * c.status_period_s + 1);
   transport::JointStatePublisher joint_states(participant, c.robot);
   transport::EstopMonitor estop_monitor(participant, c.robot);
-  std::atomic<bool> estop{false};
+  transport::EstopAckPublisher estop_ack(participant, c.robot);
+  transport::HeartbeatMonitor heartbeats(participant, c.robot);
+  estop_ack.Publish(latch->Current());  // TRANSIENT_LOCAL: anyone who looks sees the latch
   std::atomic<bool> executing{false};
   std::atomic<double> progress{-1};
   std::mutex exec_mu;
@@ -160,13 +276,19 @@ int Run(int argc, char** argv) {
 
   transport::HostOptions ho;
   ho.robot = c.robot;
-  ho.workers = 1;
+  ho.ns = c.robot + "/bridge";
+  ho.workers = 2;  // an execution, and room to refuse a second one at once
   transport::ServiceHost host(participant, ho);
   host.OnBridgeExecute([&](const transport::BridgeExecuteArgs& a, transport::CallContext& ctx) {
-    if (estop.load()) SWEEP_THROW(Status::kUnavailable, "emergency stop engaged on robot '{}'", c.robot);
+    if (latch->engaged())
+      SWEEP_THROW(Status::kUnavailable, "emergency stop of robot '{}' is latched ({}): release it with `sweepctl estop "
+                  "--release`", c.robot, latch->Describe());
     bool expected = false;
-    if (!executing.compare_exchange_strong(expected, true))
-      SWEEP_THROW(Status::kUnavailable, "bridge of '{}' is already executing", c.robot);
+    if (!executing.compare_exchange_strong(expected, true)) {
+      std::lock_guard<std::mutex> lk(exec_mu);
+      SWEEP_THROW(Status::kUnavailable, "bridge of '{}' is already executing {}: a second execution is refused",
+                  c.robot, current);
+    }
     struct Done {
       std::atomic<bool>& f;
       std::atomic<double>& p;
@@ -180,12 +302,13 @@ int Run(int argc, char** argv) {
       current = a.execution;
     }
     const auto traj = planner::TrajectoryFromJson(planner::ParseJson(a.trajectory_json, "trajectory"));
-    bridge::Streamer streamer(*model, backend_impl, c.streamer);
+    bridge::Streamer streamer(*model, *backend_impl, c.streamer);
     bridge::StreamHooks hooks;
     hooks.cancel = ctx.stop.cancel;
-    hooks.estop = &estop;
-    const Deadline deadline = ctx.stop.deadline;
-    hooks.source_alive = [deadline] { return !deadline.expired(); };
+    hooks.estop = &latch->flag();
+    const std::string exec_id = a.execution;
+    const double hb_timeout = c.heartbeat_timeout_s;
+    hooks.source_alive = [&heartbeats, exec_id, hb_timeout] { return heartbeats.Age(exec_id) <= hb_timeout; };
     hooks.on_progress = [&](const bridge::Progress& p) {
       progress = p.fraction;
       transport::ProgressUpdate u;
@@ -193,18 +316,39 @@ int Run(int argc, char** argv) {
       u.message = fmt::format("t {:.2f} s, tracking error {:.4f}", p.t, p.tracking_error);
       ctx.Progress(u);
     };
-    log::Info("execution {}: {} points over {:.1f} s", a.execution, traj.points.size(),
-              traj.points.empty() ? 0.0 : traj.points.back().t);
-    const auto r = streamer.Run(traj, hooks);
-    log::Info("execution {}: {} ({}); max tracking error {:.4f}, {} clamps, period p99 {:.0f} us", a.execution,
-              bridge::ToString(r.status), r.message, r.max_tracking_error, r.clamps.total(), r.loop.period_p99_us);
+    log::Info("execution {}: {} points over {:.1f} s on the {} backend", a.execution, traj.points.size(),
+              traj.points.empty() ? 0.0 : traj.points.back().t, backend_impl->name());
+    auto r = streamer.Run(traj, hooks);
+    if (r.status == bridge::ExecutionStatus::kSourceLost)
+      r.message = fmt::format("stopped: sweepd's heartbeat of {} absent for more than {} s (sweepd died or went "
+                              "silent): controlled stop in {} ticks",
+                              a.execution, c.heartbeat_timeout_s, r.ticks - r.stop_tick);
+    const bool problem = r.status != bridge::ExecutionStatus::kCompleted;
+    log::Write(problem ? log::Level::kWarn : log::Level::kInfo,
+               fmt::format("execution {}: {} ({}); max tracking error {:.4f}, {} clamps, period p99 {:.0f} us",
+                           a.execution, bridge::ToString(r.status), r.message, r.max_tracking_error, r.clamps.total(),
+                           r.loop.period_p99_us));
     if (r.status == bridge::ExecutionStatus::kRefused) throw Error(r.code, r.message);
-    return transport::Document{a.execution, ResultJson(a.execution, r).dump()};
+    return transport::Document{a.execution, ResultJson(a.execution, std::string(backend_impl->name()), r).dump()};
   });
   host.Start();
 
-  // joint_states and the e-stop flag at joint_state_rate_hz, off the streaming loop's thread.
   std::atomic<bool> running{true};
+  // The e-stop: commands taken every 2 ms on a thread of its own, latched on disk, acknowledged.
+  std::thread safety([&] {
+    while (running) {
+      for (const auto& cmd : estop_monitor.Take()) {
+        const bool was = latch->engaged();
+        const auto ack = latch->Apply(cmd);
+        estop_ack.Publish(ack);
+        if (ack.engaged && !was) log::Warn("EMERGENCY STOP engaged by '{}': {}", cmd.source, ack.detail);
+        else if (!ack.engaged && was) log::Info("emergency stop released by '{}'", cmd.source);
+        else log::Info("e-stop command from '{}' ({}): {}", cmd.source, cmd.engaged ? "engage" : "release", ack.detail);
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(2));
+    }
+  });
+  // joint_states at joint_state_rate_hz, off the streaming loop's thread.
   std::thread io([&] {
     bridge::JointStateSample js;
     transport::JointStateInfo info;
@@ -212,13 +356,7 @@ int Run(int argc, char** argv) {
     const auto period = std::chrono::duration<double>(1.0 / c.joint_state_rate_hz);
     auto next = std::chrono::steady_clock::now();
     while (running) {
-      std::string source;
-      const bool e = estop_monitor.Engaged(&source);
-      if (e != estop.exchange(e)) {
-        if (e) log::Warn("EMERGENCY STOP engaged by '{}'", source);
-        else log::Info("emergency stop released by '{}'", source);
-      }
-      if (backend_impl.Read(js)) {
+      if (backend_impl->Read(js)) {
         info.stamp_ns = js.stamp_ns;
         info.position.assign(js.position.begin(), js.position.begin() + js.n);
         info.velocity.assign(js.velocity.begin(), js.velocity.begin() + js.n);
@@ -230,12 +368,14 @@ int Run(int argc, char** argv) {
   });
 
   const auto t0 = std::chrono::steady_clock::now();
+  auto state_now = [&] { return latch->engaged() ? "estop" : executing ? "executing" : "idle"; };
   auto publish = [&] {
     transport::RobotStatusInfo s;
-    s.state = estop ? "estop" : executing ? "executing" : "idle";
+    s.state = state_now();
     s.version = std::string(Version());
     s.uptime_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    s.detail = "backend=" + c.backend + " rate_hz=" + std::to_string(static_cast<int>(c.streamer.rate_hz));
+    s.detail = "backend=" + c.backend + " rate_hz=" + std::to_string(static_cast<int>(c.streamer.rate_hz)) +
+               " estop=" + latch->Describe();
     if (executing) {
       std::lock_guard<std::mutex> lk(exec_mu);
       s.plan = current;
@@ -246,15 +386,17 @@ int Run(int argc, char** argv) {
   };
   std::string last_state = publish();
   daemon::NotifyReady("bridge for " + c.robot + " (" + c.backend + ")");
-  log::Info("bridge for robot '{}' on domain {}: {} backend, {} joints, {:.0f} Hz, time scale {}", c.robot, c.domain,
-            c.backend, model->num_joints(), c.streamer.rate_hz, c.time_scale);
+  log::Info("bridge for robot '{}' on domain {}: {} backend, {} joints, {:.0f} Hz, time scale {}, heartbeat timeout "
+            "{} s, e-stop {} ({})",
+            c.robot, c.domain, c.backend, model->num_joints(), c.streamer.rate_hz, c.time_scale,
+            c.heartbeat_timeout_s, latch->Describe(), latch->path());
   auto next = std::chrono::steady_clock::now();
   const auto wd = daemon::WatchdogInterval();
   auto next_wd = next;
   for (;;) {
     if (daemon::WaitForSignal(std::chrono::milliseconds(50)) != 0) break;
     const auto now = std::chrono::steady_clock::now();
-    const std::string state = estop ? "estop" : executing ? "executing" : "idle";
+    const std::string state = state_now();
     if (now >= next || state != last_state) {
       last_state = publish();
       next = now + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
@@ -270,6 +412,7 @@ int Run(int argc, char** argv) {
   host.Stop();  // cancels the running goal: controlled stop, then the reply
   running = false;
   io.join();
+  safety.join();
   publish();
   return 0;
 }

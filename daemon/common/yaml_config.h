@@ -27,6 +27,22 @@ class ConfigReader {
       problems_.push_back(where_ + ": '" + key + "' has the wrong type (got '" + Scalar(n) + "')");
     }
   }
+  /// A nested mapping (`ros2: {...}`): `fn(ConfigReader&)` reads its keys; its problems
+  /// (unknown keys included) join this reader's, prefixed with the section's name.
+  template <typename Fn>
+  void Section(const std::string& key, Fn&& fn) {
+    known_.insert(key);
+    YAML::Node n;
+    if (node_ && node_.IsMap()) n = node_[key];
+    if (n && !n.IsNull() && !n.IsMap()) {
+      problems_.push_back(where_ + ": '" + key + "' must be a mapping (got '" + Scalar(n) + "')");
+      return;
+    }
+    ConfigReader child(n, where_ + ": " + key);
+    fn(child);
+    child.Finish();
+    problems_.insert(problems_.end(), child.problems_.begin(), child.problems_.end());
+  }
   /// Unknown keys (typos) become problems.
   void Finish();
   std::vector<std::string>& problems() { return problems_; }

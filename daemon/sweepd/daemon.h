@@ -11,6 +11,7 @@
 #include "config.h"
 #include "sweep/store/store.h"
 #include "sweep/transport/host.h"
+#include "sweep/transport/robot_io.h"
 
 namespace sweep::daemon {
 
@@ -18,6 +19,9 @@ struct Daemon {
   SweepdConfig config;
   store::Store* store = nullptr;
   transport::Participant* participant = nullptr;  ///< for calls to this robot's bridge
+  transport::HeartbeatPublisher* heartbeat = nullptr;  ///< beats while an execution runs
+  std::mutex exec_mu;
+  std::string executing;                 ///< the execution in progress ("" none): one at a time
   std::chrono::steady_clock::time_point started = std::chrono::steady_clock::now();
   std::atomic<int> jobs{0};              ///< long jobs in progress
   std::mutex job_mu;

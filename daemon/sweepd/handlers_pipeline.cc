@@ -357,11 +357,39 @@ struct Pipeline {
     SWEEP_THROW_UNLESS(traj.joints == model.joint_names(),
                        "trajectory {} is for other joints than this robot's", a.trajectory);
     const std::string id = NewId("exec");
+    // One execution at a time: a second is refused at once, whatever the bridge would say.
+    struct ExecutingScope {
+      Daemon& d;
+      ExecutingScope(Daemon& dd, const std::string& id) : d(dd) {
+        std::lock_guard<std::mutex> lk(d.exec_mu);
+        if (!d.executing.empty())
+          SWEEP_THROW(Status::kUnavailable,
+                      "robot '{}' is already executing {}: a second execution is refused (cancel it first)",
+                      d.config.robot, d.executing);
+        d.executing = id;
+      }
+      ~ExecutingScope() {
+        std::lock_guard<std::mutex> lk(d.exec_mu);
+        d.executing.clear();
+      }
+    } executing(d, id);
     JobScope job(d, "execution " + id);
     transport::ClientOptions co;
     co.robot = d.config.robot;
+    co.ns = d.config.robot + "/bridge";
+    co.peer = "sweep-bridge";
     co.timeout_s = 10;
     transport::ServiceClient bridge(*d.participant, co);
+    // The bridge follows this heartbeat: if sweepd dies mid-execution, the robot stops.
+    struct Beat {
+      transport::HeartbeatPublisher* h;
+      Beat(transport::HeartbeatPublisher* hb, const std::string& id) : h(hb) {
+        if (h) h->Begin(id);
+      }
+      ~Beat() {
+        if (h) h->End();
+      }
+    } beat(d.heartbeat, id);
     transport::JobOptions o;
     o.timeout_s = (traj.points.empty() ? 0 : traj.points.back().t) + 60;
     o.cancel = ctx.stop.cancel;
@@ -409,6 +437,8 @@ struct Pipeline {
                 {"trajectory", a.trajectory}, {"plan", plan_id}, {"coverage", cov},
                 {"duration_s", res.value("duration_s", 0.0)}, {"max_tracking_error", res.value("max_tracking_error", 0.0)},
                 {"clamps", res.value("clamps", Json::object())}, {"loop", res.value("loop", Json::object())},
+                {"stop", res.value("stop", Json::object())}, {"backend", res.value("backend", "")},
+                {"final_error", res.value("final_error", 0.0)},
                 {"performed_samples", performed.size()}};
     if (!performed.empty()) doc["end_effector"] = planner::ToJson(performed.back().second);
     // Planned and performed tool paths (W, m; performed decimated to 20 Hz) for the report.

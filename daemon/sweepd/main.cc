@@ -100,6 +100,10 @@ int Run(int argc, char** argv) {
   }
 
   d.participant = participant.get();
+  // One long-lived heartbeat writer: the bridge matches it at start-up, so the first beat of
+  // an execution is never lost to discovery (CONTRACTS.md section 11).
+  transport::HeartbeatPublisher heartbeat(*participant, cfg.robot);
+  d.heartbeat = &heartbeat;
   transport::HostOptions ho;
   ho.robot = cfg.robot;
   ho.workers = cfg.workers;

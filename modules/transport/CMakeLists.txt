@@ -2,7 +2,7 @@
 # Cyclone DDS and the generated IDL types are private: no DDS type in a public header.
 sweep_add_module(NAME transport
   DEPS core geometry
-  PRIVATE_LIBS sweep::idl)
+  PRIVATE_LIBS sweep::idl sweep::ros2_idl)
 if(TARGET transport_test)
   # The tests reach the private conversions and spool directly.
   target_include_directories(transport_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)

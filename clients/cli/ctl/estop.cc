@@ -1,7 +1,8 @@
-// sweepctl estop: engage (or --release) the robot's emergency stop. It goes straight to the
-// bridge on rt/<robot>/estop and wins over everything there; the bridge keeps the stop engaged
-// after this process exits, until a release arrives. (A bridge started later does not see it:
-// TRANSIENT_LOCAL data lives only as long as its writer.)
+// sweepctl estop: engage (or --release) the robot's emergency stop. The command goes straight
+// to the bridge on rt/<robot>/estop and wins over everything there; the bridge latches it on
+// disk (it survives restarts of the bridge and of sweepd) and acknowledges on
+// rt/<robot>/estop_ack. This command exits 0 only once that acknowledgement arrived
+// (CONTRACTS.md section 11), 5 when no bridge acknowledged in time.
 #include <fmt/format.h>
 #include <unistd.h>
 
@@ -12,22 +13,49 @@
 namespace {
 const bool kRegistered = sweep::cli::Register(26, [](CLI::App& root, const sweep::cli::GlobalOptions& g) {
   auto release = std::make_shared<bool>(false);
-  CLI::App* sub = root.add_subcommand("estop", "Engage the emergency stop of --robot (or --release it).");
-  sub->add_flag("--release", *release, "Release the stop");
+  CLI::App* sub = root.add_subcommand(
+      "estop",
+      "Engage the emergency stop of --robot (or --release it). The bridge holds the robot where\n"
+      "it is at once, latches the stop on disk (a restarted bridge keeps it) and acknowledges.\n"
+      "Exit 0 once the bridge acknowledged; 5 when no bridge of the robot answered within\n"
+      "--timeout (at most 3 s); 1 when the bridge answered but could not apply it.");
+  sub->add_flag("--release", *release, "Release the stop (the only way to release a latched e-stop)");
   return sweep::cli::Registered{sub, [&g, release]() -> int {
     auto c = sweep::cli::MakeClient(g);
     sweep::transport::EstopPublisher p(c->participant(), g.robot);
-    const bool seen = p.WaitForBridge(std::min(g.timeout_s, 3.0));
+    const double patience = std::min(g.timeout_s, 3.0);
+    const auto t0 = std::chrono::steady_clock::now();
+    (void)p.WaitForBridge(patience);
     char host[64] = {0};
     ::gethostname(host, sizeof(host) - 1);
-    p.Publish(!*release, fmt::format("sweepctl@{}", host));
-    std::this_thread::sleep_for(std::chrono::milliseconds(200));  // let reliable delivery finish
-    if (g.json) {
-      std::cout << nlohmann::json{{"robot", g.robot}, {"engaged", !*release}, {"bridge_seen", seen}}.dump() << "\n";
-    } else {
-      fmt::print("emergency stop of {} {}{}\n", g.robot, *release ? "released" : "ENGAGED",
-                 seen ? "" : " (no bridge of this robot is running: nothing received it)");
+    const bool engage = !*release;
+    const std::int64_t stamp = p.Publish(engage, fmt::format("sweepctl@{}", host));
+    const double left = patience - std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    const auto ack = p.WaitForAck(stamp, std::max(left, 0.5));
+    if (!ack) {
+      std::cerr << fmt::format("sweepctl: unavailable: no sweep-bridge of robot '{}' acknowledged the e-stop {} within "
+                               "{:.1f} s: the robot may NOT be stopped\n",
+                               g.robot, engage ? "engage" : "release", patience);
+      if (g.json)
+        std::cout << nlohmann::json{{"robot", g.robot}, {"engaged", engage}, {"acknowledged", false}}.dump() << "\n";
+      return 5;
     }
+    const bool applied = ack->engaged == engage;
+    if (g.json) {
+      std::cout << nlohmann::json{{"robot", g.robot}, {"engaged", ack->engaged}, {"acknowledged", true},
+                                  {"persisted", ack->persisted}, {"source", ack->source}, {"detail", ack->detail}}
+                       .dump()
+                << "\n";
+    } else {
+      fmt::print("emergency stop of {} {} ({}{})\n", g.robot, ack->engaged ? "ENGAGED" : "released", ack->detail,
+                 ack->persisted ? "" : "; NOT on disk");
+    }
+    if (!applied) {
+      std::cerr << "sweepctl: the bridge did not apply the " << (engage ? "engage" : "release") << ": " << ack->detail
+                << "\n";
+      return 1;
+    }
+    if (!ack->persisted) std::cerr << "sweepctl: warning: the bridge could not latch the e-stop on disk\n";
     return 0;
   }};
 });

@@ -12,9 +12,12 @@ const bool kRegistered = sweep::cli::Register(25, [](CLI::App& root, const sweep
   CLI::App* sub = root.add_subcommand(
       "execute",
       "Execute a stored trajectory through sweep-bridge: joint commands at a fixed rate within\n"
-      "the URDF limits. Ctrl-C stops the robot (controlled stop); `sweepctl estop` stops it at\n"
-      "once from anywhere. The performed end-effector path is measured against each surface.\n"
-      "Exit 0 when completed, 4 when cancelled, 1 when stopped by the e-stop or a fault.");
+      "the per-joint limits. Ctrl-C stops the robot (a controlled stop that begins within 50 ms);\n"
+      "`sweepctl estop` stops it at once from anywhere. The performed end-effector path is\n"
+      "measured against each surface.\n"
+      "Exit 0 completed; 3 did not settle at the goal; 4 stopped early (Ctrl-C, sweepd's\n"
+      "heartbeat lost, the robot's state silent, a non-finite number); 1 stopped by the e-stop;\n"
+      "5 no daemon or bridge answered. A second execution while one runs is refused (exit 5).");
   sub->add_option("--trajectory", a->trajectory, "Trajectory id (from `trajectory`)")->required();
   return sweep::cli::Registered{sub, [&g, a]() -> int {
     auto c = sweep::cli::MakeClient(g);
@@ -30,8 +33,16 @@ const bool kRegistered = sweep::cli::Register(25, [](CLI::App& root, const sweep
       t.Print();
     });
     if (rc != 0 || !doc) return rc;
-    status = nlohmann::json::parse(doc->json).value("status", "");
-    return status == "completed" ? 0 : status == "cancelled" ? 4 : 1;
+    const auto j = nlohmann::json::parse(doc->json);
+    status = j.value("status", "");
+    const int code = status == "completed"                                         ? 0
+                     : status == "not_settled"                                     ? 3
+                     : status == "estopped"                                        ? 1
+                     : status == "cancelled" || status == "source_lost" ||
+                               status == "backend_lost" || status == "fault"       ? 4
+                                                                                   : 1;
+    if (code != 0) std::cerr << "sweepctl: execution " << status << ": " << j.value("message", "") << "\n";
+    return code;
   }};
 });
 }  // namespace

@@ -85,6 +85,8 @@ class Histogram {
 std::string_view ToString(ExecutionStatus s) {
   switch (s) {
     case ExecutionStatus::kCompleted: return "completed";
+    case ExecutionStatus::kNotSettled: return "not_settled";
+    case ExecutionStatus::kFault: return "fault";
     case ExecutionStatus::kCancelled: return "cancelled";
     case ExecutionStatus::kEstopped: return "estopped";
     case ExecutionStatus::kSourceLost: return "source_lost";
@@ -127,6 +129,17 @@ Streamer::Streamer(const robot::RobotModel& model, RobotBackend& backend, Stream
   SWEEP_THROW_UNLESS(names == model.joint_names(),
                      "backend '{}' has joints [{}], robot '{}' has [{}]", backend.name(),
                      fmt::join(names, ", "), model.name(), fmt::join(model.joint_names(), ", "));
+  if (!options_.limits.empty()) {
+    SWEEP_THROW_UNLESS(options_.limits.size() == static_cast<std::size_t>(model.num_joints()),
+                       "limits for {} joints, robot '{}' has {}", options_.limits.size(), model.name(),
+                       model.num_joints());
+    auto lp = ValidateLimits(options_.limits);
+    for (int i = 0; i < model.num_joints(); ++i)
+      if (options_.limits[static_cast<std::size_t>(i)].name != model.joint(i).name)
+        lp.push_back(fmt::format("limit {} is for '{}', the robot's joint {} is '{}'", i,
+                                 options_.limits[static_cast<std::size_t>(i)].name, i, model.joint(i).name));
+    SWEEP_THROW_UNLESS(lp.empty(), "invalid limits: {}", Join(lp));
+  }
   const double ts = backend.time_scale();
   SWEEP_THROW_UNLESS(ts >= 1 && std::isfinite(ts), "backend '{}' time scale must be >= 1, got {}",
                      backend.name(), ts);
@@ -171,6 +184,13 @@ ExecutionResult Streamer::Run(const motion::Trajectory& traj, const StreamHooks&
     upper[i] = j.upper;
     vmax[i] = j.velocity;
     amax[i] = j.acceleration;
+    if (!options_.limits.empty()) {
+      const auto& l = options_.limits[static_cast<std::size_t>(i)];
+      lower[i] = l.lower;
+      upper[i] = l.upper;
+      vmax[i] = l.velocity;
+      amax[i] = l.acceleration;
+    }
   }
   const auto ticks_for = [&](double s) { return static_cast<std::int64_t>(std::ceil(s / dt)); };
   double max_stop_s = 0;
@@ -213,7 +233,12 @@ ExecutionResult Streamer::Run(const motion::Trajectory& traj, const StreamHooks&
   }
   if (!backend_.Read(meas) || meas.n != n)
     return finish_refused(Status::kUnavailable,
-                          fmt::format("backend '{}' gives no joint state", backend_.name()));
+                          fmt::format("backend '{}' gives no joint state: {}", backend_.name(), backend_.Diagnose()));
+  for (int i = 0; i < n; ++i)
+    if (!std::isfinite(meas.position[i]))
+      return finish_refused(Status::kUnavailable,
+                            fmt::format("backend '{}' reports a non-finite position of {} ({}): not started",
+                                        backend_.name(), model_.joint(i).name, meas.position[i]));
   {
     int worst = -1;
     double worst_d = 0;
@@ -247,6 +272,19 @@ ExecutionResult Streamer::Run(const motion::Trajectory& traj, const StreamHooks&
   ExecutionStatus status = ExecutionStatus::kCompleted;
   bool done = false;
 
+  // A fault seen in the loop (formatted after it: no allocation inside).
+  enum class FaultSource { kNone, kBackendPosition, kBackendVelocity, kCommand } fault = FaultSource::kNone;
+  int fault_joint = -1;
+  double fault_value = 0;
+  ExecutionStatus stop_cause = ExecutionStatus::kCancelled;
+  const auto now_ns = [] {
+    return std::chrono::duration_cast<std::chrono::nanoseconds>(Clock::now().time_since_epoch()).count();
+  };
+  const auto mark_stop = [&] {
+    r.stop_tick = k;
+    r.stop_stamp_ns = now_ns();
+  };
+
   const auto stamp = [&] {
     cmd.seq = static_cast<std::uint64_t>(k);
     cmd.stamp_ns = std::chrono::duration_cast<std::chrono::nanoseconds>(
@@ -265,6 +303,7 @@ ExecutionResult Streamer::Run(const motion::Trajectory& traj, const StreamHooks&
       q_cmd[i] = cmd.position[i];
       v_cmd[i] = v;
     }
+    cmd.hold = false;
     r.max_command_velocity_ratio = std::max(r.max_command_velocity_ratio, vr);
     r.max_command_acceleration_ratio = std::max(r.max_command_acceleration_ratio, ar);
     stamp();
@@ -280,8 +319,20 @@ ExecutionResult Streamer::Run(const motion::Trajectory& traj, const StreamHooks&
       q_cmd[i] = at[i];
       v_cmd[i] = 0;
     }
+    cmd.hold = true;
     stamp();
     backend_.Write(cmd);
+  };
+  // True when every commanded position is finite; else the fault is recorded.
+  const auto command_finite = [&] {
+    for (int i = 0; i < n; ++i)
+      if (!std::isfinite(cmd.position[i])) {
+        fault = FaultSource::kCommand;
+        fault_joint = i;
+        fault_value = cmd.position[i];
+        return false;
+      }
+    return true;
   };
 
   for (;; ++k) {
@@ -296,11 +347,33 @@ ExecutionResult Streamer::Run(const motion::Trajectory& traj, const StreamHooks&
       }
     }
     if (k > 0) periods.Add(std::chrono::duration<double, std::micro>(now - prev_wake).count());
+    else r.start_stamp_ns = now_ns();
     prev_wake = now;
     next += period;
 
     // Measured state (a missed read keeps the previous one).
-    const bool have_state = backend_.Read(meas) && meas.n == n;
+    bool have_state = backend_.Read(meas) && meas.n == n;
+    // No bad number reaches a motor: a non-finite measurement stops the robot at once.
+    if (have_state) {
+      for (int i = 0; i < n && fault == FaultSource::kNone; ++i) {
+        if (!std::isfinite(meas.position[i])) {
+          fault = FaultSource::kBackendPosition;
+          fault_joint = i;
+          fault_value = meas.position[i];
+        } else if (!std::isfinite(meas.velocity[i])) {
+          fault = FaultSource::kBackendVelocity;
+          fault_joint = i;
+          fault_value = meas.velocity[i];
+        }
+      }
+      if (fault != FaultSource::kNone) {
+        hold(q_cmd);
+        status = ExecutionStatus::kFault;
+        mark_stop();
+        ++k;
+        break;
+      }
+    }
     // Emergency stop wins over everything: hold where the robot is, now.
     if (hooks.estop && hooks.estop->load(std::memory_order_relaxed)) {
       Dof at{};
@@ -308,7 +381,7 @@ ExecutionResult Streamer::Run(const motion::Trajectory& traj, const StreamHooks&
         at[i] = have_state ? std::clamp(meas.position[i], lower[i], upper[i]) : q_cmd[i];
       hold(at);
       status = ExecutionStatus::kEstopped;
-      r.stop_tick = k;
+      mark_stop();
       ++k;
       break;
     }
@@ -319,7 +392,7 @@ ExecutionResult Streamer::Run(const motion::Trajectory& traj, const StreamHooks&
       if (++no_state >= options_.backend_periods) {
         hold(q_cmd);
         status = ExecutionStatus::kBackendLost;
-        r.stop_tick = k;
+        mark_stop();
         ++k;
         break;
       }
@@ -328,23 +401,19 @@ ExecutionResult Streamer::Run(const motion::Trajectory& traj, const StreamHooks&
     for (int i = 0; i < n; ++i) err = std::max(err, std::abs(meas.position[i] - q_cmd[i]));
     r.max_tracking_error = std::max(r.max_tracking_error, err);
 
-    // Watchdog: the source silent for watchdog_periods consecutive ticks -> hold and stop. A
+    // Watchdog: the source silent for watchdog_periods consecutive ticks -> controlled stop. A
     // controlled stop under way needs nothing from the source and is not interrupted.
+    bool source_lost = false;
     if (hooks.source_alive && !stopping) {
       silent = hooks.source_alive() ? 0 : silent + 1;
-      if (silent >= options_.watchdog_periods) {
-        hold(q_cmd);
-        status = ExecutionStatus::kSourceLost;
-        r.stop_tick = k;
-        ++k;
-        break;
-      }
+      source_lost = silent >= options_.watchdog_periods;
     }
-    // Cancel: a synchronised stop, every joint at (at most) its acceleration limit, so the
-    // robot stays on its current path direction in joint space.
-    if (!stopping && hooks.cancel.cancelled()) {
+    // Cancel (or a lost source): a synchronised stop, every joint at (at most) its
+    // acceleration limit, so the robot stays on its current path direction in joint space.
+    if (!stopping && (source_lost || hooks.cancel.cancelled())) {
       stopping = true;
-      r.stop_tick = k;
+      stop_cause = source_lost ? ExecutionStatus::kSourceLost : ExecutionStatus::kCancelled;
+      mark_stop();
       double t_stop = 0;
       for (int i = 0; i < n; ++i) t_stop = std::max(t_stop, std::abs(v_cmd[i]) / amax[i]);
       for (int i = 0; i < n; ++i) decel[i] = t_stop > 0 ? std::abs(v_cmd[i]) / t_stop : 0.0;
@@ -365,9 +434,16 @@ ExecutionResult Streamer::Run(const motion::Trajectory& traj, const StreamHooks&
         }
         cmd.position[i] = q;
       }
+      if (!command_finite()) {
+        hold(q_cmd);
+        status = ExecutionStatus::kFault;
+        mark_stop();
+        ++k;
+        break;
+      }
       send();
       if (at_rest) {
-        status = ExecutionStatus::kCancelled;
+        status = stop_cause;
         done = true;
       }
     } else {
@@ -424,6 +500,13 @@ ExecutionResult Streamer::Run(const motion::Trajectory& traj, const StreamHooks&
         r.clamps.acceleration += acc_limited;
         cmd.position[i] = q;
       }
+      if (!command_finite()) {
+        hold(q_cmd);
+        status = ExecutionStatus::kFault;
+        mark_stop();
+        ++k;
+        break;
+      }
       send();
       if (settling) {
         settle_elapsed += dt;
@@ -432,8 +515,11 @@ ExecutionResult Streamer::Run(const motion::Trajectory& traj, const StreamHooks&
           ge = std::max(ge, std::abs(meas.position[i] - goal[i]));
           gc = std::max(gc, std::abs(q_cmd[i] - goal[i]) + std::abs(v_cmd[i]) * dt);
         }
-        if ((ge <= options_.goal_tolerance && gc <= 1e-12) || settle_elapsed > options_.settle_s) {
+        if (ge <= options_.goal_tolerance && gc <= 1e-12) {
           status = ExecutionStatus::kCompleted;
+          done = true;
+        } else if (settle_elapsed > options_.settle_s) {
+          status = ExecutionStatus::kNotSettled;
           done = true;
         }
       }
@@ -457,6 +543,13 @@ ExecutionResult Streamer::Run(const motion::Trajectory& traj, const StreamHooks&
   }
 
   // --- After the loop. ---
+  // The last command is always a hold at rest: a backend with velocity-controlled joints (a
+  // base on cmd_vel) must not keep the last tracking velocity once nobody sends commands.
+  if (status == ExecutionStatus::kCompleted || status == ExecutionStatus::kNotSettled ||
+      status == ExecutionStatus::kCancelled || status == ExecutionStatus::kSourceLost) {
+    hold(q_cmd);
+    ++k;
+  }
   r.ticks = k;
   r.status = status;
   if (backend_.Read(meas) && meas.n == n) {
@@ -470,16 +563,42 @@ ExecutionResult Streamer::Run(const motion::Trajectory& traj, const StreamHooks&
     }
     ps.tracking_error = e2;
   }
-  if (r.status == ExecutionStatus::kCompleted) r.t_reached = D;
+  if (r.status == ExecutionStatus::kCompleted && r.final_error > options_.goal_tolerance)
+    r.status = status = ExecutionStatus::kNotSettled;  // the last measurement decides
+  if (r.status == ExecutionStatus::kCompleted || r.status == ExecutionStatus::kNotSettled) r.t_reached = D;
   switch (status) {
     case ExecutionStatus::kCompleted:
       r.code = Status::kOk;
-      r.message = r.final_error <= options_.goal_tolerance
-                      ? fmt::format("completed: {} ticks, final error {:.2e}", k, r.final_error)
-                      : fmt::format("completed, not settled within {} s: final error {:.2e} > "
-                                    "goal tolerance {}",
-                                    options_.settle_s, r.final_error, options_.goal_tolerance);
+      r.message = fmt::format("completed: {} ticks, final error {:.2e}", k, r.final_error);
       break;
+    case ExecutionStatus::kNotSettled: {
+      int worst = 0;
+      double we = -1;
+      if (backend_.Read(meas) && meas.n == n)
+        for (int i = 0; i < n; ++i)
+          if (std::abs(meas.position[i] - goal[i]) > we) {
+            we = std::abs(meas.position[i] - goal[i]);
+            worst = i;
+          }
+      r.code = Status::kInfeasible;
+      r.message = fmt::format("did not settle at the goal within {} s: {} is {:.2e} {} from it (goal tolerance {})",
+                              options_.settle_s, model_.joint(worst).name, r.final_error,
+                              Unit(model_.joint(worst)), options_.goal_tolerance);
+      break;
+    }
+    case ExecutionStatus::kFault: {
+      r.code = Status::kUnavailable;
+      const std::string joint = fault_joint >= 0 ? model_.joint(fault_joint).name : "?";
+      const char* what = fault == FaultSource::kBackendPosition   ? "measured position"
+                         : fault == FaultSource::kBackendVelocity ? "measured velocity"
+                                                                  : "commanded position";
+      const std::string source = fault == FaultSource::kCommand ? "the trajectory interpolation"
+                                                                 : fmt::format("backend '{}'", backend_.name());
+      r.message = fmt::format("stopped: non-finite {} of {} ({}) from {} at tick {} (t = {:.3f} s): held the last "
+                              "good command",
+                              what, joint, fault_value, source, r.stop_tick, t0 + r.t_reached);
+      break;
+    }
     case ExecutionStatus::kCancelled:
       r.code = Status::kCancelled;
       r.message = fmt::format("cancelled at t = {:.3f} s: decelerated to rest in {} ticks",
@@ -491,16 +610,16 @@ ExecutionResult Streamer::Run(const motion::Trajectory& traj, const StreamHooks&
                               r.stop_tick, t0 + r.t_reached);
       break;
     case ExecutionStatus::kSourceLost:
-      r.code = Status::kUnavailable;
-      r.message = fmt::format("trajectory source silent for {} periods at tick {} (t = {:.3f} s): "
-                              "held the last command and stopped",
-                              options_.watchdog_periods, r.stop_tick, t0 + r.t_reached);
+      r.code = Status::kCancelled;
+      r.message = fmt::format("stopped: the trajectory source went silent at tick {} (t = {:.3f} s): "
+                              "decelerated to rest in {} ticks",
+                              r.stop_tick, t0 + r.t_reached, k - r.stop_tick);
       break;
     case ExecutionStatus::kBackendLost:
       r.code = Status::kUnavailable;
-      r.message = fmt::format("backend '{}' gave no joint state for {} periods at tick {}: held "
-                              "the last command and stopped",
-                              backend_.name(), options_.backend_periods, r.stop_tick);
+      r.message = fmt::format("stopped: backend '{}' gave no joint state for {} periods at tick {} ({}): held "
+                              "the last command",
+                              backend_.name(), options_.backend_periods, r.stop_tick, backend_.Diagnose());
       break;
     case ExecutionStatus::kRefused:
       break;

@@ -11,6 +11,8 @@
 #include <vector>
 
 #include "sweep/bridge/backend.h"
+#include "sweep/bridge/base_tracking.h"
+#include "sweep/bridge/limits.h"
 #include "sweep/bridge/streamer.h"
 #include "sweep/core/check.h"
 #include "sweep/motion/trajectory.h"
@@ -88,7 +90,9 @@ class Recording final : public RobotBackend {
   bool Read(JointStateSample& out) override {
     ++reads;
     if (fail_reads_from >= 0 && reads > fail_reads_from) return false;
-    return inner_.Read(out);
+    const bool ok = inner_.Read(out);
+    if (ok && nan_from >= 0 && reads > nan_from) out.position[nan_joint] = std::nan("");
+    return ok;
   }
   void Write(const JointCommandSample& cmd) override {
     if (cmds.size() < cmds.capacity()) cmds.push_back(cmd);
@@ -100,6 +104,8 @@ class Recording final : public RobotBackend {
   std::vector<JointCommandSample> cmds;
   long reads = 0;
   long fail_reads_from = -1;  ///< Read fails once `reads` exceeds this (-1: never)
+  long nan_from = -1;         ///< Read gives NaN for joint nan_joint once `reads` exceeds this
+  int nan_joint = 0;
   std::function<void(std::size_t)> on_write;
 
  private:
@@ -357,7 +363,7 @@ TEST(Streamer, EstopHoldsAtOnceAndWinsOverCancel) {
   EXPECT_TRUE(rec2.cmds.empty());
 }
 
-TEST(Streamer, WatchdogStopsWithinThreePeriods) {
+TEST(Streamer, WatchdogStartsControlledStopWithinThreePeriods) {
   SimBackend sim(Model());
   Recording rec(sim);
   Streamer st(Model(), rec, Fast());
@@ -367,17 +373,19 @@ TEST(Streamer, WatchdogStopsWithinThreePeriods) {
   hooks.source_alive = [&] { return calls++ < silent_from; };
   const auto r = st.Run(MinJerk(Zeros(), Goal(), 2.0), hooks);
   EXPECT_EQ(r.status, ExecutionStatus::kSourceLost) << r.message;
-  EXPECT_EQ(r.code, Status::kUnavailable);
+  EXPECT_EQ(r.code, Status::kCancelled);
   ASSERT_GE(r.stop_tick, silent_from);
-  EXPECT_LE(r.stop_tick - silent_from, 2);  // stopped on the 3rd silent tick at the latest
-  EXPECT_EQ(r.ticks, r.stop_tick + 1);
-  EXPECT_EQ(static_cast<std::int64_t>(rec.cmds.size()), r.ticks);
-  const auto& hold = rec.cmds.back();
-  const auto& prev = rec.cmds[rec.cmds.size() - 2];
-  for (int i = 0; i < Model().num_joints(); ++i) {
-    EXPECT_EQ(hold.velocity[i], 0.0);
-    EXPECT_EQ(hold.position[i], prev.position[i]);  // held the last command
-  }
+  EXPECT_LE(r.stop_tick - silent_from, 2);  // the stop began on the 3rd silent tick at the latest
+  EXPECT_GT(r.stop_stamp_ns, 0);
+  // A controlled stop: within the acceleration limits down to rest, then still.
+  EXPECT_TRUE(WithinLimits(rec.cmds));
+  EXPECT_GT(r.ticks, r.stop_tick + 1);
+  const auto& last = rec.cmds.back();
+  for (int i = 0; i < Model().num_joints(); ++i) EXPECT_EQ(last.velocity[i], 0.0);
+  // Its braking bound: no longer than the slowest joint needs from its limit speed.
+  double bound = 0;
+  for (const auto& j : Model().joints()) bound = std::max(bound, j.velocity / j.acceleration);
+  EXPECT_LE(static_cast<double>(r.ticks - r.stop_tick) / 500.0, bound + 0.01);
 
   // A source that misses fewer than watchdog_periods beats in a row does not trip it.
   SimBackend sim2(Model());
@@ -498,6 +506,170 @@ TEST(Streamer, RejectsBackendWithOtherJoints) {
     return c;
   }());
   EXPECT_THROW(Streamer(other, sim), Error);
+}
+
+}  // namespace
+}  // namespace sweep::bridge
+
+namespace sweep::bridge {
+namespace {
+
+TEST(Streamer, NonFiniteBackendStateStopsAndNamesJointAndSource) {
+  SimBackend sim(Model());
+  Recording rec(sim);
+  rec.nan_from = 51;
+  rec.nan_joint = J("joint_4");
+  Streamer st(Model(), rec, Fast());
+  const auto r = st.Run(MinJerk(Zeros(), Goal(), 2.0));
+  EXPECT_EQ(r.status, ExecutionStatus::kFault) << r.message;
+  EXPECT_EQ(r.stop_tick, 50);
+  EXPECT_NE(r.message.find("joint_4"), std::string::npos) << r.message;
+  EXPECT_NE(r.message.find("backend 'sim'"), std::string::npos) << r.message;
+  for (const auto& c : rec.cmds)
+    for (int i = 0; i < Model().num_joints(); ++i) ASSERT_TRUE(std::isfinite(c.position[i]));
+  EXPECT_TRUE(rec.cmds.back().hold);
+  // NaN before the start: refused, nothing sent.
+  SimBackend sim2(Model());
+  Recording rec2(sim2);
+  rec2.nan_from = 0;
+  Streamer st2(Model(), rec2, Fast());
+  const auto r2 = st2.Run(MinJerk(Zeros(), Goal(), 2.0));
+  EXPECT_EQ(r2.status, ExecutionStatus::kRefused);
+  EXPECT_NE(r2.message.find("non-finite"), std::string::npos) << r2.message;
+  EXPECT_TRUE(rec2.cmds.empty());
+}
+
+/// A backend whose joint_2 cannot reach its command: it stops short by `offset`.
+class Stuck final : public RobotBackend {
+ public:
+  explicit Stuck(SimBackend& inner) : inner_(inner) {}
+  std::string_view name() const override { return "stuck"; }
+  const std::vector<std::string>& joint_names() const override { return inner_.joint_names(); }
+  bool Read(JointStateSample& out) override {
+    const bool ok = inner_.Read(out);
+    if (ok && written_) out.position[J("joint_2")] -= 0.01;
+    return ok;
+  }
+  void Write(const JointCommandSample& c) override {
+    written_ = true;
+    inner_.Write(c);
+  }
+
+ private:
+  SimBackend& inner_;
+  bool written_ = false;
+};
+
+TEST(Streamer, NotSettledEndsWithInfeasibleAndSaysSo) {
+  SimBackend sim(Model());
+  Stuck stuck(sim);
+  auto o = Fast();
+  o.settle_s = 0.2;
+  Streamer st(Model(), stuck, o);
+  const auto r = st.Run(MinJerk(Zeros(), Goal(), 2.0));
+  EXPECT_EQ(r.status, ExecutionStatus::kNotSettled) << r.message;
+  EXPECT_EQ(r.code, Status::kInfeasible);
+  EXPECT_EQ(ExitCode(r.code), 3);
+  EXPECT_NE(r.message.find("did not settle"), std::string::npos) << r.message;
+  EXPECT_NE(r.message.find("joint_2"), std::string::npos) << r.message;
+}
+
+TEST(Limits, PerJointAccelerationAndBaseLimitsFromConfig) {
+  LimitConfig c;
+  c.acceleration["joint_1"] = 2.0;
+  c.base.linear_velocity = 0.3;
+  c.base.linear_acceleration = 0.5;
+  c.base.angular_acceleration = 1.0;
+  const auto l = ResolveLimits(Model(), c);
+  ASSERT_EQ(l.size(), static_cast<std::size_t>(Model().num_joints()));
+  EXPECT_EQ(l[J("joint_1")].acceleration, 2.0);
+  EXPECT_EQ(l[J("joint_2")].acceleration, c.default_acceleration);
+  EXPECT_EQ(l[J("base_x")].velocity, 0.3);  // min(URDF 0.5, config 0.3)
+  EXPECT_EQ(l[J("base_y")].acceleration, 0.5);
+  EXPECT_EQ(l[J("base_yaw")].acceleration, 1.0);
+  EXPECT_EQ(l[J("joint_2")].lower, Model().joint(J("joint_2")).lower);
+
+  // The streamer keeps to them: base_x never accelerates faster than 0.5 m/s^2.
+  SimBackend sim(Model());
+  Recording rec(sim);
+  auto o = Fast();
+  o.limits = l;
+  Streamer st(Model(), rec, o);
+  const auto r = st.Run(MinJerk(Zeros(), Goal(), 2.0));
+  EXPECT_NE(r.status, ExecutionStatus::kRefused) << r.message;
+  for (std::size_t k = 0; k + 1 < rec.cmds.size(); ++k) {
+    ASSERT_LE(std::abs(rec.cmds[k].acceleration[J("base_x")]), 0.5 * (1 + 1e-6)) << k;
+    ASSERT_LE(std::abs(rec.cmds[k].acceleration[J("joint_1")]), 2.0 * (1 + 1e-6)) << k;
+    ASSERT_LE(std::abs(rec.cmds[k].velocity[J("base_x")]), 0.3 * (1 + 1e-9)) << k;
+  }
+}
+
+TEST(Limits, ValidateReportsEveryProblemAtOnce) {
+  LimitConfig c;
+  c.default_acceleration = std::nan("");
+  c.acceleration["joint_9"] = 1.0;
+  c.acceleration["joint_1"] = -1.0;
+  c.velocity["joint_2"] = 100.0;  // above the URDF's 1.3963
+  c.base.linear_velocity = INFINITY;
+  const auto p = c.Validate(Model());
+  EXPECT_EQ(p.size(), 5u);
+  std::string all;
+  for (const auto& x : p) all += x + "\n";
+  for (const char* w : {"default_acceleration", "joint_9", "joint_1", "joint_2", "linear_velocity"})
+    EXPECT_NE(all.find(w), std::string::npos) << w << " in\n" << all;
+  EXPECT_THROW(ResolveLimits(Model(), c), Error);
+  // A NaN in a resolved table is refused by the streamer too.
+  auto l = ResolveLimits(Model(), LimitConfig{});
+  l[0].acceleration = std::nan("");
+  SimBackend sim(Model());
+  auto o = Fast();
+  o.limits = l;
+  EXPECT_THROW(Streamer(Model(), sim, o), Error);
+}
+
+TEST(BaseTracking, FeedForwardPlusFeedbackInTheBodyFrameWithinLimits) {
+  BaseTrackingGains g;
+  g.k_xy = 2;
+  g.k_yaw = 1;
+  BaseLimits lim;
+  lim.linear_velocity = 1;
+  lim.linear_acceleration = 1000;
+  lim.angular_acceleration = 1000;
+  // On the path, heading +y (yaw 90 deg), asked to move +y at 0.2 m/s: body-frame forward.
+  Pose2 m{0, 0, M_PI / 2};
+  auto t = TrackBase(m, m, Twist2{0, 0.2, 0}, g, lim, Twist2{}, 0.002);
+  EXPECT_NEAR(t.vx, 0.2, 1e-12);
+  EXPECT_NEAR(t.vy, 0.0, 1e-12);
+  EXPECT_NEAR(t.wz, 0.0, 1e-12);
+  // Behind by 0.05 m in x (world) while heading +y: the correction is to the body's right (-y).
+  t = TrackBase(m, Pose2{0.05, 0, M_PI / 2}, Twist2{}, g, lim, Twist2{}, 0.002);
+  EXPECT_NEAR(t.vx, 0.0, 1e-12);
+  EXPECT_NEAR(t.vy, -0.1, 1e-12);
+  // Yaw error wraps: desired -179 deg from +179 deg is +2 deg, not -358.
+  t = TrackBase(Pose2{0, 0, M_PI - 0.0175}, Pose2{0, 0, -M_PI + 0.0175}, Twist2{}, g, lim, Twist2{}, 0.002);
+  EXPECT_NEAR(t.wz, 0.035, 1e-9);
+  // Limits: speed capped keeping the direction; acceleration from the previous command.
+  lim.linear_velocity = 0.5;
+  t = TrackBase(m, Pose2{3, 4, M_PI / 2}, Twist2{}, g, lim, Twist2{0.4, -0.3, 0}, 0.002);
+  EXPECT_NEAR(std::hypot(t.vx, t.vy), 0.5, 1e-9);
+  lim.linear_acceleration = 1;
+  t = TrackBase(m, Pose2{3, 4, M_PI / 2}, Twist2{}, g, lim, Twist2{}, 0.01);
+  EXPECT_LE(std::abs(t.vx), 0.01 + 1e-12);
+  EXPECT_LE(std::abs(t.vy), 0.01 + 1e-12);
+  // A closed loop converges: integrate a unicycle-free holonomic base.
+  Pose2 p{0.3, -0.2, 0.5};
+  Twist2 prev{};
+  lim = BaseLimits{};
+  for (int k = 0; k < 2000; ++k) {
+    prev = TrackBase(p, Pose2{}, Twist2{}, g, lim, prev, 0.005);
+    const double c = std::cos(p.yaw), s = std::sin(p.yaw);
+    p.x += (c * prev.vx - s * prev.vy) * 0.005;
+    p.y += (s * prev.vx + c * prev.vy) * 0.005;
+    p.yaw += prev.wz * 0.005;
+  }
+  EXPECT_NEAR(p.x, 0, 1e-4);
+  EXPECT_NEAR(p.y, 0, 1e-4);
+  EXPECT_NEAR(p.yaw, 0, 1e-4);
 }
 
 }  // namespace

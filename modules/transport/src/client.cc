@@ -28,7 +28,7 @@ ServiceClient::ServiceClient(Participant& participant, const ClientOptions& opti
   if (impl_->options.client_id.empty()) impl_->options.client_id = NewClientId();
   SWEEP_THROW_UNLESS(impl_->options.client_id.size() <= 64, "client id longer than 64 characters");
   impl_->env.participant = participant.handle();
-  impl_->env.robot = options.robot;
+  impl_->env.robot = options.ns.empty() ? options.robot : options.ns;
   impl_->env.client_id = impl_->options.client_id;
 }
 

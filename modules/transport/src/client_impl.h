@@ -37,7 +37,7 @@ struct ServiceClient::Impl {
 
   Failure Unavailable(const std::string& service, double timeout_s) const {
     return Failure{Status::kUnavailable,
-                   fmt::format("no sweepd for robot '{}' answered {} within {:.1f} s", options.robot,
+                   fmt::format("no {} for robot '{}' answered {} within {:.1f} s", options.peer, options.robot,
                                service, timeout_s > 0 ? timeout_s : options.timeout_s)};
   }
 

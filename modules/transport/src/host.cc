@@ -25,7 +25,8 @@ ServiceHost::ServiceHost(Participant& participant, const HostOptions& options)
       "Cancel", [this](const sweep_v1_CancelRequest& rq, sweep_v1_CancelReply& rp, CallContext&) {
         const bool found = impl_->goals.Cancel(rq.goal_id);
         if (!found) SetResult(rp, Status::kNotFound, std::string("no goal ") + rq.goal_id + " in progress");
-      });
+      },
+      false, TopicQos{}, TopicQos{}, /*control=*/true);
 }
 
 ServiceHost::~ServiceHost() { Stop(); }
@@ -37,7 +38,8 @@ void ServiceHost::OnStatus(std::function<StatusInfo(const CallContext&)> fn) {
         s.uploads_in_progress = static_cast<std::uint32_t>(uploads_in_progress());
         ToIdl(s, rep);
         rep.nonce = rq.nonce;
-      });
+      },
+      false, TopicQos{}, TopicQos{}, /*control=*/true);
 }
 
 void ServiceHost::OnListPlans(std::function<std::vector<PlanSummary>(const CallContext&)> fn) {
@@ -105,6 +107,7 @@ void ServiceHost::OnUploadCommit(UploadCommitFn fn) {
 void ServiceHost::Start() {
   SWEEP_THROW_UNLESS(!impl_->running, "service host already started");
   impl_->pool = std::make_unique<WorkerPool>(impl_->options.workers);
+  impl_->control_pool = std::make_unique<WorkerPool>(2);
   const ServerEnv env = impl_->Env();
   for (auto& f : impl_->factories) impl_->servers.push_back(f(env));
   impl_->waitset = Entity(Check(dds_create_waitset(impl_->participant), "dds_create_waitset"));
@@ -117,8 +120,8 @@ void ServiceHost::Start() {
   impl_->running = true;
   impl_->last_tick_ns = WallNs();
   impl_->dispatcher = std::thread([this] { impl_->Dispatch(); });
-  log::Info("serving {} services for robot '{}' on {} workers", impl_->servers.size(),
-            impl_->options.robot, impl_->options.workers);
+  log::Info("serving {} services for robot '{}' (topics rq/{}/...) on {} workers + 2 control threads",
+            impl_->servers.size(), impl_->options.robot, env.robot, impl_->options.workers);
 }
 
 void ServiceHost::Impl::Dispatch() {
@@ -150,6 +153,7 @@ void ServiceHost::Stop() {
   if (impl_->dispatcher.joinable()) impl_->dispatcher.join();
   impl_->goals.CancelAll();
   impl_->pool->Stop();  // drains: queued requests are still answered
+  impl_->control_pool->Stop();
   impl_->servers.clear();
   impl_->waitset.Reset();
   impl_->guard.Reset();
@@ -158,7 +162,9 @@ void ServiceHost::Stop() {
 bool ServiceHost::healthy() const {
   if (!impl_->running) return false;
   const double since = (WallNs() - impl_->last_tick_ns.load()) * 1e-9;
-  return since < 5.0 && impl_->pool->Healthy(std::chrono::seconds(30));
+  // The control plane must move; the work queue may wait behind long jobs (an execution
+  // lasts as long as its trajectory) without the watchdog killing the process mid-motion.
+  return since < 5.0 && impl_->control_pool->Healthy(std::chrono::seconds(5));
 }
 
 std::uint64_t ServiceHost::requests_served() const { return impl_->served.load(); }

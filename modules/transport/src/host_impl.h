@@ -19,13 +19,15 @@ struct ServiceHost::Impl {
   dds_entity_t participant = 0;
   HostOptions options;
   std::unique_ptr<detail::WorkerPool> pool;
+  /// The control plane (Cancel, Status): its own threads, never behind a long job.
+  std::unique_ptr<detail::WorkerPool> control_pool;
   detail::GoalRegistry goals;
   std::atomic<std::uint64_t> served{0};
   std::unique_ptr<detail::UploadSpool> spool;
   UploadCommitFn upload_commit;
 
   /// Factories run by Start() (after all handlers are registered).
-  std::vector<std::function<std::unique_ptr<detail::ServerBase>(const detail::ServerEnv&)>> factories;
+  std::vector<std::function<std::unique_ptr<detail::ServerBase>(detail::ServerEnv)>> factories;
   std::vector<std::unique_ptr<detail::ServerBase>> servers;
 
   detail::Entity waitset, guard;
@@ -36,7 +38,7 @@ struct ServiceHost::Impl {
   detail::ServerEnv Env() {
     detail::ServerEnv e;
     e.participant = participant;
-    e.robot = options.robot;
+    e.robot = options.ns.empty() ? options.robot : options.ns;
     e.pool = pool.get();
     e.goals = &goals;
     e.reply_cache = options.reply_cache;
@@ -45,10 +47,13 @@ struct ServiceHost::Impl {
     return e;
   }
 
+  /// `control`: served on the control pool (short handlers that must never wait for a job).
   template <typename Req, typename Rep>
   void Add(const std::string& service, typename detail::RpcServer<Req, Rep>::Handler h,
-           bool action = false, detail::TopicQos rq = {}, detail::TopicQos rr = {}) {
-    factories.push_back([service, h = std::move(h), action, rq, rr](const detail::ServerEnv& env) {
+           bool action = false, detail::TopicQos rq = {}, detail::TopicQos rr = {},
+           bool control = false) {
+    factories.push_back([this, service, h = std::move(h), action, rq, rr, control](detail::ServerEnv env) {
+      if (control) env.pool = control_pool.get();
       return std::unique_ptr<detail::ServerBase>(
           new detail::RpcServer<Req, Rep>(env, service, h, action, rq, rr));
     });

@@ -92,6 +92,12 @@ Expected<Document> CallDocument(ServiceClient& self, const std::string& service,
   if (!c.WaitForServer(d)) return impl.Unavailable(service, o.timeout_s);
   std::unique_ptr<FeedbackReader> fb;
   if (action && o.feedback) fb = std::make_unique<FeedbackReader>(impl.env.participant, impl.env.robot, service);
+  if (action) {
+    // Match the Cancel service before the goal starts, so a cancel needs no discovery later
+    // (CONTRACTS.md section 11: the stop begins within 50 ms of the request).
+    auto& cancel = impl.Get<sweep_v1_CancelRequest, sweep_v1_CancelReply>("Cancel");
+    (void)cancel.WaitForServer(Deadline::In(std::min(2.0, std::max(0.0, d.remaining_s()))));
+  }
   const std::uint64_t seq = c.Send(*req, d);
   const std::string goal = GoalId(impl.env.client_id.c_str(), seq);
   bool cancel_sent = false;
@@ -99,10 +105,14 @@ Expected<Document> CallDocument(ServiceClient& self, const std::string& service,
     if (fb) fb->Poll(goal, o.feedback);
     if (action && !cancel_sent && o.cancel.cancelled()) {
       cancel_sent = true;
-      (void)self.Cancel(goal, 2.0);
+      const auto r = self.Cancel(goal, 2.0);
+      if (!r) log::Warn("{}: cancel of goal {} not delivered: {}", service, goal, r.failure().message);
+      else if (!*r) log::Warn("{}: cancel of goal {}: the {} knows no such goal", service, goal, impl.options.peer);
     }
   };
-  sweep_v1_DocumentReply* rep = c.Wait(seq, req.get(), d, impl.options.retry_s, on_tick);
+  // Actions with a cancel token look at it every 5 ms; others at the default slice.
+  const double slice = action ? 0.005 : 0.05;
+  sweep_v1_DocumentReply* rep = c.Wait(seq, req.get(), d, impl.options.retry_s, on_tick, slice);
   if (!rep) return impl.Unavailable(service, o.timeout_s);
   if (fb) fb->Poll(goal, o.feedback);
   Expected<Document> out = rep->result.code == sweep_v1_STATUS_OK

@@ -1,11 +1,15 @@
 #include "sweep/transport/robot_io.h"
 
+#include <algorithm>
+#include <condition_variable>
+#include <limits>
 #include <mutex>
 #include <thread>
 
 #include "convert.h"
 #include "rpc.h"
 #include "sweep/core/cancel.h"
+#include "sweep/core/log.h"
 
 namespace sweep::transport {
 
@@ -77,19 +81,25 @@ std::optional<JointStateInfo> JointStateMonitor::Latest() {
 }
 
 struct EstopPublisher::Impl {
-  Entity topic, writer;
+  Entity topic, writer, ack_topic, ack_reader;
   std::string robot;
 };
 EstopPublisher::EstopPublisher(Participant& p, const std::string& robot) : impl_(std::make_unique<Impl>()) {
   impl_->robot = robot;
   impl_->topic = Entity(CreateTopic<sweep_v1_EmergencyStop>(p.handle(), "rt/" + robot + "/estop"));
+  impl_->ack_topic = Entity(CreateTopic<sweep_v1_EstopAck>(p.handle(), "rt/" + robot + "/estop_ack"));
   Qos q;
   EstopQos(q.get());
   impl_->writer = Entity(Check(dds_create_writer(p.handle(), impl_->topic.get(), q.get(), nullptr),
                                "dds_create_writer(estop)"));
+  Qos aq;
+  EstopQos(aq.get());
+  dds_qset_history(aq.get(), DDS_HISTORY_KEEP_LAST, 8);
+  impl_->ack_reader = Entity(Check(dds_create_reader(p.handle(), impl_->ack_topic.get(), aq.get(), nullptr),
+                                   "dds_create_reader(estop_ack)"));
 }
 EstopPublisher::~EstopPublisher() = default;
-void EstopPublisher::Publish(bool engaged, const std::string& source) {
+std::int64_t EstopPublisher::Publish(bool engaged, const std::string& source) {
   sweep_v1_EmergencyStop m;
   std::memset(&m, 0, sizeof(m));
   SWEEP_SET_BOUNDED(m.robot, impl_->robot);
@@ -97,6 +107,7 @@ void EstopPublisher::Publish(bool engaged, const std::string& source) {
   SWEEP_SET_BOUNDED(m.source, source);
   m.stamp_ns = WallNs();
   Check(dds_write(impl_->writer.get(), &m), "dds_write(estop)");
+  return m.stamp_ns;
 }
 bool EstopPublisher::WaitForBridge(double timeout_s) {
   const Deadline d = Deadline::In(timeout_s);
@@ -108,29 +119,186 @@ bool EstopPublisher::WaitForBridge(double timeout_s) {
     std::this_thread::sleep_for(std::chrono::milliseconds(5));
   }
 }
+std::optional<EstopAckInfo> EstopPublisher::WaitForAck(std::int64_t command_stamp_ns, double timeout_s) {
+  const Deadline d = Deadline::In(timeout_s);
+  for (;;) {
+    std::optional<EstopAckInfo> found;
+    TakeEach<sweep_v1_EstopAck>(impl_->ack_reader.get(), [&](const sweep_v1_EstopAck& m) {
+      if (m.command_stamp_ns != command_stamp_ns) return;
+      EstopAckInfo a;
+      a.engaged = m.engaged;
+      a.source = m.source;
+      a.command_stamp_ns = m.command_stamp_ns;
+      a.stamp_ns = m.stamp_ns;
+      a.persisted = m.persisted;
+      a.detail = Str(m.detail);
+      found = a;
+    });
+    if (found) return found;
+    if (d.expired()) return std::nullopt;
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  }
+}
 
 struct EstopMonitor::Impl {
   Entity topic, reader;
   std::mutex mu;
-  bool engaged = false;
-  std::string source;
 };
 EstopMonitor::EstopMonitor(Participant& p, const std::string& robot) : impl_(std::make_unique<Impl>()) {
   impl_->topic = Entity(CreateTopic<sweep_v1_EmergencyStop>(p.handle(), "rt/" + robot + "/estop"));
   Qos q;
   EstopQos(q.get());
+  dds_qset_history(q.get(), DDS_HISTORY_KEEP_LAST, 16);  // several senders: see each command
   impl_->reader = Entity(Check(dds_create_reader(p.handle(), impl_->topic.get(), q.get(), nullptr),
                                "dds_create_reader(estop)"));
 }
 EstopMonitor::~EstopMonitor() = default;
-bool EstopMonitor::Engaged(std::string* source) {
+std::vector<EstopCommand> EstopMonitor::Take() {
   std::lock_guard<std::mutex> lk(impl_->mu);
+  std::vector<EstopCommand> out;
   TakeEach<sweep_v1_EmergencyStop>(impl_->reader.get(), [&](const sweep_v1_EmergencyStop& m) {
-    impl_->engaged = m.engaged;
-    impl_->source = m.source;
+    out.push_back(EstopCommand{m.engaged, m.source, m.stamp_ns});
   });
-  if (source) *source = impl_->source;
-  return impl_->engaged;
+  std::sort(out.begin(), out.end(), [](const EstopCommand& a, const EstopCommand& b) { return a.stamp_ns < b.stamp_ns; });
+  return out;
+}
+
+struct EstopAckPublisher::Impl {
+  Entity topic, writer;
+  std::string robot;
+};
+EstopAckPublisher::EstopAckPublisher(Participant& p, const std::string& robot) : impl_(std::make_unique<Impl>()) {
+  impl_->robot = robot;
+  impl_->topic = Entity(CreateTopic<sweep_v1_EstopAck>(p.handle(), "rt/" + robot + "/estop_ack"));
+  Qos q;
+  EstopQos(q.get());
+  impl_->writer = Entity(Check(dds_create_writer(p.handle(), impl_->topic.get(), q.get(), nullptr),
+                               "dds_create_writer(estop_ack)"));
+}
+EstopAckPublisher::~EstopAckPublisher() = default;
+void EstopAckPublisher::Publish(const EstopAckInfo& a) {
+  sweep_v1_EstopAck m;
+  std::memset(&m, 0, sizeof(m));
+  SWEEP_SET_BOUNDED(m.robot, impl_->robot);
+  m.engaged = a.engaged;
+  SWEEP_SET_BOUNDED(m.source, a.source);
+  m.command_stamp_ns = a.command_stamp_ns;
+  m.stamp_ns = WallNs();
+  m.persisted = a.persisted;
+  m.detail = const_cast<char*>(a.detail.c_str());
+  Check(dds_write(impl_->writer.get(), &m), "dds_write(estop_ack)");
+}
+
+namespace {
+void HeartbeatQos(dds_qos_t* q) {
+  dds_qset_reliability(q, DDS_RELIABILITY_RELIABLE, DDS_MSECS(100));
+  dds_qset_history(q, DDS_HISTORY_KEEP_LAST, 1);
+  dds_qset_durability(q, DDS_DURABILITY_VOLATILE);
+}
+std::int64_t SteadyNs() {
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(
+             std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+}  // namespace
+
+struct HeartbeatPublisher::Impl {
+  Entity topic, writer;
+  std::string robot;
+  std::mutex mu;
+  std::condition_variable cv;
+  bool stop = false;
+  std::string execution;  // "" = not beating
+  std::uint64_t seq = 0;
+  std::chrono::steady_clock::duration period{};
+  std::thread thread;
+
+  void Beat() {  // mu held
+    sweep_v1_Heartbeat m;
+    std::memset(&m, 0, sizeof(m));
+    SWEEP_SET_BOUNDED(m.robot, robot);
+    SWEEP_SET_BOUNDED(m.execution, execution);
+    m.seq = seq++;
+    m.stamp_ns = WallNs();
+    const dds_return_t rc = dds_write(writer.get(), &m);
+    if (rc < 0) log::Warn("heartbeat of {}: dds_write failed: {}", execution, dds_strretcode(rc));
+  }
+};
+HeartbeatPublisher::HeartbeatPublisher(Participant& p, const std::string& robot, double period_s)
+    : impl_(std::make_unique<Impl>()) {
+  SWEEP_THROW_UNLESS(period_s > 0 && period_s <= 0.05, "heartbeat period must be in (0, 0.05] s (>= 20 Hz), got {}",
+                     period_s);
+  impl_->robot = robot;
+  impl_->topic = Entity(CreateTopic<sweep_v1_Heartbeat>(p.handle(), "rt/" + robot + "/bridge/heartbeat"));
+  Qos q;
+  HeartbeatQos(q.get());
+  impl_->writer = Entity(Check(dds_create_writer(p.handle(), impl_->topic.get(), q.get(), nullptr),
+                               "dds_create_writer(heartbeat)"));
+  impl_->period = std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+      std::chrono::duration<double>(period_s));
+  Impl* im = impl_.get();
+  im->thread = std::thread([im] {
+    std::unique_lock<std::mutex> lk(im->mu);
+    auto next = std::chrono::steady_clock::now();
+    while (!im->stop) {
+      if (im->execution.empty()) {
+        im->cv.wait(lk, [im] { return im->stop || !im->execution.empty(); });
+        next = std::chrono::steady_clock::now() + im->period;
+        continue;
+      }
+      if (std::chrono::steady_clock::now() >= next) {
+        im->Beat();
+        next += im->period;
+        if (next < std::chrono::steady_clock::now()) next = std::chrono::steady_clock::now() + im->period;
+      }
+      im->cv.wait_until(lk, next, [im] { return im->stop || im->execution.empty(); });
+    }
+  });
+}
+void HeartbeatPublisher::Begin(const std::string& execution) {
+  SWEEP_THROW_UNLESS(!execution.empty(), "heartbeat needs an execution id");
+  std::lock_guard<std::mutex> lk(impl_->mu);
+  impl_->execution = execution;
+  impl_->seq = 0;
+  impl_->Beat();
+  impl_->cv.notify_all();
+}
+void HeartbeatPublisher::End() {
+  std::lock_guard<std::mutex> lk(impl_->mu);
+  impl_->execution.clear();
+  impl_->cv.notify_all();
+}
+HeartbeatPublisher::~HeartbeatPublisher() {
+  {
+    std::lock_guard<std::mutex> lk(impl_->mu);
+    impl_->stop = true;
+  }
+  impl_->cv.notify_all();
+  if (impl_->thread.joinable()) impl_->thread.join();
+}
+
+struct HeartbeatMonitor::Impl {
+  Entity topic, reader;
+  std::mutex mu;
+  std::string execution;           // the newest execution seen
+  std::int64_t last_ns = 0;        // steady clock of its newest heartbeat
+};
+HeartbeatMonitor::HeartbeatMonitor(Participant& p, const std::string& robot) : impl_(std::make_unique<Impl>()) {
+  impl_->topic = Entity(CreateTopic<sweep_v1_Heartbeat>(p.handle(), "rt/" + robot + "/bridge/heartbeat"));
+  Qos q;
+  HeartbeatQos(q.get());
+  impl_->reader = Entity(Check(dds_create_reader(p.handle(), impl_->topic.get(), q.get(), nullptr),
+                               "dds_create_reader(heartbeat)"));
+  impl_->execution.reserve(128);
+}
+HeartbeatMonitor::~HeartbeatMonitor() = default;
+double HeartbeatMonitor::Age(const std::string& execution) {
+  std::lock_guard<std::mutex> lk(impl_->mu);
+  TakeEach<sweep_v1_Heartbeat>(impl_->reader.get(), [&](const sweep_v1_Heartbeat& m) {
+    if (impl_->execution != m.execution) impl_->execution.assign(m.execution);
+    impl_->last_ns = SteadyNs();
+  });
+  if (impl_->last_ns == 0 || impl_->execution != execution) return std::numeric_limits<double>::infinity();
+  return static_cast<double>(SteadyNs() - impl_->last_ns) * 1e-9;
 }
 
 }  // namespace sweep::transport

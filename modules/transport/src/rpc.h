@@ -237,7 +237,11 @@ class RpcServer : public ServerBase {
       Evict();
     }
     const auto received = std::chrono::steady_clock::now();
-    env_.pool->Submit([this, r, key, received] { Serve(r, key, received); });
+    // An action's goal is known from the moment it is accepted, so a cancel reaches it even
+    // while it waits in the queue (it then ends at once when it starts).
+    CancelToken cancel;
+    if (action_) env_.goals->Add(GoalId(r->header.client_id, r->header.seq), cancel);
+    env_.pool->Submit([this, r, key, received, cancel] { Serve(r, key, received, cancel); });
   }
 
   void Evict() {
@@ -252,7 +256,7 @@ class RpcServer : public ServerBase {
     }
   }
 
-  void Serve(Req* r, const Key& key, std::chrono::steady_clock::time_point received) {
+  void Serve(Req* r, const Key& key, std::chrono::steady_clock::time_point received, CancelToken cancel) {
     Rep* rep = static_cast<Rep*>(dds_alloc(sizeof(Rep)));
     std::memset(rep, 0, sizeof(Rep));
     rep->header = r->header;
@@ -264,9 +268,9 @@ class RpcServer : public ServerBase {
       ctx.stop.deadline = Deadline(received + std::chrono::milliseconds(r->header.timeout_ms));
     }
     const std::string goal = GoalId(r->header.client_id, r->header.seq);
+    ctx.stop.cancel = cancel;
     if (action_) {
       ctx.goal_id = goal;
-      env_.goals->Add(goal, ctx.stop.cancel);
       PublishStatus(goal, sweep_v1_GOAL_EXECUTING, "");
       ctx.feedback = [this, goal, t0 = received](const ProgressUpdate& u) {
         PublishFeedback(goal, u, std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
@@ -456,8 +460,9 @@ class RpcClient {
 
   /// Waits for the reply to `seq`. Resends `req` every `retry_s` (same seq: the server answers
   /// from its cache). Null at the deadline.
+  /// `on_tick` runs at least every `slice_s` (actions: a cancel is noticed that fast).
   Rep* Wait(std::uint64_t seq, Req* req, const Deadline& deadline, double retry_s = 1.0,
-            const std::function<void()>& on_tick = {}) {
+            const std::function<void()>& on_tick = {}, double slice_s = 0.05) {
     auto next_retry = Deadline::In(retry_s);
     for (;;) {
       {
@@ -469,13 +474,13 @@ class RpcClient {
           return r;
         }
         if (taker_) {
-          cv_.wait_for(lk, std::chrono::milliseconds(20));
+          cv_.wait_for(lk, std::chrono::duration<double>(std::min(slice_s, 0.02)));
           continue;
         }
         taker_ = true;
       }
       dds_attach_t trig;
-      const double rem = std::min(deadline.remaining_s(), 0.05);
+      const double rem = std::min(deadline.remaining_s(), slice_s);
       dds_waitset_wait(waitset_.get(), &trig, 1, rem > 0 ? DDS_SECS(rem) : 0);
       TakeAll();
       {

@@ -14,6 +14,8 @@ SWEEP_DDS_TYPE(sweep_v1_RobotStatus);
 SWEEP_DDS_TYPE(sweep_v1_JointState);
 SWEEP_DDS_TYPE(sweep_v1_JointCommand);
 SWEEP_DDS_TYPE(sweep_v1_EmergencyStop);
+SWEEP_DDS_TYPE(sweep_v1_Heartbeat);
+SWEEP_DDS_TYPE(sweep_v1_EstopAck);
 SWEEP_DDS_TYPE(sweep_v1_StatusRequest);
 SWEEP_DDS_TYPE(sweep_v1_StatusReply);
 SWEEP_DDS_TYPE(sweep_v1_ListPlansRequest);

@@ -1,7 +1,7 @@
 #pragma once
 // The robot behind the bridge (STYLE.md layout: bridge/). One interface for the kinematic
-// simulator (here) and for an external driver (the dds backend in daemon/bridge): the streaming
-// loop reads the measured joint state and writes one command per period.
+// simulator (here) and for a real robot (the ros2 backend in daemon/bridge, over DDS): the
+// streaming loop reads the measured joint state and writes one command per period.
 
 #include <array>
 #include <cstdint>
@@ -33,6 +33,9 @@ struct JointCommandSample {
   std::array<double, robot::kMaxDof> position{};      ///< rad or m, within the position limits
   std::array<double, robot::kMaxDof> velocity{};      ///< rad/s or m/s, within the velocity limits
   std::array<double, robot::kMaxDof> acceleration{};  ///< rad/s^2 or m/s^2 (the step's)
+  /// An immediate hold (e-stop, lost state, a fault): stay at `position` now; a backend whose
+  /// joints take velocities (a mobile base's cmd_vel) sends zero velocity.
+  bool hold = false;
 };
 
 /// A robot the bridge streams to. Read and Write are called from the loop's thread at the loop
@@ -41,7 +44,7 @@ struct JointCommandSample {
 class RobotBackend {
  public:
   virtual ~RobotBackend() = default;
-  /// "sim", "dds", ...
+  /// "sim", "ros2", ...
   virtual std::string_view name() const = 0;
   /// Joint names in the order of the samples' arrays.
   virtual const std::vector<std::string>& joint_names() const = 0;
@@ -53,6 +56,8 @@ class RobotBackend {
   /// How many times faster than real time the robot's clock runs (only a simulator can: 1
   /// for real robots). The loop advances trajectory time by time_scale() x period per tick.
   virtual double time_scale() const { return 1.0; }
+  /// Why the latest Read failed, naming the silent source (a topic, a driver): for messages.
+  virtual std::string Diagnose() const { return "no joint state"; }
 };
 
 /// Options of the kinematic simulator.

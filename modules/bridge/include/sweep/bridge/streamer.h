@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "sweep/bridge/backend.h"
+#include "sweep/bridge/limits.h"
 #include "sweep/core/cancel.h"
 #include "sweep/core/status.h"
 #include "sweep/motion/trajectory.h"
@@ -31,21 +32,29 @@ struct StreamerOptions {
   double goal_tolerance = 2e-3;    ///< after the last point: done once every joint is this close, rad or m
   double settle_s = 1.0;           ///< ... or this much robot time after the last point, s (>= 0)
   bool pace = true;                ///< sleep_until each period; false free-runs (offline replay, tests)
+  /// Limits per model joint, in model order (ResolveLimits); empty: the model's own (URDF
+  /// position/velocity, the model's acceleration).
+  std::vector<JointLimit> limits;
   /// Every problem at once; empty when valid.
   std::vector<std::string> Validate() const;
 };
 
 /// How an execution ended.
 enum class ExecutionStatus {
-  kCompleted,    ///< reached the last point (see final_error) and settled
+  kCompleted,    ///< reached the last point and settled within goal_tolerance
+  kNotSettled,   ///< reached the end of the trajectory, but not within goal_tolerance of the
+                 ///< goal after settle_s (code kInfeasible: exit 3)
   kCancelled,    ///< cancel token: decelerated to rest within the acceleration limits
   kEstopped,     ///< emergency stop: held at the measured position at once (or, engaged
                  ///< before the start, nothing sent)
-  kSourceLost,   ///< the trajectory source went silent: held the last command, stopped
+  kSourceLost,   ///< the trajectory source went silent: controlled stop (as for a cancel)
   kBackendLost,  ///< the backend gave no joint state: held the last command, stopped
+  kFault,        ///< a non-finite number (backend state or command): held the last good
+                 ///< command, stopped; the message names the joint and the source
   kRefused,      ///< not started: start state too far, or no backend state
 };
-/// "completed", "cancelled", "estopped", "source_lost", "backend_lost", "refused".
+/// "completed", "not_settled", "cancelled", "estopped", "source_lost", "backend_lost", "fault",
+/// "refused".
 std::string_view ToString(ExecutionStatus s);
 
 /// Reported about every 1/progress_rate_hz seconds from the loop's thread: keep it short and
@@ -61,9 +70,9 @@ struct Progress {
 struct StreamHooks {
   CancelToken cancel;                           ///< controlled stop within the acceleration limits
   const std::atomic<bool>* estop = nullptr;     ///< engaged (true) wins over everything
-  /// Asked once per tick: false while the trajectory source (the daemon) is silent. The loop
-  /// holds and stops after watchdog_periods consecutive false answers (not asked during a
-  /// cancel's controlled stop, which needs nothing from the source). Must not block.
+  /// Asked once per tick: false while the trajectory source (the daemon) is silent. After
+  /// watchdog_periods consecutive false answers the loop brings the robot to a controlled stop
+  /// (not asked during a controlled stop, which needs nothing from the source). Must not block.
   std::function<bool()> source_alive;
   std::function<void(const Progress&)> on_progress;
 };
@@ -93,8 +102,9 @@ struct LoopStats {
 
 struct ExecutionResult {
   ExecutionStatus status = ExecutionStatus::kRefused;
-  Status code = Status::kInternal;  ///< kOk (completed), kCancelled, kInvalidArgument (start
-                                    ///< state), kUnavailable (source/backend lost, e-stop)
+  Status code = Status::kInternal;  ///< kOk (completed), kInfeasible (not settled), kCancelled
+                                    ///< (cancel, source lost), kInvalidArgument (start state),
+                                    ///< kUnavailable (backend lost or faulty, e-stop)
   std::string message;              ///< why it ended (names joint and distance on refusal)
   std::vector<std::string> joints;  ///< model joint order
   std::vector<PerformedSample> samples;  ///< decimated to record_rate_hz, robot clock
@@ -109,6 +119,8 @@ struct ExecutionResult {
   LoopStats loop;
   std::int64_t ticks = 0;           ///< commands sent
   std::int64_t stop_tick = -1;      ///< tick at which the stop cause was seen (-1: none)
+  std::int64_t stop_stamp_ns = 0;   ///< steady clock (CLOCK_MONOTONIC) of that tick, ns (0: none)
+  std::int64_t start_stamp_ns = 0;  ///< steady clock of the first tick, ns
   std::int64_t missed_reads = 0;    ///< ticks without a backend state
 };
 

@@ -18,6 +18,8 @@ namespace sweep::transport {
 
 struct ClientOptions {
   std::string robot = "robot1";
+  std::string ns;                 ///< topic namespace; "" = robot ("<robot>/bridge": its bridge)
+  std::string peer = "sweepd";    ///< who answers, for messages
   std::string client_id;          ///< "" = NewClientId()
   double timeout_s = 10.0;        ///< default patience of a call
   double retry_s = 1.0;           ///< resend interval while no reply came

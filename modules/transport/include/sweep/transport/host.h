@@ -1,6 +1,7 @@
 #pragma once
 // The server side of sweep's services: register domain-level handlers, then Start().
-// Handlers run on a worker pool; a handler that throws sweep::Error becomes an error reply
+// Handlers run on a worker pool; Cancel and Status run on a control pool of their own, so
+// they never queue behind a long job (CONTRACTS.md section 11). A handler that throws sweep::Error becomes an error reply
 // with that status and message, and the host keeps serving.
 
 #include <atomic>
@@ -32,6 +33,9 @@ struct CallContext {
 
 struct HostOptions {
   std::string robot = "robot1";
+  /// Topic namespace of the services (rq/<ns>/<S>Request); "" = robot. sweep-bridge serves
+  /// under "<robot>/bridge" so that its Cancel never shares a topic with sweepd's.
+  std::string ns;
   int workers = 4;
   std::size_t reply_cache = 512;    ///< answered requests kept per service for retries
   double match_wait_s = 3.0;        ///< how long a reply waits for the client's reader to match

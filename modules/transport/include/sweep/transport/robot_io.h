@@ -1,12 +1,14 @@
 #pragma once
-// Robot-level topics: joint states (rt/<robot>/joint_states, BEST_EFFORT, KEEP_LAST 1) and the
-// emergency stop (rt/<robot>/estop, RELIABLE, TRANSIENT_LOCAL, KEEP_LAST 1: a bridge that
-// joins while a publisher that engaged the stop still runs sees it at once; the monitor keeps
-// the last state after its publisher leaves).
+// Robot-level topics: joint states (rt/<robot>/joint_states, BEST_EFFORT, KEEP_LAST 1), the
+// emergency stop (rt/<robot>/estop, RELIABLE, TRANSIENT_LOCAL, KEEP_LAST 1) with the bridge's
+// acknowledgement (rt/<robot>/estop_ack), and sweepd's heartbeat of a running execution
+// (rt/<robot>/bridge/heartbeat). The bridge latches the e-stop on disk (CONTRACTS.md section 11).
 
+#include <cstdint>
 #include <memory>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "sweep/transport/messages.h"
 #include "sweep/transport/participant.h"
@@ -36,26 +38,92 @@ class JointStateMonitor {
   std::unique_ptr<Impl> impl_;
 };
 
-/// Engages or releases the emergency stop of `robot` (any authorised client may).
+/// One e-stop command or acknowledgement as it travels (rt/<robot>/estop, rt/<robot>/estop_ack).
+struct EstopCommand {
+  bool engaged = false;
+  std::string source;
+  std::int64_t stamp_ns = 0;  ///< the sender's wall clock; identifies the command
+};
+struct EstopAckInfo {
+  bool engaged = false;
+  std::string source;
+  std::int64_t command_stamp_ns = 0;  ///< the command acknowledged (0: state loaded at start)
+  std::int64_t stamp_ns = 0;
+  bool persisted = false;
+  std::string detail;
+};
+
+/// Engages or releases the emergency stop of `robot` (any authorised client may) and waits for
+/// the bridge's acknowledgement.
 class EstopPublisher {
  public:
   EstopPublisher(Participant& participant, const std::string& robot);
   ~EstopPublisher();
-  void Publish(bool engaged, const std::string& source);
+  /// Publishes and returns the command's stamp (the acknowledgement echoes it).
+  std::int64_t Publish(bool engaged, const std::string& source);
   /// Waits up to `timeout_s` until a bridge of this robot reads the topic.
   bool WaitForBridge(double timeout_s);
+  /// Waits up to `timeout_s` for the bridge's acknowledgement of the command stamped
+  /// `command_stamp_ns`; the ack itself (its `engaged` is the bridge's latched state).
+  std::optional<EstopAckInfo> WaitForAck(std::int64_t command_stamp_ns, double timeout_s);
 
  private:
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };
 
+/// The bridge's side of rt/<robot>/estop: every command in arrival order.
 class EstopMonitor {
  public:
   EstopMonitor(Participant& participant, const std::string& robot);
   ~EstopMonitor();
-  /// True while the newest sample from any source says engaged. Non-blocking.
-  bool Engaged(std::string* source = nullptr);
+  /// Commands received since the last call (oldest first). Non-blocking.
+  std::vector<EstopCommand> Take();
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+/// The bridge's latched state on rt/<robot>/estop_ack (TRANSIENT_LOCAL: a late reader sees it).
+class EstopAckPublisher {
+ public:
+  EstopAckPublisher(Participant& participant, const std::string& robot);
+  ~EstopAckPublisher();
+  void Publish(const EstopAckInfo& ack);
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+/// sweepd's heartbeat of the executions it started (rt/<robot>/bridge/heartbeat). The writer
+/// lives as long as the daemon, so the bridge has matched it long before an execution starts;
+/// a thread publishes every `period_s` (default 0.02 s = 50 Hz) between Begin and End.
+class HeartbeatPublisher {
+ public:
+  HeartbeatPublisher(Participant& participant, const std::string& robot, double period_s = 0.02);
+  ~HeartbeatPublisher();
+  HeartbeatPublisher(const HeartbeatPublisher&) = delete;
+  HeartbeatPublisher& operator=(const HeartbeatPublisher&) = delete;
+  /// Starts beating for `execution` (the first beat is sent before this returns).
+  void Begin(const std::string& execution);
+  /// Stops beating (the bridge stops a running execution within its heartbeat timeout).
+  void End();
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+/// The bridge's side: when the heartbeat of an execution was last received.
+class HeartbeatMonitor {
+ public:
+  HeartbeatMonitor(Participant& participant, const std::string& robot);
+  ~HeartbeatMonitor();
+  /// Seconds since a heartbeat of `execution` last arrived (steady clock); +inf if never.
+  /// Non-blocking, allocation-free once warmed up; safe from any thread.
+  double Age(const std::string& execution);
 
  private:
   struct Impl;

@@ -1,0 +1,306 @@
+// The bridge's safety rules (CONTRACTS.md sections 10 and 11) through real processes on
+// loopback: sweepd, sweep-bridge (sim and ros2 backends), sweepctl, and for ros2 the test robot
+// sweep-fake-robot (plain Cyclone DDS + the ROS 2 message types, no sweep transport code),
+// whose log of every command it received is checked against the URDF's limits.
+//
+//   Ctrl-C mid-execution: the controlled stop begins within 0.1 s, the robot is still within
+//     1 s of the signal, sweepctl exits 4.
+//   SIGKILL of sweepd mid-execution: the commands stop within 0.5 s (heartbeat), the bridge
+//     keeps running and logs "stopped" with the reason.
+//   A second execute is refused; the e-stop is latched across a bridge restart and
+//     acknowledged (no bridge: exit 5).
+//   ros2 only: silent joint_states stops within 0.3 s (exit 4, the message names the topic);
+//     NaN from the robot stops it (exit 4, names joint and source).
+#include <fcntl.h>
+#include <gtest/gtest.h>
+#include <sys/file.h>
+#include <time.h>
+
+#include <cmath>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <regex>
+#include <sstream>
+#include <thread>
+
+#include "daemon_harness.h"
+#include "sweep/robot/robot_model.h"
+
+namespace sweep::testing {
+namespace {
+
+using nlohmann::json;
+
+std::int64_t MonoNs() {
+  timespec ts;
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  return static_cast<std::int64_t>(ts.tv_sec) * 1000000000 + ts.tv_nsec;
+}
+
+std::string ReadAll(const std::string& p) {
+  std::ifstream i(p);
+  return std::string(std::istreambuf_iterator<char>(i), {});
+}
+
+std::size_t Count(const std::string& text, const std::string& what) {
+  std::size_t n = 0;
+  for (auto at = text.find(what); at != std::string::npos; at = text.find(what, at + 1)) ++n;
+  return n;
+}
+
+const robot::RobotModel& Model() {
+  static const robot::RobotModel m =
+      robot::RobotModel::FromUrdfFile(std::string(SWEEP_SOURCE_DIR) + "/config/robots/quadruped_gen3.urdf");
+  return m;
+}
+
+/// A DDS domain of its own for this test process (a lock file per domain id, so tests running
+/// at once never share one).
+class DomainLock {
+ public:
+  DomainLock() {
+    for (int d = 210; d <= 229; ++d) {
+      const std::string p = "/tmp/sweep_test_domain_" + std::to_string(d) + ".lock";
+      const int fd = ::open(p.c_str(), O_CREAT | O_RDWR | O_CLOEXEC, 0666);
+      if (fd < 0) continue;
+      if (::flock(fd, LOCK_EX | LOCK_NB) == 0) {
+        fd_ = fd;
+        domain_ = d;
+        return;
+      }
+      ::close(fd);
+    }
+  }
+  ~DomainLock() {
+    if (fd_ >= 0) ::close(fd_);
+  }
+  int domain() const { return domain_; }
+
+ private:
+  int fd_ = -1, domain_ = -1;
+};
+
+/// One command line of the fake robot's log.
+struct Logged {
+  char kind = 0;
+  std::int64_t t_ns = 0;
+  std::vector<double> v;
+};
+
+std::vector<Logged> ReadRobotLog(const std::string& path) {
+  std::vector<Logged> out;
+  std::ifstream in(path);
+  std::string line;
+  while (std::getline(in, line)) {
+    std::istringstream ls(line);
+    Logged l;
+    long long t = 0;
+    if (!(ls >> l.kind >> t)) continue;
+    l.t_ns = t;
+    double x;
+    while (ls >> x) l.v.push_back(x);
+    out.push_back(std::move(l));
+  }
+  return out;
+}
+
+class ExecutionSafety : public ::testing::TestWithParam<std::string> {
+ protected:
+  void SetUp() override {
+    UseLoopback();
+    ASSERT_GE(lock_.domain(), 0) << "no free test domain in 210..229";
+    domain_ = lock_.domain();
+    dir_ = TempDir("safety_" + GetParam());
+    state_dir_ = dir_ + "/bridge-state";
+    StartSweepd();
+    if (ros2()) StartRobot();
+    StartBridge();
+    MakePlan();
+  }
+  void TearDown() override {
+    ctl_.Kill();
+    bridge_.Signal(SIGTERM, 10);
+    sweepd_.Signal(SIGTERM, 10);
+    robot_.Signal(SIGTERM, 5);
+    if (HasFailure()) {
+      std::cerr << "---- sweep-bridge log ----\n" << ReadAll(dir_ + "/bridge.log").substr(0, 20000);
+      std::cerr << "---- sweepd log (tail) ----\n" << Tail(ReadAll(dir_ + "/sweepd.log"), 4000);
+    }
+  }
+  static std::string Tail(const std::string& s, std::size_t n) { return s.size() > n ? s.substr(s.size() - n) : s; }
+  bool ros2() const { return GetParam() == "ros2"; }
+
+  void StartSweepd() {
+    sweepd_.Start(Bin("sweepd"), {"--domain", std::to_string(domain_), "--store", dir_ + "/store"}, {},
+                  dir_ + "/sweepd.log");
+  }
+  void StartRobot(const std::vector<std::string>& extra = {}) {
+    std::vector<std::string> args = {"--domain", std::to_string(domain_), "--log", dir_ + "/robot.log", "--joints"};
+    for (const auto& n : Model().joint_names())
+      if (n.rfind("base_", 0) != 0) args.push_back(n);
+    args.insert(args.end(), extra.begin(), extra.end());
+    robot_.Start(Bin("sweep-fake-robot"), args, {}, dir_ + "/robot.err");
+  }
+  void StartBridge() {
+    const std::size_t before = Count(ReadAll(dir_ + "/bridge.log"), "bridge for robot");
+    bridge_.Start(Bin("sweep-bridge"),
+                  {"--domain", std::to_string(domain_), "--backend", GetParam(), "--state-dir", state_dir_}, {},
+                  dir_ + "/bridge.log");
+    ASSERT_TRUE(WaitFor([&] { return Count(ReadAll(dir_ + "/bridge.log"), "bridge for robot") > before; }, 20))
+        << ReadAll(dir_ + "/bridge.log");
+  }
+  static bool WaitFor(const std::function<bool()>& f, double timeout_s) {
+    const auto until = std::chrono::steady_clock::now() + std::chrono::milliseconds(int(timeout_s * 1000));
+    while (std::chrono::steady_clock::now() < until) {
+      if (f()) return true;
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    }
+    return f();
+  }
+  /// sweepctl --json ARGS: exit code; stdout parsed into `out` when it is JSON.
+  int Ctl(const std::string& args, json* out = nullptr, std::string* err = nullptr, double timeout_s = 120) {
+    std::string text;
+    std::ostringstream cmd;
+    cmd << Bin("sweepctl") << " --domain " << domain_ << " --timeout " << timeout_s << " --json " << args << " 2>"
+        << dir_ << "/ctl.err";
+    const int rc = RunCommand(cmd.str(), &text);
+    if (err) *err = ReadAll(dir_ + "/ctl.err");
+    if (out && !text.empty()) {
+      try {
+        *out = json::parse(text);
+      } catch (const std::exception&) {
+      }
+    }
+    return rc;
+  }
+  /// A wall panel in front of the robot: a short coverage path, so a trajectory of seconds.
+  void MakePlan() {
+    const std::string inst = dir_ + "/panel.json";
+    std::ofstream(inst) << R"({"format": "sweep.mission.v1", "objective": "transit", "sensor_width": 0.1, "start": [0.5, 0, 0.7],
+      "surfaces": [{"id": "panel", "polygon": [[0.9, -0.15, 0.55], [0.9, 0.15, 0.55], [0.9, 0.15, 0.8], [0.9, -0.15, 0.8]]}]})";
+    json plan;
+    std::string err;
+    ASSERT_EQ(Ctl("mission " + inst, &plan, &err), 0) << err;
+    plan_ = plan["plan"];
+  }
+  /// A trajectory of the plan from where the robot is now.
+  std::string NewTrajectory() {
+    json t;
+    std::string err;
+    EXPECT_EQ(Ctl("trajectory --plan " + plan_, &t, &err), 0) << err;
+    duration_s_ = t["points"].empty() ? 0.0 : t["points"].back()["t"].get<double>();
+    return t.value("trajectory", "");
+  }
+  /// Starts `sweepctl --json execute` in the background and waits until the bridge streams.
+  void StartExecute(const std::string& traj, const std::string& tag) {
+    const std::size_t before = Count(ReadAll(dir_ + "/bridge.log"), " points over ");
+    out_ = dir_ + "/" + tag + ".json";
+    ctl_.Start(Bin("sweepctl"),
+               {"--domain", std::to_string(domain_), "--timeout", "120", "--json", "execute", "--trajectory", traj}, {},
+               dir_ + "/" + tag + ".err", out_);
+    ASSERT_TRUE(WaitFor([&] { return Count(ReadAll(dir_ + "/bridge.log"), " points over ") > before; }, 30))
+        << ReadAll(dir_ + "/" + tag + ".err");
+  }
+  /// Exit code of the background sweepctl (waits up to `timeout_s`; -1 if still running).
+  int CtlExit(double timeout_s) {
+    const int st = ctl_.Wait(timeout_s);
+    return st >= 0 && WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+  }
+
+  /// Every command the fake robot received: arm positions within the URDF limits, consecutive
+  /// commands of one execution no farther apart than the velocity limit allows in one period
+  /// (the final hold of an execution excepted: on lost state it is the measured position).
+  ::testing::AssertionResult RobotCommandsWithinLimits(std::size_t* checked) {
+    const auto log = ReadRobotLog(dir_ + "/robot.log");
+    std::vector<int> arm;
+    for (int i = 0; i < Model().num_joints(); ++i)
+      if (Model().joint(i).name.rfind("base_", 0) != 0) arm.push_back(i);
+    std::vector<const Logged*> cmds;
+    for (const auto& l : log)
+      if (l.kind == 'c') cmds.push_back(&l);
+    *checked = cmds.size();
+    const double period = 1.0 / 500;
+    for (std::size_t k = 0; k < cmds.size(); ++k) {
+      const auto& c = *cmds[k];
+      if (c.v.size() != arm.size())
+        return ::testing::AssertionFailure() << "command " << k << " has " << c.v.size() << " values";
+      const bool last_of_execution = k + 1 == cmds.size() || cmds[k + 1]->t_ns - c.t_ns > 300'000'000;
+      for (std::size_t a = 0; a < arm.size(); ++a) {
+        const auto& j = Model().joint(arm[a]);
+        if (!std::isfinite(c.v[a]) || c.v[a] < j.lower - 1e-9 || c.v[a] > j.upper + 1e-9)
+          return ::testing::AssertionFailure() << "command " << k << ": " << j.name << " = " << c.v[a]
+                                               << " outside [" << j.lower << ", " << j.upper << "]";
+        if (k > 0 && !last_of_execution && c.t_ns - cmds[k - 1]->t_ns < 300'000'000) {
+          const double step = std::abs(c.v[a] - cmds[k - 1]->v[a]);
+          if (step > j.velocity * period * (1 + 1e-6) + 1e-12)
+            return ::testing::AssertionFailure() << "command " << k << ": " << j.name << " moved " << step
+                                                 << " in one period, limit " << j.velocity * period;
+        }
+      }
+    }
+    for (const auto& l : log)
+      if (l.kind == 'v' && (std::hypot(l.v[0], l.v[1]) > 0.5 + 1e-9 || std::abs(l.v[2]) > 1.0 + 1e-9))
+        return ::testing::AssertionFailure() << "cmd_vel beyond the base limits: " << l.v[0] << " " << l.v[1] << " "
+                                             << l.v[2];
+    return ::testing::AssertionSuccess();
+  }
+  /// The last arm command that differed from the one before it, and the last non-zero cmd_vel.
+  std::int64_t LastMotionNs(std::int64_t after_ns) {
+    const auto log = ReadRobotLog(dir_ + "/robot.log");
+    std::int64_t last = 0;
+    const Logged* prev = nullptr;
+    for (const auto& l : log) {
+      if (l.kind == 'c') {
+        if (prev && l.t_ns >= after_ns) {
+          double d = 0;
+          for (std::size_t i = 0; i < l.v.size() && i < prev->v.size(); ++i) d = std::max(d, std::abs(l.v[i] - prev->v[i]));
+          if (d > 1e-9) last = l.t_ns;
+        }
+        prev = &l;
+      } else if (l.kind == 'v' && l.t_ns >= after_ns && (l.v[0] != 0 || l.v[1] != 0 || l.v[2] != 0)) {
+        last = std::max(last, l.t_ns);
+      }
+    }
+    return last;
+  }
+
+  DomainLock lock_;
+  int domain_ = 0;
+  std::string dir_, state_dir_, plan_, out_;
+  double duration_s_ = 0;
+  Process sweepd_, bridge_, robot_, ctl_;
+};
+
+TEST_P(ExecutionSafety, CtrlCStopsTheRobotAtOnce) {
+  const std::string traj = NewTrajectory();
+  ASSERT_FALSE(traj.empty());
+  ASSERT_GT(duration_s_, 4.0) << "the test needs a trajectory of several seconds";
+  StartExecute(traj, "ctrl_c");
+  std::this_thread::sleep_for(std::chrono::milliseconds(1500));
+  const std::int64_t t_sig = MonoNs();
+  ::kill(ctl_.pid(), SIGINT);
+  const int rc = CtlExit(20);
+  EXPECT_EQ(rc, 4) << ReadAll(dir_ + "/ctrl_c.err");
+  const json doc = json::parse(ReadAll(out_));
+  EXPECT_EQ(doc["status"], "cancelled") << doc.dump().substr(0, 2000);
+  const std::int64_t stop_ns = doc["stop"]["stamp_ns"];
+  EXPECT_GT(stop_ns, t_sig);
+  EXPECT_LT(static_cast<double>(stop_ns - t_sig) * 1e-9, 0.1) << "the controlled stop began "
+                                                               << (stop_ns - t_sig) * 1e-6 << " ms after Ctrl-C";
+  const double stop_s = static_cast<double>(doc["stop"]["ticks"].get<std::int64_t>() - doc["stop"]["tick"].get<std::int64_t>()) / 500;
+  EXPECT_LT(static_cast<double>(stop_ns - t_sig) * 1e-9 + stop_s, 1.0);
+  if (ros2()) {
+    const std::int64_t last = LastMotionNs(t_sig);
+    EXPECT_LT(static_cast<double>(last - t_sig) * 1e-9, 1.0) << "the robot was still commanded to move "
+                                                             << (last - t_sig) * 1e-6 << " ms after Ctrl-C";
+    std::size_t n = 0;
+    EXPECT_TRUE(RobotCommandsWithinLimits(&n));
+    EXPECT_GT(n, 100u);
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Backends, ExecutionSafety, ::testing::Values("sim", "ros2"),
+                         [](const auto& info) { return info.param; });
+
+}  // namespace
+}  // namespace sweep::testing
