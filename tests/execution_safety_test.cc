@@ -299,6 +299,146 @@ TEST_P(ExecutionSafety, CtrlCStopsTheRobotAtOnce) {
   }
 }
 
+TEST_P(ExecutionSafety, SigkillOfSweepdStopsTheRobotAndTheBridgeKeepsRunning) {
+  const std::string traj = NewTrajectory();
+  ASSERT_FALSE(traj.empty());
+  StartExecute(traj, "kill");
+  std::this_thread::sleep_for(std::chrono::milliseconds(1500));
+  const std::int64_t t_kill = MonoNs();
+  sweepd_.Kill();
+  // The bridge notices the missing heartbeat, stops the robot and says so.
+  ASSERT_TRUE(WaitFor([&] { return ReadAll(dir_ + "/bridge.log").find("heartbeat of") != std::string::npos; }, 5))
+      << "no stop logged";
+  const std::string log = ReadAll(dir_ + "/bridge.log");
+  const auto line_at = log.find("heartbeat of");
+  const std::string line = log.substr(log.rfind('\n', line_at) + 1, log.find('\n', line_at) - log.rfind('\n', line_at) - 1);
+  EXPECT_NE(line.find("stopped"), std::string::npos) << line;
+  EXPECT_NE(line.find("source_lost"), std::string::npos) << line;
+  std::this_thread::sleep_for(std::chrono::milliseconds(700));
+  EXPECT_TRUE(bridge_.running());
+  if (ros2()) {
+    const std::int64_t last = LastMotionNs(t_kill);
+    EXPECT_LT(static_cast<double>(last - t_kill) * 1e-9, 0.5)
+        << "commands still moved the robot " << (last - t_kill) * 1e-6 << " ms after sweepd died";
+    std::size_t n = 0;
+    EXPECT_TRUE(RobotCommandsWithinLimits(&n));
+  }
+  ctl_.Kill();
+  // A new sweepd drives the same bridge again.
+  StartSweepd();
+  const std::string again = NewTrajectory();
+  ASSERT_FALSE(again.empty());
+  StartExecute(again, "after_restart");
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  ::kill(ctl_.pid(), SIGINT);
+  EXPECT_EQ(CtlExit(20), 4) << ReadAll(dir_ + "/after_restart.err");
+}
+
+TEST_P(ExecutionSafety, SecondExecuteIsRefusedWhileOneRuns) {
+  const std::string traj = NewTrajectory();
+  StartExecute(traj, "first");
+  std::string err;
+  json doc;
+  const auto t0 = std::chrono::steady_clock::now();
+  const int rc = Ctl("execute --trajectory " + traj, &doc, &err, 30);
+  const double took = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  EXPECT_EQ(rc, 5) << err;
+  EXPECT_NE(err.find("already executing"), std::string::npos) << err;
+  EXPECT_LT(took, 5.0) << "the refusal must not wait for the running execution";
+  // The first is still running and can be cancelled.
+  ::kill(ctl_.pid(), SIGINT);
+  EXPECT_EQ(CtlExit(20), 4) << ReadAll(dir_ + "/first.err");
+}
+
+TEST_P(ExecutionSafety, EstopIsAcknowledgedLatchedAcrossRestartsAndReleasedOnlyByRelease) {
+  json ack;
+  std::string err;
+  // Mid-execution: the robot holds at once, sweepctl execute exits 1.
+  const std::string traj = NewTrajectory();
+  StartExecute(traj, "estopped");
+  std::this_thread::sleep_for(std::chrono::milliseconds(800));
+  ASSERT_EQ(Ctl("estop", &ack, &err, 5), 0) << err;
+  EXPECT_EQ(ack["engaged"], true);
+  EXPECT_EQ(ack["acknowledged"], true);
+  EXPECT_EQ(ack["persisted"], true);
+  EXPECT_EQ(CtlExit(20), 1) << ReadAll(dir_ + "/estopped.err");
+  EXPECT_EQ(json::parse(ReadAll(out_))["status"], "estopped");
+
+  // Restart the bridge (and sweepd): still engaged, an execute is refused.
+  bridge_.Signal(SIGTERM, 10);
+  sweepd_.Signal(SIGTERM, 10);
+  StartSweepd();
+  StartBridge();
+  EXPECT_NE(ReadAll(dir_ + "/bridge.log").find("EMERGENCY STOP latched"), std::string::npos);
+  const std::string t2 = NewTrajectory();
+  json doc;
+  EXPECT_EQ(Ctl("execute --trajectory " + t2, &doc, &err, 30), 5) << err;
+  EXPECT_NE(err.find("latched"), std::string::npos) << err;
+
+  // Released only by a release, acknowledged; then it runs again.
+  ASSERT_EQ(Ctl("estop --release", &ack, &err, 5), 0) << err;
+  EXPECT_EQ(ack["engaged"], false);
+  StartExecute(t2, "released");
+  ::kill(ctl_.pid(), SIGINT);
+  EXPECT_EQ(CtlExit(20), 4) << ReadAll(dir_ + "/released.err");
+
+  // No bridge: no acknowledgement, exit 5.
+  bridge_.Signal(SIGTERM, 10);
+  const auto t0 = std::chrono::steady_clock::now();
+  EXPECT_EQ(Ctl("estop", &ack, &err, 2), 5) << err;
+  EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), 6.0);
+  EXPECT_NE(err.find("acknowledged"), std::string::npos) << err;
+}
+
+/// ros2 only: what the robot itself does wrong.
+class Ros2RobotFaults : public ExecutionSafety {};
+
+TEST_P(Ros2RobotFaults, SilentJointStatesStopWithinThreeTenthsAndNameTheTopic) {
+  const std::string traj = NewTrajectory();
+  StartExecute(traj, "silent");
+  std::this_thread::sleep_for(std::chrono::milliseconds(1000));
+  const std::int64_t t_silent = MonoNs();
+  ::kill(robot_.pid(), SIGUSR1);
+  EXPECT_EQ(CtlExit(20), 4) << ReadAll(dir_ + "/silent.err");
+  const std::string err = ReadAll(dir_ + "/silent.err");
+  EXPECT_NE(err.find("rt/joint_states"), std::string::npos) << err;
+  const json doc = json::parse(ReadAll(out_));
+  EXPECT_EQ(doc["status"], "backend_lost");
+  const std::int64_t stop_ns = doc["stop"]["stamp_ns"];
+  EXPECT_LT(static_cast<double>(stop_ns - t_silent) * 1e-9, 0.3) << (stop_ns - t_silent) * 1e-6 << " ms";
+  const std::int64_t last = LastMotionNs(t_silent);
+  EXPECT_LT(static_cast<double>(last - t_silent) * 1e-9, 0.3);
+  std::size_t n = 0;
+  EXPECT_TRUE(RobotCommandsWithinLimits(&n));
+  // cmd_vel is zero from the stop on.
+  for (const auto& l : ReadRobotLog(dir_ + "/robot.log"))
+    if (l.kind == 'v' && l.t_ns > stop_ns + 20'000'000) EXPECT_EQ(std::hypot(l.v[0], l.v[1]) + std::abs(l.v[2]), 0.0);
+}
+
+TEST_P(Ros2RobotFaults, NanFromTheRobotStopsItAndNamesJointAndSource) {
+  const std::string traj = NewTrajectory();
+  StartExecute(traj, "nan");
+  std::this_thread::sleep_for(std::chrono::milliseconds(1000));
+  const std::int64_t t_nan = MonoNs();
+  ::kill(robot_.pid(), SIGUSR2);
+  EXPECT_EQ(CtlExit(20), 4) << ReadAll(dir_ + "/nan.err");
+  const std::string err = ReadAll(dir_ + "/nan.err");
+  EXPECT_NE(err.find("non-finite"), std::string::npos) << err;
+  EXPECT_NE(err.find(Model().joint(3).name), std::string::npos) << err;  // the first arm joint
+  EXPECT_NE(err.find("backend 'ros2'"), std::string::npos) << err;
+  const std::int64_t last = LastMotionNs(t_nan);
+  EXPECT_LT(static_cast<double>(last - t_nan) * 1e-9, 0.1);
+  std::size_t n = 0;
+  EXPECT_TRUE(RobotCommandsWithinLimits(&n));
+  // While the robot reports NaN, sweepd refuses to plan from it and names it.
+  json doc;
+  std::string e2;
+  EXPECT_EQ(Ctl("trajectory --plan " + plan_, &doc, &e2, 30), 3) << e2;
+  EXPECT_NE(e2.find("non-finite"), std::string::npos) << e2;
+}
+
+INSTANTIATE_TEST_SUITE_P(Ros2, Ros2RobotFaults, ::testing::Values("ros2"), [](const auto& info) { return info.param; });
+
 INSTANTIATE_TEST_SUITE_P(Backends, ExecutionSafety, ::testing::Values("sim", "ros2"),
                          [](const auto& info) { return info.param; });
 

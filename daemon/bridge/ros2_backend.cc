@@ -92,17 +92,10 @@ bool Ros2Backend::Read(bridge::JointStateSample& out) {
   const bool has_arm = io_.LatestArm(arm_);
   const bool base = ix_ >= 0;
   const bool has_odom = !base || io_.LatestOdometry(odom_);
-  const double timeout_ns = options_.state_timeout_s * 1e9;
-  if (!has_arm || !has_odom) {
-    silent_ = !has_arm ? Silent::kJointStates : Silent::kOdom;
-    silent_age_s_ = INFINITY;
-    return false;
-  }
-  const double arm_age = static_cast<double>(now - arm_.received_ns);
-  const double odom_age = base ? static_cast<double>(now - odom_.received_ns) : 0.0;
-  if (arm_age > timeout_ns || odom_age > timeout_ns) {
-    silent_ = arm_age > timeout_ns ? Silent::kJointStates : Silent::kOdom;
-    silent_age_s_ = (arm_age > timeout_ns ? arm_age : odom_age) * 1e-9;
+  arm_age_s_ = has_arm ? static_cast<double>(now - arm_.received_ns) * 1e-9 : INFINITY;
+  odom_age_s_ = !base ? 0.0 : has_odom ? static_cast<double>(now - odom_.received_ns) * 1e-9 : INFINITY;
+  if (!(arm_age_s_ <= options_.state_timeout_s) || !(odom_age_s_ <= options_.state_timeout_s)) {
+    silent_ = Silent::kStale;
     return false;
   }
   silent_ = Silent::kNone;
@@ -170,25 +163,19 @@ void Ros2Backend::Write(const bridge::JointCommandSample& cmd) {
 
 std::string Ros2Backend::Diagnose() const {
   std::lock_guard<std::mutex> lk(mu_);
-  switch (silent_) {
-    case Silent::kNone: return "state is fresh";
-    case Silent::kNever:
-    case Silent::kJointStates: {
-      const std::string missing = io_.missing_joint();
-      if (!missing.empty())
-        return fmt::format("{} does not name arm joint '{}'", io_.joint_states_topic(), missing);
-      return std::isfinite(silent_age_s_)
-                 ? fmt::format("no message on {} for {:.3f} s (state timeout {} s)", io_.joint_states_topic(),
-                               silent_age_s_, options_.state_timeout_s)
-                 : fmt::format("no message on {} yet", io_.joint_states_topic());
-    }
-    case Silent::kOdom:
-      return std::isfinite(silent_age_s_)
-                 ? fmt::format("no message on {} for {:.3f} s (state timeout {} s)", io_.odom_topic(), silent_age_s_,
-                               options_.state_timeout_s)
-                 : fmt::format("no message on {} yet", io_.odom_topic());
-  }
-  return "unknown";
+  if (silent_ == Silent::kNone) return "state is fresh";
+  const std::string missing = io_.missing_joint();
+  std::vector<std::string> parts;
+  auto age = [&](const std::string& topic, double a) {
+    if (a <= options_.state_timeout_s) return;
+    parts.push_back(std::isfinite(a) ? fmt::format("no message on {} for {:.3f} s", topic, a)
+                                     : fmt::format("no message on {} yet", topic));
+  };
+  age(io_.joint_states_topic(), arm_age_s_);
+  if (ix_ >= 0) age(io_.odom_topic(), odom_age_s_);
+  std::string s = fmt::format("{}", fmt::join(parts, ", "));
+  if (!missing.empty()) s += fmt::format(" ({} does not name arm joint '{}')", io_.joint_states_topic(), missing);
+  return s + fmt::format(" (state timeout {} s)", options_.state_timeout_s);
 }
 
 }  // namespace sweep::daemon

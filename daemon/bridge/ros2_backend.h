@@ -7,6 +7,7 @@
 // When joint_states or odom is older than state_timeout_s, Read fails and Diagnose() names
 // the silent topic; the streaming loop then holds (zero cmd_vel, the last measured arm position).
 
+#include <cmath>
 #include <mutex>
 #include <string>
 #include <vector>
@@ -46,7 +47,7 @@ class Ros2Backend final : public bridge::RobotBackend {
   const Ros2BackendOptions& options() const { return options_; }
 
  private:
-  enum class Silent { kNone, kNever, kJointStates, kOdom };
+  enum class Silent { kNone, kNever, kStale };
   Ros2BackendOptions options_;
   std::vector<std::string> names_;
   int n_ = 0;
@@ -63,7 +64,7 @@ class Ros2Backend final : public bridge::RobotBackend {
   std::vector<double> arm_cmd_;
   bridge::Twist2 twist_;
   Silent silent_ = Silent::kNever;
-  double silent_age_s_ = 0;
+  double arm_age_s_ = INFINITY, odom_age_s_ = INFINITY;  ///< at the last Read
   std::array<double, robot::kMaxDof> body_cmd_{};  ///< body DoFs: measured = commanded (no topic)
 };
 

@@ -5,7 +5,10 @@
 
 #include <filesystem>
 #include <fstream>
+#include <cmath>
 #include <memory>
+#include <optional>
+#include <thread>
 
 #include "daemon.h"
 #include "paths.h"
@@ -276,14 +279,33 @@ struct Pipeline {
     return {id, it.doc};
   }
 
-  /// The robot's joints now (its bridge's joint_states), in model order; the model's rest
-  /// configuration (where a fresh sim bridge starts) when no bridge publishes.
+  /// The robot's joints now (its bridge's joint_states, waited for up to 1.5 s: a daemon that
+  /// just started has not heard them yet), in model order; the model's rest configuration
+  /// (where a fresh sim bridge starts) when no bridge publishes. Throws kInfeasible when the
+  /// robot reports a non-finite position: no plan starts from it.
   std::vector<double> CurrentJoints(const robot::RobotModel& model) {
     const auto mid = model.MidConfiguration();
     std::vector<double> q(mid.data(), mid.data() + mid.size());
-    const auto js = joints ? joints->Latest() : std::nullopt;
-    if (js && js->names == model.joint_names() && js->position.size() == q.size()) q = js->position;
-    return q;
+    std::optional<transport::JointStateInfo> js;
+    const Deadline patience = Deadline::In(1.5);
+    while (joints && !(js = joints->Latest()) && !patience.expired())
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    if (!js) {
+      log::Info("no joint_states from the bridge of '{}': planning from the model's rest configuration",
+                d.config.robot);
+      return q;
+    }
+    if (js->names != model.joint_names() || js->position.size() != q.size()) {
+      log::Warn("joint_states of '{}' name other joints than the robot model: planning from the rest configuration",
+                d.config.robot);
+      return q;
+    }
+    for (std::size_t i = 0; i < q.size(); ++i)
+      if (!std::isfinite(js->position[i]))
+        SWEEP_THROW(Status::kInfeasible,
+                    "cannot plan from the robot's current state: {} is non-finite ({}) in rt/{}/joint_states",
+                    js->names[i], js->position[i], d.config.robot);
+    return js->position;
   }
 
   // ---- Trajectory of a plan --------------------------------------------------------------

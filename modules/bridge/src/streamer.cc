@@ -552,7 +552,9 @@ ExecutionResult Streamer::Run(const motion::Trajectory& traj, const StreamHooks&
   }
   r.ticks = k;
   r.status = status;
-  if (backend_.Read(meas) && meas.n == n) {
+  bool final_ok = backend_.Read(meas) && meas.n == n;
+  for (int i = 0; final_ok && i < n; ++i) final_ok = std::isfinite(meas.position[i]);
+  if (final_ok) {
     PerformedSample& ps = r.samples.emplace_back();
     ps.t = t0 + static_cast<double>(k) * dt;
     double e2 = 0;
