@@ -12,6 +12,7 @@ foreach(b IN LISTS _benches)
     target_link_libraries(${_n} PRIVATE sweep::client sweep::transport)
   endif()
   target_compile_definitions(${_n} PRIVATE SWEEP_SHARED_DATA="${SWEEP_SHARED_DATA}"
-                                           SWEEP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+                                           SWEEP_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+                                           SWEEP_BIN_DIR="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}")
   sweep_set_warnings(${_n})
 endforeach()

@@ -225,7 +225,7 @@ TEST_F(DaemonTest, FleetSeesBridgeAndDaemonAndMarksLostRobots) {
   const auto dir = TempDir("fleet");
   StartDaemon(108, dir + "/store");
   Process bridge;
-  bridge.Start(Bin("sweep-bridge"), {"--domain", "108", "--robot", "robot1"});
+  bridge.Start(Bin("sweep-bridge"), {"--domain", "108", "--robot", "robot1", "--state-dir", dir + "/bridge-state"});
   Process other;
   other.Start(Bin("sweepd"), {"--domain", "108", "--robot", "robot2", "--store", dir + "/store2"});
   auto c = MakeClient(10);

@@ -149,7 +149,8 @@ TEST_F(PipelineTest, BadRequestsGetClearErrorsAndTheDaemonKeepsServing) {
 
 TEST_F(PipelineTest, ExecuteThroughTheBridgeMeasuresPerformedCoverageAndObeysTheEstop) {
   Process bridge;
-  bridge.Start(Bin("sweep-bridge"), {"--domain", std::to_string(domain_), "--time-scale", "20"}, {},
+  bridge.Start(Bin("sweep-bridge"),
+               {"--domain", std::to_string(domain_), "--time-scale", "20", "--state-dir", dir_ + "/bridge-state"}, {},
                dir_ + "/bridge.log");
   const std::string inst = dir_ + "/wall.json";
   // A 0.3 m x 0.3 m wall panel in front of the robot, facing it.
@@ -187,7 +188,7 @@ TEST_F(PipelineTest, ExecuteThroughTheBridgeMeasuresPerformedCoverageAndObeysThe
   std::this_thread::sleep_for(std::chrono::milliseconds(1500));
   json es;
   ASSERT_EQ(Ctl("estop", &es, &err), 0) << err;
-  EXPECT_TRUE(es["bridge_seen"].get<bool>());
+  EXPECT_TRUE(es["acknowledged"].get<bool>());
   std::string text;
   char buf[4096];
   std::size_t n;

@@ -168,7 +168,7 @@ int Run(int argc, char** argv) {
       "A restarted bridge starts idle (or latched in e-stop), holding still.",
       "sweep-bridge"};
   BridgeConfig c;
-  std::string config_file, backend, robot, log_level, state_dir;
+  std::string config_file, backend, robot, log_level, state_dir, ros2_ns;
   int domain = -1;
   double time_scale = -1, rate = -1, heartbeat = -1;
   app.set_version_flag("--version", std::string(Version()));
@@ -182,6 +182,7 @@ int Run(int argc, char** argv) {
   app.add_option("--heartbeat-timeout", heartbeat, "Stop when sweepd's heartbeat is absent this long, s (default 0.25)");
   app.add_option("--state-dir", state_dir,
                  "Where the latched e-stop is kept (default $STATE_DIRECTORY, else ~/.local/state/sweep/bridge-<robot>)");
+  app.add_option("--ros2-namespace", ros2_ns, "ros2 backend: the robot's ROS namespace (topics rt/<ns>/...)");
   app.add_option("--log-level", log_level, "trace|debug|info|warn|error|off");
   try {
     app.parse(argc, argv);
@@ -200,6 +201,7 @@ int Run(int argc, char** argv) {
     if (rate > 0) c.streamer.rate_hz = rate;
     if (heartbeat >= 0) c.heartbeat_timeout_s = heartbeat;
     if (!state_dir.empty()) c.state_dir = state_dir;
+    if (!ros2_ns.empty()) c.ros2.ns = ros2_ns;
     if (c.state_dir.empty()) c.state_dir = DefaultStateDir(c.robot);
     c.domain = transport::DomainFromEnv(c.domain);
     if (domain >= 0) c.domain = domain;
@@ -325,9 +327,11 @@ int Run(int argc, char** argv) {
                               a.execution, c.heartbeat_timeout_s, r.ticks - r.stop_tick);
     const bool problem = r.status != bridge::ExecutionStatus::kCompleted;
     log::Write(problem ? log::Level::kWarn : log::Level::kInfo,
-               fmt::format("execution {}: {} ({}); max tracking error {:.4f}, {} clamps, period p99 {:.0f} us",
+               fmt::format("execution {}: {} ({}); max tracking error {:.4f}, {} clamps, period p99 {:.0f} us, "
+                           "jitter p99 {:.0f} us{}",
                            a.execution, bridge::ToString(r.status), r.message, r.max_tracking_error, r.clamps.total(),
-                           r.loop.period_p99_us));
+                           r.loop.period_p99_us, r.loop.jitter_p99_us,
+                           r.stop_stamp_ns ? fmt::format(", stop began at monotonic {} ns", r.stop_stamp_ns) : ""));
     if (r.status == bridge::ExecutionStatus::kRefused) throw Error(r.code, r.message);
     return transport::Document{a.execution, ResultJson(a.execution, std::string(backend_impl->name()), r).dump()};
   });
