@@ -17,6 +17,7 @@
 #include <time.h>
 
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <regex>
@@ -135,7 +136,8 @@ class ExecutionSafety : public ::testing::TestWithParam<std::string> {
                   dir_ + "/sweepd.log");
   }
   void StartRobot(const std::vector<std::string>& extra = {}) {
-    std::vector<std::string> args = {"--domain", std::to_string(domain_), "--log", dir_ + "/robot.log", "--joints"};
+    std::vector<std::string> args = {"--domain", std::to_string(domain_), "--log", dir_ + "/robot.log",
+                                     "--silent-topic", "joint_states", "--joints"};
     for (const auto& n : Model().joint_names())
       if (n.rfind("base_", 0) != 0) args.push_back(n);
     args.insert(args.end(), extra.begin(), extra.end());
@@ -435,6 +437,53 @@ TEST_P(Ros2RobotFaults, NanFromTheRobotStopsItAndNamesJointAndSource) {
   std::string e2;
   EXPECT_EQ(Ctl("trajectory --plan " + plan_, &doc, &e2, 30), 3) << e2;
   EXPECT_NE(e2.find("non-finite"), std::string::npos) << e2;
+}
+
+TEST(BridgeConfig, EveryBadNumberAndUnknownKeyIsReportedAtOnce) {
+  const std::string dir = TempDir("bridge_config");
+  std::ofstream(dir + "/bridge.yaml") << R"(rate_hz: .nan
+heartbeat_timeout_s: .inf
+default_acceleration: -1
+acceleration_limits: {joint_9: 2.0, joint_1: .nan}
+base_limits: {linear_velocity: .nan, linear_accel: 1}
+ros2: {state_timeout_s: .nan, arm_joints: [joint_1, base_x], base_gains: {k_xy: .inf}}
+)";
+  std::string out;
+  const int rc = RunCommand(Bin("sweep-bridge") + " --config " + dir + "/bridge.yaml --backend ros2 --state-dir " + dir +
+                                "/state 2>&1",
+                            &out);
+  EXPECT_EQ(rc, 2) << out;
+  for (const char* w : {"rate_hz", "heartbeat_timeout_s", "default_acceleration", "joint_9", "acceleration_limits.joint_1",
+                        "linear_velocity", "linear_accel", "state_timeout_s", "base_x", "k_xy"})
+    EXPECT_NE(out.find(w), std::string::npos) << w << " not named in:\n" << out;
+}
+
+TEST(BridgeEstop, AStateFileThatCannotBeReadCountsAsEngaged) {
+  UseLoopback();
+  DomainLock lock;
+  ASSERT_GE(lock.domain(), 0);
+  const std::string dir = TempDir("bridge_corrupt");
+  std::filesystem::create_directories(dir + "/state");
+  std::ofstream(dir + "/state/estop.state") << "garbage\n";
+  Process bridge;
+  bridge.Start(Bin("sweep-bridge"), {"--domain", std::to_string(lock.domain()), "--state-dir", dir + "/state"}, {},
+               dir + "/bridge.log");
+  std::string out;
+  // The latched state is on estop_ack (TRANSIENT_LOCAL): a release is acknowledged and applied.
+  bool released = false;
+  for (int i = 0; i < 50 && !released; ++i) {
+    released = RunCommand(Bin("sweepctl") + " --domain " + std::to_string(lock.domain()) +
+                              " --timeout 3 --json estop --release 2>/dev/null",
+                          &out) == 0;
+    if (!released) std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  }
+  const std::string log = ReadAll(dir + "/bridge.log");
+  EXPECT_NE(log.find("counts as ENGAGED"), std::string::npos) << log;
+  EXPECT_NE(log.find("e-stop engaged by corrupt state file"), std::string::npos) << log;
+  ASSERT_TRUE(released) << out << log;
+  EXPECT_EQ(json::parse(out)["engaged"], false);
+  EXPECT_NE(ReadAll(dir + "/state/estop.state").find("engaged 0"), std::string::npos);
+  bridge.Signal(SIGTERM, 10);
 }
 
 INSTANTIATE_TEST_SUITE_P(Ros2, Ros2RobotFaults, ::testing::Values("ros2"), [](const auto& info) { return info.param; });

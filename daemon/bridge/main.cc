@@ -68,7 +68,9 @@ struct BridgeConfig {
   }
 };
 
-void ReadConfig(const std::string& file, BridgeConfig& c) {
+/// Reads `file` into `c`; returns the problems found (unknown keys, wrong types), so that they
+/// are reported together with the validation's.
+std::vector<std::string> ReadConfig(const std::string& file, BridgeConfig& c) {
   daemon::ConfigReader r(daemon::LoadYamlFile(file), file);
   r.Read("robot", c.robot);
   r.Read("domain", c.domain);
@@ -109,11 +111,7 @@ void ReadConfig(const std::string& file, BridgeConfig& c) {
     });
   });
   r.Finish();
-  if (!r.problems().empty()) {
-    std::string msg = "invalid configuration:";
-    for (const auto& p : r.problems()) msg += "\n  " + p;
-    SWEEP_THROW(Status::kInvalidArgument, "{}", msg);
-  }
+  return r.problems();
 }
 
 /// $STATE_DIRECTORY (systemd StateDirectory=), else $XDG_STATE_HOME/sweep/bridge-<robot>, else
@@ -193,7 +191,8 @@ int Run(int argc, char** argv) {
   daemon::BlockTerminationSignals();
   std::unique_ptr<robot::RobotModel> model;
   try {
-    if (!config_file.empty()) ReadConfig(config_file, c);
+    std::vector<std::string> read_problems;
+    if (!config_file.empty()) read_problems = ReadConfig(config_file, c);
     if (!robot.empty()) c.robot = robot;
     if (!backend.empty()) c.backend = backend;
     if (!log_level.empty()) c.log_level = log_level;
@@ -205,7 +204,9 @@ int Run(int argc, char** argv) {
     if (c.state_dir.empty()) c.state_dir = DefaultStateDir(c.robot);
     c.domain = transport::DomainFromEnv(c.domain);
     if (domain >= 0) c.domain = domain;
-    auto problems = c.Validate();
+    auto problems = read_problems;
+    const auto vp = c.Validate();
+    problems.insert(problems.end(), vp.begin(), vp.end());
     const std::string urdf = c.robot_urdf.empty() ? daemon::DefaultRobotUrdf() : c.robot_urdf;
     if (urdf.empty()) {
       problems.push_back("no robot_urdf configured and no default robot installed");

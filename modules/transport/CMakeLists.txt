@@ -6,5 +6,5 @@ sweep_add_module(NAME transport
 if(TARGET transport_test)
   # The tests reach the private conversions and spool directly.
   target_include_directories(transport_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
-  target_link_libraries(transport_test PRIVATE sweep::idl)
+  target_link_libraries(transport_test PRIVATE sweep::idl sweep::ros2_idl)
 endif()

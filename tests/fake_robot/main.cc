@@ -86,7 +86,7 @@ int main(int argc, char** argv) {
   app.add_option("--odom-rate", odom_rate_hz, "odom rate, Hz");
   app.add_option("--tau", tau, "Arm tracking lag (first-order time constant), s");
   app.add_option("--silent-after", silent_after, "Stop publishing state after this many seconds (< 0: never)");
-  app.add_option("--silent-topic", silent_topic, "What goes silent: joint_states | odom | all")
+  app.add_option("--silent-topic", silent_topic, "What goes silent (option or SIGUSR1): joint_states | odom | all")
       ->check(CLI::IsMember({"joint_states", "odom", "all"}));
   app.add_option("--nan-after", nan_after, "Publish NaN as the first arm joint's position after this many seconds");
   app.add_option("--drop", drop, "Drop this fraction of the state messages (seeded)");

@@ -322,3 +322,73 @@ TEST_F(InProcess, NoServerMeansUnavailable) {
   ASSERT_FALSE(r.ok());
   EXPECT_EQ(r.failure().status, Status::kUnavailable);
 }
+
+TEST_F(InProcess, ControlPlaneAnswersWhileEveryWorkerIsBusy) {
+  // Two workers, both held by long jobs, a third queued behind them: Status and Cancel are
+  // still answered at once (CONTRACTS.md section 11), and a cancel reaches the queued goal.
+  std::atomic<int> running{0};
+  host_->OnMission([&](const MissionArgs&, CallContext& ctx) -> Document {
+    ++running;
+    while (!ctx.stop.cancel.cancelled()) std::this_thread::sleep_for(std::chrono::milliseconds(2));
+    --running;
+    SWEEP_THROW(Status::kCancelled, "cancelled");
+  });
+  host_->OnStatus([](const CallContext&) { return StatusInfo{}; });
+  host_->Start();
+  ServiceClient c(*client_p_, Co());
+  JobOptions o1, o2, o3;
+  std::thread j1([&] { (void)c.Mission(MissionArgs{}, o1); });
+  std::thread j2([&] { (void)c.Mission(MissionArgs{}, o2); });
+  ASSERT_TRUE([&] {
+    for (int i = 0; i < 500 && running.load() < 2; ++i) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    return running.load() == 2;
+  }());
+  std::thread j3([&] { (void)c.Mission(MissionArgs{}, o3); });
+  std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  const auto t0 = std::chrono::steady_clock::now();
+  const auto st = c.GetStatus(5);
+  EXPECT_TRUE(st.ok()) << st.failure().message;
+  EXPECT_LT(std::chrono::steady_clock::now() - t0, std::chrono::seconds(1));
+  EXPECT_TRUE(host_->healthy());
+  const auto t1 = std::chrono::steady_clock::now();
+  o3.cancel.Cancel();  // the queued one: known from acceptance, ends as soon as it starts
+  o1.cancel.Cancel();
+  o2.cancel.Cancel();
+  j1.join();
+  j2.join();
+  j3.join();
+  EXPECT_LT(std::chrono::steady_clock::now() - t1, std::chrono::seconds(3));
+}
+
+TEST_F(InProcess, ANamespacedHostKeepsItsCancelApart) {
+  // sweep-bridge serves under "<robot>/bridge": its Cancel is not sweepd's.
+  HostOptions bo;
+  bo.robot = "rt1";
+  bo.ns = "rt1/bridge";
+  ServiceHost bridge(*server_p_, bo);
+  std::atomic<bool> bridge_cancelled{false};
+  bridge.OnBridgeExecute([&](const BridgeExecuteArgs&, CallContext& ctx) -> Document {
+    while (!ctx.stop.cancel.cancelled()) std::this_thread::sleep_for(std::chrono::milliseconds(2));
+    bridge_cancelled = true;
+    SWEEP_THROW(Status::kCancelled, "cancelled");
+  });
+  bridge.Start();
+  host_->Start();  // sweepd's (rt1): serves Cancel too, on rq/rt1/CancelRequest
+  ClientOptions co = Co();
+  co.ns = "rt1/bridge";
+  co.peer = "sweep-bridge";
+  ServiceClient c(*client_p_, co);
+  JobOptions o;
+  std::thread cancel_later([&] {
+    std::this_thread::sleep_for(std::chrono::milliseconds(300));
+    o.cancel.Cancel();
+  });
+  const auto t0 = std::chrono::steady_clock::now();
+  const auto r = c.BridgeExecute({"exec-1", "{}"}, o);
+  cancel_later.join();
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(r.failure().status, Status::kCancelled) << r.failure().message;
+  EXPECT_TRUE(bridge_cancelled.load());
+  EXPECT_LT(std::chrono::steady_clock::now() - t0, std::chrono::seconds(3));
+  bridge.Stop();
+}
