@@ -64,28 +64,10 @@ motion::Trajectory OutAndBack(const robot::RobotModel& m, double seconds) {
 namespace t = sweep::testing;
 using nlohmann::json;
 
-std::int64_t MonoNs() {
-  timespec ts;
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return static_cast<std::int64_t>(ts.tv_sec) * 1000000000 + ts.tv_nsec;
-}
-std::string ReadAll(const std::string& p) {
-  std::ifstream i(p);
-  return std::string(std::istreambuf_iterator<char>(i), {});
-}
-std::size_t Count(const std::string& s, const std::string& w) {
-  std::size_t n = 0;
-  for (auto a = s.find(w); a != std::string::npos; a = s.find(w, a + 1)) ++n;
-  return n;
-}
-bool WaitFor(const std::function<bool()>& f, double timeout_s) {
-  const auto until = std::chrono::steady_clock::now() + std::chrono::milliseconds(int(timeout_s * 1000));
-  while (std::chrono::steady_clock::now() < until) {
-    if (f()) return true;
-    std::this_thread::sleep_for(std::chrono::milliseconds(5));
-  }
-  return f();
-}
+using t::CountOf;
+using t::MonoNs;
+using t::ReadAll;
+using t::WaitFor;
 struct Stats {
   std::vector<double> v;
   double median() const {
@@ -131,10 +113,10 @@ json EndToEnd(const std::string& backend, int trials, const robot::RobotModel& m
   // Starts an execution of a fresh trajectory and returns once the bridge streams it.
   auto start = [&](const std::string& tag) {
     const std::string traj = ctl_json("trajectory --plan " + plan).value("trajectory", "");
-    const std::size_t before = Count(ReadAll(dir + "/bridge.log"), " points over ");
+    const std::size_t before = CountOf(ReadAll(dir + "/bridge.log"), " points over ");
     ctl.Start(t::Bin("sweepctl"), {"--domain", D, "--timeout", "120", "--json", "execute", "--trajectory", traj}, {},
               dir + "/" + tag + ".err", dir + "/" + tag + ".json");
-    return WaitFor([&] { return Count(ReadAll(dir + "/bridge.log"), " points over ") > before; }, 30);
+    return WaitFor([&] { return CountOf(ReadAll(dir + "/bridge.log"), " points over ") > before; }, 30);
   };
   auto result = [&](const std::string& tag) {
     ctl.Wait(30);
@@ -162,10 +144,10 @@ json EndToEnd(const std::string& backend, int trials, const robot::RobotModel& m
     const std::string tag = "kill" + std::to_string(k);
     if (!start(tag)) continue;
     std::this_thread::sleep_for(std::chrono::milliseconds(1000));
-    const std::size_t before = Count(ReadAll(dir + "/bridge.log"), "heartbeat of");
+    const std::size_t before = CountOf(ReadAll(dir + "/bridge.log"), "heartbeat of");
     const std::int64_t t0 = MonoNs();
     sweepd.Kill();
-    WaitFor([&] { return Count(ReadAll(dir + "/bridge.log"), "heartbeat of") > before; }, 5);
+    WaitFor([&] { return CountOf(ReadAll(dir + "/bridge.log"), "heartbeat of") > before; }, 5);
     const std::string log = ReadAll(dir + "/bridge.log");
     const auto at = log.rfind("stop began at monotonic ");
     if (at != std::string::npos) heartbeat.v.push_back((std::stoll(log.substr(at + 24)) - t0) * 1e-6);

@@ -16,7 +16,6 @@
 #include <regex>
 #include <thread>
 
-#define SWEEP_BIN_DIR ""
 #include "../tests/daemon_harness.h"
 #include "sweep/client/client.h"
 

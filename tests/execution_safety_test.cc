@@ -5,8 +5,8 @@
 //
 //   Ctrl-C mid-execution: the controlled stop begins within 0.1 s, the robot is still within
 //     1 s of the signal, sweepctl exits 4.
-//   SIGKILL of sweepd mid-execution: the commands stop within 0.5 s (heartbeat), the bridge
-//     keeps running and logs "stopped" with the reason.
+//   SIGKILL of sweepd mid-execution: the stop begins within 0.5 s (heartbeat), the robot is at
+//     rest within 1 s, the bridge keeps running and logs "stopped" with the reason.
 //   A second execute is refused; the e-stop is latched across a bridge restart and
 //     acknowledged (no bridge: exit 5).
 //   ros2 only: silent joint_states stops within 0.3 s (exit 4, the message names the topic);
@@ -31,23 +31,6 @@ namespace sweep::testing {
 namespace {
 
 using nlohmann::json;
-
-std::int64_t MonoNs() {
-  timespec ts;
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return static_cast<std::int64_t>(ts.tv_sec) * 1000000000 + ts.tv_nsec;
-}
-
-std::string ReadAll(const std::string& p) {
-  std::ifstream i(p);
-  return std::string(std::istreambuf_iterator<char>(i), {});
-}
-
-std::size_t Count(const std::string& text, const std::string& what) {
-  std::size_t n = 0;
-  for (auto at = text.find(what); at != std::string::npos; at = text.find(what, at + 1)) ++n;
-  return n;
-}
 
 const robot::RobotModel& Model() {
   static const robot::RobotModel m =
@@ -144,20 +127,12 @@ class ExecutionSafety : public ::testing::TestWithParam<std::string> {
     robot_.Start(Bin("sweep-fake-robot"), args, {}, dir_ + "/robot.err");
   }
   void StartBridge() {
-    const std::size_t before = Count(ReadAll(dir_ + "/bridge.log"), "bridge for robot");
+    const std::size_t before = CountOf(ReadAll(dir_ + "/bridge.log"), "bridge for robot");
     bridge_.Start(Bin("sweep-bridge"),
                   {"--domain", std::to_string(domain_), "--backend", GetParam(), "--state-dir", state_dir_}, {},
                   dir_ + "/bridge.log");
-    ASSERT_TRUE(WaitFor([&] { return Count(ReadAll(dir_ + "/bridge.log"), "bridge for robot") > before; }, 20))
+    ASSERT_TRUE(WaitFor([&] { return CountOf(ReadAll(dir_ + "/bridge.log"), "bridge for robot") > before; }, 20))
         << ReadAll(dir_ + "/bridge.log");
-  }
-  static bool WaitFor(const std::function<bool()>& f, double timeout_s) {
-    const auto until = std::chrono::steady_clock::now() + std::chrono::milliseconds(int(timeout_s * 1000));
-    while (std::chrono::steady_clock::now() < until) {
-      if (f()) return true;
-      std::this_thread::sleep_for(std::chrono::milliseconds(10));
-    }
-    return f();
   }
   /// sweepctl --json ARGS: exit code; stdout parsed into `out` when it is JSON.
   int Ctl(const std::string& args, json* out = nullptr, std::string* err = nullptr, double timeout_s = 120) {
@@ -195,12 +170,12 @@ class ExecutionSafety : public ::testing::TestWithParam<std::string> {
   }
   /// Starts `sweepctl --json execute` in the background and waits until the bridge streams.
   void StartExecute(const std::string& traj, const std::string& tag) {
-    const std::size_t before = Count(ReadAll(dir_ + "/bridge.log"), " points over ");
+    const std::size_t before = CountOf(ReadAll(dir_ + "/bridge.log"), " points over ");
     out_ = dir_ + "/" + tag + ".json";
     ctl_.Start(Bin("sweepctl"),
                {"--domain", std::to_string(domain_), "--timeout", "120", "--json", "execute", "--trajectory", traj}, {},
                dir_ + "/" + tag + ".err", out_);
-    ASSERT_TRUE(WaitFor([&] { return Count(ReadAll(dir_ + "/bridge.log"), " points over ") > before; }, 30))
+    ASSERT_TRUE(WaitFor([&] { return CountOf(ReadAll(dir_ + "/bridge.log"), " points over ") > before; }, 30))
         << ReadAll(dir_ + "/" + tag + ".err");
   }
   /// Exit code of the background sweepctl (waits up to `timeout_s`; -1 if still running).
@@ -316,11 +291,18 @@ TEST_P(ExecutionSafety, SigkillOfSweepdStopsTheRobotAndTheBridgeKeepsRunning) {
   const std::string line = log.substr(log.rfind('\n', line_at) + 1, log.find('\n', line_at) - log.rfind('\n', line_at) - 1);
   EXPECT_NE(line.find("stopped"), std::string::npos) << line;
   EXPECT_NE(line.find("source_lost"), std::string::npos) << line;
+  // The stop began within 0.5 s of the kill (heartbeat timeout 0.25 s + 3 ticks) ...
+  const auto at = line.find("stop began at monotonic ");
+  ASSERT_NE(at, std::string::npos) << line;
+  const double began_s = static_cast<double>(std::stoll(line.substr(at + 24)) - t_kill) * 1e-9;
+  EXPECT_GT(began_s, 0.2) << line;  // not before the heartbeat timeout
+  EXPECT_LT(began_s, 0.5) << line;
   std::this_thread::sleep_for(std::chrono::milliseconds(700));
   EXPECT_TRUE(bridge_.running());
   if (ros2()) {
+    // ... and the robot was at rest within its braking bound after that.
     const std::int64_t last = LastMotionNs(t_kill);
-    EXPECT_LT(static_cast<double>(last - t_kill) * 1e-9, 0.5)
+    EXPECT_LT(static_cast<double>(last - t_kill) * 1e-9, 1.0)
         << "commands still moved the robot " << (last - t_kill) * 1e-6 << " ms after sweepd died";
     std::size_t n = 0;
     EXPECT_TRUE(RobotCommandsWithinLimits(&n));
@@ -414,7 +396,9 @@ TEST_P(Ros2RobotFaults, SilentJointStatesStopWithinThreeTenthsAndNameTheTopic) {
   EXPECT_TRUE(RobotCommandsWithinLimits(&n));
   // cmd_vel is zero from the stop on.
   for (const auto& l : ReadRobotLog(dir_ + "/robot.log"))
-    if (l.kind == 'v' && l.t_ns > stop_ns + 20'000'000) EXPECT_EQ(std::hypot(l.v[0], l.v[1]) + std::abs(l.v[2]), 0.0);
+    if (l.kind == 'v' && l.t_ns > stop_ns + 20'000'000) {
+      EXPECT_EQ(std::hypot(l.v[0], l.v[1]) + std::abs(l.v[2]), 0.0);
+    }
 }
 
 TEST_P(Ros2RobotFaults, NanFromTheRobotStopsItAndNamesJointAndSource) {

@@ -88,9 +88,13 @@ bool EstopLatch::Save(bool engaged, const std::string& source, std::int64_t stam
      << "\nchanged " << WallTime(stamp_ns) << "\n";
   const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
   bool ok = fd >= 0 && WriteAll(fd, os.str()) && ::fsync(fd) == 0;
-  const int err = errno;
+  int err = ok ? 0 : errno;
   if (fd >= 0) ::close(fd);
-  ok = ok && ::rename(tmp.c_str(), path_.c_str()) == 0;
+  if (ok && ::rename(tmp.c_str(), path_.c_str()) != 0) {
+    ok = false;
+    err = errno;
+  }
+  if (!ok) ::unlink(tmp.c_str());
   if (ok) {
     const int dfd = ::open(dir_.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
     if (dfd >= 0) {
@@ -98,7 +102,7 @@ bool EstopLatch::Save(bool engaged, const std::string& source, std::int64_t stam
       ::close(dfd);
     }
   } else if (error) {
-    *error = fmt::format("cannot write {}: {}", path_, std::strerror(err ? err : errno));
+    *error = fmt::format("cannot write {}: {}", path_, std::strerror(err));
   }
   return ok;
 }
@@ -137,6 +141,15 @@ transport::EstopAckInfo EstopLatch::Apply(const transport::EstopCommand& c) {
   a.persisted = persisted_;
   a.detail = detail_;
   return a;
+}
+
+bool EstopLatch::RetryPersist() {
+  std::lock_guard<std::mutex> lk(mu_);
+  if (!engaged_ || persisted_) return false;
+  std::string err;
+  persisted_ = Save(true, source_, stamp_ns_, &err);
+  if (persisted_) detail_ = "engaged and latched in " + path_;
+  return persisted_;
 }
 
 transport::EstopAckInfo EstopLatch::Current() const {

@@ -26,6 +26,8 @@ class EstopLatch {
   bool engaged() const { return engaged_.load(); }
   /// Applies one command from rt/<robot>/estop and returns the acknowledgement to publish.
   transport::EstopAckInfo Apply(const transport::EstopCommand& command);
+  /// When engaged but not yet on disk (a failed write), tries again; true once it is.
+  bool RetryPersist();
   /// The current state as an acknowledgement of nothing (published at start).
   transport::EstopAckInfo Current() const;
   /// "engaged by sweepctl@host at 2026-12-16 15:00:01" or "released".

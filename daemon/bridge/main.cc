@@ -52,8 +52,14 @@ struct BridgeConfig {
     std::vector<std::string> p = streamer.Validate();
     auto s = sim.Validate();
     p.insert(p.end(), s.begin(), s.end());
-    if (!(heartbeat_timeout_s >= 0.02 && heartbeat_timeout_s <= 10))
-      p.push_back(fmt::format("heartbeat_timeout_s must be in [0.02, 10] s, got {}", heartbeat_timeout_s));
+    // sweepd beats every 20 ms: at least 5 beats may be missed before a stop.
+    if (!(heartbeat_timeout_s >= 0.1 && heartbeat_timeout_s <= 10))
+      p.push_back(fmt::format("heartbeat_timeout_s must be in [0.1, 10] s (sweepd beats every 0.02 s), got {}",
+                              heartbeat_timeout_s));
+    // A cancel is seen once per tick: the 50 ms rule needs at least 20 ticks a second.
+    if (!(streamer.rate_hz >= 20))
+      p.push_back(fmt::format("rate_hz must be >= 20 (a cancel must start the stop within 50 ms), got {}",
+                              streamer.rate_hz));
     if (!(status_period_s >= 0.05 && status_period_s <= 60))
       p.push_back(fmt::format("status_period_s must be in [0.05, 60] s, got {}", status_period_s));
     if (!(joint_state_rate_hz >= 1 && joint_state_rate_hz <= 1000))
@@ -340,15 +346,29 @@ int Run(int argc, char** argv) {
 
   std::atomic<bool> running{true};
   // The e-stop: commands taken every 2 ms on a thread of its own, latched on disk, acknowledged.
+  // A DDS failure in these threads is logged, never allowed to end the process mid-motion.
   std::thread safety([&] {
+    auto next_retry = std::chrono::steady_clock::now();
     while (running) {
-      for (const auto& cmd : estop_monitor.Take()) {
-        const bool was = latch->engaged();
-        const auto ack = latch->Apply(cmd);
-        estop_ack.Publish(ack);
-        if (ack.engaged && !was) log::Warn("EMERGENCY STOP engaged by '{}': {}", cmd.source, ack.detail);
-        else if (!ack.engaged && was) log::Info("emergency stop released by '{}'", cmd.source);
-        else log::Info("e-stop command from '{}' ({}): {}", cmd.source, cmd.engaged ? "engage" : "release", ack.detail);
+      try {
+        for (const auto& cmd : estop_monitor.Take()) {
+          const bool was = latch->engaged();
+          const auto ack = latch->Apply(cmd);
+          estop_ack.Publish(ack);
+          if (ack.engaged && !was) log::Warn("EMERGENCY STOP engaged by '{}': {}", cmd.source, ack.detail);
+          else if (!ack.engaged && was) log::Info("emergency stop released by '{}'", cmd.source);
+          else log::Info("e-stop command from '{}' ({}): {}", cmd.source, cmd.engaged ? "engage" : "release", ack.detail);
+        }
+        // An engage that could not be written to disk is retried every second until it is.
+        if (std::chrono::steady_clock::now() >= next_retry) {
+          next_retry = std::chrono::steady_clock::now() + std::chrono::seconds(1);
+          if (latch->RetryPersist()) {
+            log::Info("e-stop now latched on disk in {}", latch->path());
+            estop_ack.Publish(latch->Current());
+          }
+        }
+      } catch (const std::exception& e) {
+        log::Error("e-stop thread: {}", e.what());
       }
       std::this_thread::sleep_for(std::chrono::milliseconds(2));
     }
@@ -361,11 +381,16 @@ int Run(int argc, char** argv) {
     const auto period = std::chrono::duration<double>(1.0 / c.joint_state_rate_hz);
     auto next = std::chrono::steady_clock::now();
     while (running) {
-      if (backend_impl->Read(js)) {
-        info.stamp_ns = js.stamp_ns;
-        info.position.assign(js.position.begin(), js.position.begin() + js.n);
-        info.velocity.assign(js.velocity.begin(), js.velocity.begin() + js.n);
-        joint_states.Publish(info);
+      try {
+        if (backend_impl->Read(js)) {
+          info.stamp_ns = js.stamp_ns;
+          info.position.assign(js.position.begin(), js.position.begin() + js.n);
+          info.velocity.assign(js.velocity.begin(), js.velocity.begin() + js.n);
+          joint_states.Publish(info);
+        }
+        if (!executing) backend_impl->Idle();
+      } catch (const std::exception& e) {
+        log::Error("joint_states thread: {}", e.what());
       }
       next += std::chrono::duration_cast<std::chrono::steady_clock::duration>(period);
       std::this_thread::sleep_until(next);

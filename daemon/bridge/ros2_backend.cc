@@ -96,6 +96,9 @@ bool Ros2Backend::Read(bridge::JointStateSample& out) {
   odom_age_s_ = !base ? 0.0 : has_odom ? static_cast<double>(now - odom_.received_ns) * 1e-9 : INFINITY;
   if (!(arm_age_s_ <= options_.state_timeout_s) || !(odom_age_s_ <= options_.state_timeout_s)) {
     silent_ = Silent::kStale;
+    fail_arm_age_s_ = arm_age_s_;
+    fail_odom_age_s_ = odom_age_s_;
+    failed_ = true;
     return false;
   }
   silent_ = Silent::kNone;
@@ -144,7 +147,9 @@ void Ros2Backend::Write(const bridge::JointCommandSample& cmd) {
   if (ix_ >= 0) {
     if (cmd.hold || !have_last_) {
       twist_ = {};
+      zero_twist_until_ns_ = SteadyNs() + 500'000'000;
     } else {
+      zero_twist_until_ns_ = 0;
       const bridge::Pose2 measured{last_.position[ix_], last_.position[iy_], last_.position[iyaw_]};
       const bridge::Pose2 desired{cmd.position[ix_], cmd.position[iy_], cmd.position[iyaw_]};
       const bridge::Twist2 rate{cmd.velocity[ix_], cmd.velocity[iy_], cmd.velocity[iyaw_]};
@@ -161,9 +166,14 @@ void Ros2Backend::Write(const bridge::JointCommandSample& cmd) {
   }
 }
 
+void Ros2Backend::Idle() {
+  std::lock_guard<std::mutex> lk(mu_);
+  if (ix_ >= 0 && zero_twist_until_ns_ > 0 && SteadyNs() < zero_twist_until_ns_) io_.PublishTwist(0, 0, 0);
+}
+
 std::string Ros2Backend::Diagnose() const {
   std::lock_guard<std::mutex> lk(mu_);
-  if (silent_ == Silent::kNone) return "state is fresh";
+  if (!failed_) return "state is fresh";
   const std::string missing = io_.missing_joint();
   std::vector<std::string> parts;
   auto age = [&](const std::string& topic, double a) {
@@ -171,8 +181,10 @@ std::string Ros2Backend::Diagnose() const {
     parts.push_back(std::isfinite(a) ? fmt::format("no message on {} for {:.3f} s", topic, a)
                                      : fmt::format("no message on {} yet", topic));
   };
-  age(io_.joint_states_topic(), arm_age_s_);
-  if (ix_ >= 0) age(io_.odom_topic(), odom_age_s_);
+  // The ages at the last failed Read: a later good Read (the robot came back) must not turn the
+  // message of the failure into "fresh".
+  age(io_.joint_states_topic(), fail_arm_age_s_);
+  if (ix_ >= 0) age(io_.odom_topic(), fail_odom_age_s_);
   std::string s = fmt::format("{}", fmt::join(parts, ", "));
   if (!missing.empty()) s += fmt::format(" ({} does not name arm joint '{}')", io_.joint_states_topic(), missing);
   return s + fmt::format(" (state timeout {} s)", options_.state_timeout_s);

@@ -42,6 +42,9 @@ class Ros2Backend final : public bridge::RobotBackend {
   bool Read(bridge::JointStateSample& out) override;
   void Write(const bridge::JointCommandSample& cmd) override;
   std::string Diagnose() const override;
+  /// Repeats the zero cmd_vel for 0.5 s after every hold (a lost zero must not leave the base
+  /// moving: the command writer is reliable, but a best-effort reader may drop it).
+  void Idle() override;
 
   const transport::Ros2RobotIo& io() const { return io_; }
   const Ros2BackendOptions& options() const { return options_; }
@@ -65,6 +68,9 @@ class Ros2Backend final : public bridge::RobotBackend {
   bridge::Twist2 twist_;
   Silent silent_ = Silent::kNever;
   double arm_age_s_ = INFINITY, odom_age_s_ = INFINITY;  ///< at the last Read
+  double fail_arm_age_s_ = INFINITY, fail_odom_age_s_ = INFINITY;  ///< at the last failed Read
+  bool failed_ = false;                   ///< a Read has failed (Diagnose reports the last failure)
+  std::int64_t zero_twist_until_ns_ = 0;  ///< Idle repeats the zero cmd_vel until then
   std::array<double, robot::kMaxDof> body_cmd_{};  ///< body DoFs: measured = commanded (no topic)
 };
 

@@ -5,6 +5,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <atomic>
 #include <cmath>
 #include <memory>
 #include <optional>
@@ -402,16 +403,28 @@ struct Pipeline {
     co.peer = "sweep-bridge";
     co.timeout_s = 10;
     transport::ServiceClient bridge(*d.participant, co);
-    // The bridge follows this heartbeat: if sweepd dies mid-execution, the robot stops.
+    // The bridge follows this heartbeat: if sweepd dies mid-execution, the robot stops. It is
+    // also the fallback of a cancel: 1 s after one, the beats end whatever became of the
+    // Cancel request, and the bridge stops on its own within its heartbeat timeout.
     struct Beat {
       transport::HeartbeatPublisher* h;
-      Beat(transport::HeartbeatPublisher* hb, const std::string& id) : h(hb) {
-        if (h) h->Begin(id);
+      std::atomic<bool> done{false};
+      std::thread watch;
+      Beat(transport::HeartbeatPublisher* hb, const std::string& id, CancelToken cancel) : h(hb) {
+        if (!h) return;
+        h->Begin(id);
+        watch = std::thread([this, cancel] {
+          while (!done && !cancel.cancelled()) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+          for (int i = 0; i < 100 && !done; ++i) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+          if (!done) h->End();
+        });
       }
       ~Beat() {
+        done = true;
+        if (watch.joinable()) watch.join();
         if (h) h->End();
       }
-    } beat(d.heartbeat, id);
+    } beat(d.heartbeat, id, ctx.stop.cancel);
     transport::JobOptions o;
     o.timeout_s = (traj.points.empty() ? 0 : traj.points.back().t) + 60;
     o.cancel = ctx.stop.cancel;
@@ -419,6 +432,7 @@ struct Pipeline {
       job.Progress(u.progress);
       ctx.Progress(u);
     };
+    if (ctx.stop.cancel.cancelled()) SWEEP_THROW(Status::kCancelled, "execution {} cancelled before it started", id);
     log::Info("execution {} of trajectory {}: {} points, {:.1f} s", id, a.trajectory, traj.points.size(),
               traj.points.empty() ? 0.0 : traj.points.back().t);
     auto r = bridge.BridgeExecute({id, titem.doc}, o);

@@ -18,7 +18,8 @@ const bool kRegistered = sweep::cli::Register(26, [](CLI::App& root, const sweep
       "Engage the emergency stop of --robot (or --release it). The bridge holds the robot where\n"
       "it is at once, latches the stop on disk (a restarted bridge keeps it) and acknowledges.\n"
       "Exit 0 once the bridge acknowledged; 5 when no bridge of the robot answered within\n"
-      "--timeout (at most 3 s); 1 when the bridge answered but could not apply it.");
+      "--timeout (at most 3 s); 1 when the bridge answered but could not apply it (or engaged it\n"
+      "without being able to write it to disk).");
   sub->add_flag("--release", *release, "Release the stop (the only way to release a latched e-stop)");
   return sweep::cli::Registered{sub, [&g, release]() -> int {
     auto c = sweep::cli::MakeClient(g);
@@ -55,7 +56,12 @@ const bool kRegistered = sweep::cli::Register(26, [](CLI::App& root, const sweep
                 << "\n";
       return 1;
     }
-    if (!ack->persisted) std::cerr << "sweepctl: warning: the bridge could not latch the e-stop on disk\n";
+    if (engage && !ack->persisted) {
+      // The robot is stopped, but a restarted bridge would forget it: the bridge retries.
+      std::cerr << "sweepctl: the e-stop is ENGAGED but NOT latched on disk (" << ack->detail
+                << "); the bridge retries the write every second\n";
+      return 1;
+    }
     return 0;
   }};
 });

@@ -17,7 +17,8 @@ const bool kRegistered = sweep::cli::Register(25, [](CLI::App& root, const sweep
       "measured against each surface.\n"
       "Exit 0 completed; 3 did not settle at the goal; 4 stopped early (Ctrl-C, sweepd's\n"
       "heartbeat lost, the robot's state silent, a non-finite number); 1 stopped by the e-stop;\n"
-      "5 no daemon or bridge answered. A second execution while one runs is refused (exit 5).");
+      "5 no daemon or bridge answered, or the execution was refused: a second one while one\n"
+      "runs, or the e-stop is latched (release it with `sweepctl estop --release`).");
   sub->add_option("--trajectory", a->trajectory, "Trajectory id (from `trajectory`)")->required();
   return sweep::cli::Registered{sub, [&g, a]() -> int {
     auto c = sweep::cli::MakeClient(g);

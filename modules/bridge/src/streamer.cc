@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <functional>
 #include <thread>
 
 #include "sweep/core/check.h"
@@ -323,6 +324,19 @@ ExecutionResult Streamer::Run(const motion::Trajectory& traj, const StreamHooks&
     stamp();
     backend_.Write(cmd);
   };
+  // Whatever ends Run from here by an exception (a hook, the backend, the loop's bound), the
+  // robot gets a hold at the last command on the way out, never a stale velocity.
+  struct HoldOnUnwind {
+    std::function<void()> hold;
+    bool armed = true;
+    ~HoldOnUnwind() {
+      if (!armed) return;
+      try {
+        hold();
+      } catch (...) {
+      }
+    }
+  } unwind_guard{[&] { hold(q_cmd); }};
   // True when every commanded position is finite; else the fault is recorded.
   const auto command_finite = [&] {
     for (int i = 0; i < n; ++i)
@@ -550,10 +564,12 @@ ExecutionResult Streamer::Run(const motion::Trajectory& traj, const StreamHooks&
     hold(q_cmd);
     ++k;
   }
+  unwind_guard.armed = false;
   r.ticks = k;
   r.status = status;
   bool final_ok = backend_.Read(meas) && meas.n == n;
   for (int i = 0; final_ok && i < n; ++i) final_ok = std::isfinite(meas.position[i]);
+  int worst_goal_joint = 0;
   if (final_ok) {
     PerformedSample& ps = r.samples.emplace_back();
     ps.t = t0 + static_cast<double>(k) * dt;
@@ -561,7 +577,10 @@ ExecutionResult Streamer::Run(const motion::Trajectory& traj, const StreamHooks&
     for (int i = 0; i < n; ++i) {
       ps.q[i] = meas.position[i];
       e2 = std::max(e2, std::abs(meas.position[i] - q_cmd[i]));
-      r.final_error = std::max(r.final_error, std::abs(meas.position[i] - goal[i]));
+      if (std::abs(meas.position[i] - goal[i]) > r.final_error) {
+        r.final_error = std::abs(meas.position[i] - goal[i]);
+        worst_goal_joint = i;
+      }
     }
     ps.tracking_error = e2;
   }
@@ -574,14 +593,7 @@ ExecutionResult Streamer::Run(const motion::Trajectory& traj, const StreamHooks&
       r.message = fmt::format("completed: {} ticks, final error {:.2e}", k, r.final_error);
       break;
     case ExecutionStatus::kNotSettled: {
-      int worst = 0;
-      double we = -1;
-      if (backend_.Read(meas) && meas.n == n)
-        for (int i = 0; i < n; ++i)
-          if (std::abs(meas.position[i] - goal[i]) > we) {
-            we = std::abs(meas.position[i] - goal[i]);
-            worst = i;
-          }
+      const int worst = worst_goal_joint;
       r.code = Status::kInfeasible;
       r.message = fmt::format("did not settle at the goal within {} s: {} is {:.2e} {} from it (goal tolerance {})",
                               options_.settle_s, model_.joint(worst).name, r.final_error,

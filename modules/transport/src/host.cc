@@ -107,7 +107,7 @@ void ServiceHost::OnUploadCommit(UploadCommitFn fn) {
 void ServiceHost::Start() {
   SWEEP_THROW_UNLESS(!impl_->running, "service host already started");
   impl_->pool = std::make_unique<WorkerPool>(impl_->options.workers);
-  impl_->control_pool = std::make_unique<WorkerPool>(2);
+  impl_->control_pool = std::make_unique<WorkerPool>(4);
   const ServerEnv env = impl_->Env();
   for (auto& f : impl_->factories) impl_->servers.push_back(f(env));
   impl_->waitset = Entity(Check(dds_create_waitset(impl_->participant), "dds_create_waitset"));
@@ -120,7 +120,7 @@ void ServiceHost::Start() {
   impl_->running = true;
   impl_->last_tick_ns = WallNs();
   impl_->dispatcher = std::thread([this] { impl_->Dispatch(); });
-  log::Info("serving {} services for robot '{}' (topics rq/{}/...) on {} workers + 2 control threads",
+  log::Info("serving {} services for robot '{}' (topics rq/{}/...) on {} workers + 4 control threads",
             impl_->servers.size(), impl_->options.robot, env.robot, impl_->options.workers);
 }
 

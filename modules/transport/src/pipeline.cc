@@ -100,14 +100,21 @@ Expected<Document> CallDocument(ServiceClient& self, const std::string& service,
   }
   const std::uint64_t seq = c.Send(*req, d);
   const std::string goal = GoalId(impl.env.client_id.c_str(), seq);
-  bool cancel_sent = false;
+  // A cancel is resent every 20 ms until the server knows the goal: it travels on another
+  // topic than the request and may overtake it.
+  bool cancel_found = false;
+  int cancel_tries = 0;
+  auto next_cancel = std::chrono::steady_clock::now();
   auto on_tick = [&] {
     if (fb) fb->Poll(goal, o.feedback);
-    if (action && !cancel_sent && o.cancel.cancelled()) {
-      cancel_sent = true;
+    if (action && !cancel_found && o.cancel.cancelled() && std::chrono::steady_clock::now() >= next_cancel) {
       const auto r = self.Cancel(goal, 2.0);
+      next_cancel = std::chrono::steady_clock::now() + std::chrono::milliseconds(20);
+      ++cancel_tries;
+      cancel_found = r && *r;
       if (!r) log::Warn("{}: cancel of goal {} not delivered: {}", service, goal, r.failure().message);
-      else if (!*r) log::Warn("{}: cancel of goal {}: the {} knows no such goal", service, goal, impl.options.peer);
+      else if (!*r && cancel_tries == 1)
+        log::Info("{}: cancel of goal {}: the {} does not know it yet; resending", service, goal, impl.options.peer);
     }
   };
   // Actions with a cancel token look at it every 5 ms; others at the default slice.

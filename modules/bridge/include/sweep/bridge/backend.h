@@ -56,8 +56,11 @@ class RobotBackend {
   /// How many times faster than real time the robot's clock runs (only a simulator can: 1
   /// for real robots). The loop advances trajectory time by time_scale() x period per tick.
   virtual double time_scale() const { return 1.0; }
-  /// Why the latest Read failed, naming the silent source (a topic, a driver): for messages.
+  /// Why the latest failed Read failed, naming the silent source (a topic, a driver): for messages.
   virtual std::string Diagnose() const { return "no joint state"; }
+  /// Called about every 10 ms while no execution runs (from another thread than Read/Write's
+  /// loop): a backend may repeat its stop there (the ros2 backend's zero cmd_vel).
+  virtual void Idle() {}
 };
 
 /// Options of the kinematic simulator.
