@@ -113,6 +113,32 @@ TEST_F(PipelineTest, ScanToTrajectoryThroughTheDaemon) {
   ASSERT_EQ(Ctl("coverage --surface " + s1, &path, &err), 0) << err;
 }
 
+TEST_F(PipelineTest, OrganisedCloudWithNaNPixelsUploadsAndCountsThem) {
+  // A 120 x 100 organised cloud as PCL writes one (a plane patch 1.2 m x 1 m, every 7th pixel
+  // invalid = NaN): normal input (CONTRACTS.md section 3), the NaNs dropped and counted.
+  const std::string pcd = dir_ + "/organised.pcd";
+  {
+    std::ofstream o(pcd);
+    o << "# .PCD v0.7\nVERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 120\nHEIGHT 100\n"
+         "VIEWPOINT 0 0 0 1 0 0 0\nPOINTS 12000\nDATA ascii\n";
+    for (int r = 0; r < 100; ++r)
+      for (int c = 0; c < 120; ++c) {
+        if ((r * 120 + c) % 7 == 0) o << "nan nan nan\n";
+        else o << 0.01 * c << " " << 0.01 * r << " 0.7\n";
+      }
+  }
+  const int invalid = (12000 + 6) / 7;
+  json scene, offline;
+  std::string err;
+  ASSERT_EQ(Ctl("scan upload --cloud " + pcd, &scene, &err), 0) << err;
+  EXPECT_EQ(scene["invalid_points"], invalid) << scene.dump().substr(0, 400);
+  EXPECT_GT(scene["points"].get<int>(), 0);
+  ASSERT_EQ(RunCommand(Bin("sweep-plan") + " reconstruct --cloud " + pcd + " > " + dir_ + "/offline.json"), 0);
+  offline = json::parse(ReadAll(dir_ + "/offline.json"));
+  EXPECT_EQ(offline["invalid_points"], invalid);
+  EXPECT_EQ(offline["points"], scene["points"]);
+}
+
 TEST_F(PipelineTest, SweepctlPrintsWhatSweepPlanPrints) {
   const std::string inst = dir_ + "/instance.json";
   std::ofstream(inst) << R"({"format": "sweep.mission.v1", "start": [0, 0, 0], "weights": [1, 1, 1],

@@ -35,7 +35,8 @@ const bool kRegistered = sweep::cli::Register(20, [](CLI::App& root, const sweep
   tum->excludes(rgbd)->excludes(cloud);
   rgbd->excludes(cloud);
   sub->add_option("--depth-scale", a->source.depth_scale, "TUM depth units per metre")->capture_default_str();
-  sub->add_flag("--drop-nan", a->source.drop_nan, "drop NaN points of a --cloud instead of failing");
+  sub->add_flag("--drop-nan", a->source.drop_nan,
+                "kept for old scripts: NaN/inf points of a --cloud are always dropped and counted (invalid_points)");
   sub->add_option("--out-ply", a->out_ply, "write the processed cloud coloured by segment (binary PLY)");
   sub->add_option("--save-scene", a->save_scene, "write the whole scene (cloud, labels, metadata) for `select`");
   sub->add_option("--config", a->config, "perception config JSON (keys = PerceptionConfig fields)");

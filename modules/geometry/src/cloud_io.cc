@@ -63,10 +63,13 @@ Rgb UnpackRgb(std::uint32_t v) {
 void Finish(const std::string& path, const CloudLoadOptions& options, PointCloud& cloud) {
   std::size_t bad = 0;
   for (const Vec3& p : cloud.points) bad += p.allFinite() ? 0 : 1;
+  if (options.invalid_points) *options.invalid_points = bad;
+  SWEEP_THROW_UNLESS(bad == 0 || bad < cloud.points.size(),
+                     "point cloud '{}' has no valid point: all {} points have NaN/infinite coordinates", path,
+                     cloud.points.size());
   if (bad > 0) {
     SWEEP_THROW_UNLESS(options.drop_non_finite,
-                       "point cloud '{}' has {} of {} points with NaN/infinite coordinates "
-                       "(drop them with the drop-NaN option, e.g. --drop-nan)",
+                       "point cloud '{}' has {} of {} points with NaN/infinite coordinates",
                        path, bad, cloud.points.size());
     std::size_t k = 0;
     for (std::size_t i = 0; i < cloud.points.size(); ++i) {

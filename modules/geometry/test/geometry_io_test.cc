@@ -7,6 +7,7 @@
 #include <random>
 
 #include "sweep/core/check.h"
+#include "sweep/geometry/cloud_io.h"
 #include "sweep/geometry/mesh_io.h"
 #include "sweep/geometry/polygon.h"
 #include "sweep/geometry/surface_map.h"
@@ -294,6 +295,47 @@ TEST(SurfaceMap, LocateAndStretchOfAScaledMap) {
   EXPECT_LT((out.p - Vec3(0, 0.1, 0)).norm(), 1e-12);
   EXPECT_EQ(map.boundary().outer.size(), 14u);
   EXPECT_NEAR(SignedArea(map.boundary().outer), 0.8 * 0.21, 1e-12);
+}
+
+TEST(CloudIo, OrganisedCloudsLoadWithTheirInvalidPixelsDroppedAndCounted) {
+  // An organised 3 x 2 PCD as PCL writes it: missing pixels are NaN (CONTRACTS.md section 3).
+  const std::string pcd = TmpPath("organised.pcd");
+  WriteText(pcd,
+            "# .PCD v0.7\nVERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 3\nHEIGHT 2\n"
+            "VIEWPOINT 0 0 0 1 0 0 0\nPOINTS 6\nDATA ascii\n"
+            "0 0 1\nnan nan nan\n0.1 0 1\n0 0.1 1\nnan nan nan\n0.1 0.1 1\n");
+  std::size_t invalid = 99;
+  CloudLoadOptions o;
+  o.invalid_points = &invalid;
+  const PointCloud c = LoadCloud(pcd, o);
+  EXPECT_EQ(c.size(), 4u);
+  EXPECT_EQ(invalid, 2u);
+  for (const auto& p : c.points) EXPECT_TRUE(p.allFinite());
+  // The same in ASCII PLY, with an infinite coordinate too.
+  const std::string ply = TmpPath("organised.ply");
+  WriteText(ply, "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\n"
+                 "end_header\n0 0 1\nnan 0 1\n0 inf 1\n");
+  EXPECT_EQ(LoadCloud(ply, o).size(), 1u);
+  EXPECT_EQ(invalid, 2u);
+  // Strict loading still refuses them, naming the count; a cloud of NaNs only is always an error.
+  CloudLoadOptions strict;
+  strict.drop_non_finite = false;
+  try {
+    LoadCloud(pcd, strict);
+    ADD_FAILURE() << "strict load accepted NaN points";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("2 of 6"), std::string::npos) << e.what();
+  }
+  const std::string all_nan = TmpPath("all_nan.pcd");
+  WriteText(all_nan,
+            "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 2\nHEIGHT 1\nPOINTS 2\n"
+            "DATA ascii\nnan nan nan\nnan nan nan\n");
+  try {
+    LoadCloud(all_nan);
+    ADD_FAILURE() << "a cloud without a valid point loaded";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("no valid point"), std::string::npos) << e.what();
+  }
 }
 
 }  // namespace

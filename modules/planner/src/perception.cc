@@ -80,10 +80,13 @@ Scene ReconstructScene(const ScanSource& source, const PerceptionConfig& config,
   if (!source.cloud_file.empty()) {
     geometry::CloudLoadOptions o;
     o.drop_non_finite = source.drop_nan;
+    std::size_t invalid = 0;
+    o.invalid_points = &invalid;
     PointCloud cloud = geometry::LoadCloud(source.cloud_file, o);
     const double load = Now() - t0;
     Scene s = SegmentCloud(std::move(cloud), config, scene_id, progress);
     s.seconds_load = load;
+    s.invalid_points = static_cast<int>(invalid);
     return s;
   }
   const perception::Scan scan = LoadScan(source);
@@ -151,6 +154,7 @@ Json ToJson(const Scene& s) {
           {"scene", s.scene},
           {"frames", s.frames},
           {"points", s.points},
+          {"invalid_points", s.invalid_points},
           {"planes", planes},
           {"segments", segments},
           {"seconds",
@@ -165,6 +169,7 @@ Scene SceneFromJson(const Json& j, const std::string& where) {
   s.scene = StringField(j, "scene", where);
   s.frames = static_cast<int>(NumberField(j, "frames", where));
   s.points = static_cast<int>(NumberField(j, "points", where));
+  s.invalid_points = static_cast<int>(NumberField(j, "invalid_points", where, 0.0));
   SWEEP_THROW_UNLESS(j.contains("planes") && j["planes"].is_array(), "{}: 'planes' must be an array", where);
   SWEEP_THROW_UNLESS(j.contains("segments") && j["segments"].is_array(), "{}: 'segments' must be an array", where);
   for (std::size_t k = 0; k < j["planes"].size(); ++k) {

@@ -133,10 +133,10 @@ TEST(Reconstruct, BadSourcesAreNamed) {
   EXPECT_TRUE(ThrowsWith([&] { ReconstructScene(two, {}, "x"); }, {"exactly one"}));
   const std::string dir = TmpDir("nan");
   { std::ofstream(dir + "/nan.ply") << "ply\nformat ascii 1.0\nelement vertex 2\nproperty float x\nproperty float y\n"
-                                       "property float z\nend_header\n0 0 0\nnan 1 2\n"; }
-  ScanSource nan;
+                                       "property float z\nend_header\nnan 0 0\nnan 1 2\n"; }
+  ScanSource nan;  // NaN points are dropped (organised clouds); a cloud of NaNs only is refused
   nan.cloud_file = dir + "/nan.ply";
-  EXPECT_TRUE(ThrowsWith([&] { ReconstructScene(nan, {}, "x"); }, {"nan.ply"}));
+  EXPECT_TRUE(ThrowsWith([&] { ReconstructScene(nan, {}, "x"); }, {"nan.ply", "no valid point"}));
   perception::PerceptionConfig bad;
   bad.voxel_size_m = 0;
   ScanSource ok;
@@ -220,8 +220,7 @@ TEST(Config, FromJsonNamesUnknownAndBadKeys) {
 Scene SceneOfPcd(const std::string& name) {
   ScanSource src;
   src.cloud_file = std::string(SWEEP_SHARED_DATA) + "/pcl_clouds/" + name;
-  src.drop_nan = true;
-  return ReconstructScene(src, perception::PerceptionConfig{}, name);
+  return ReconstructScene(src, perception::PerceptionConfig{}, name);  // NaN pixels: dropped, counted
 }
 
 // Object segments whose centroid is above the plane (on its normal side) by [lo, hi] m and
@@ -240,6 +239,11 @@ TEST(PclData, TableAndMug) {
   const std::string f = std::string(SWEEP_SHARED_DATA) + "/pcl_clouds/table_scene_mug_stereo_textured.pcd";
   if (!fs::exists(f)) GTEST_SKIP() << "no PCL data at " << f;
   const Scene s = SceneOfPcd("table_scene_mug_stereo_textured.pcd");
+  // An organised 640 x 480 Kinect frame: its invalid pixels are dropped and counted, not refused.
+  EXPECT_GT(s.invalid_points, 10000);
+  EXPECT_LT(s.invalid_points, 640 * 480);
+  EXPECT_EQ(ToJson(s)["invalid_points"], s.invalid_points);
+  EXPECT_EQ(SceneFromJson(ToJson(s), "scene").invalid_points, s.invalid_points);
   ASSERT_FALSE(s.planes.empty());
   EXPECT_GT(s.planes[0].inliers, 3000);  // at the default 1 cm down-sampling
   EXPECT_GE(ObjectsOnPlane(s, s.planes[0], 0.01, 0.2), 1) << Dump(ToJson(s));

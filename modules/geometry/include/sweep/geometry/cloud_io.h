@@ -9,9 +9,13 @@ namespace sweep::geometry {
 
 /// How LoadCloud treats points with a NaN or infinite coordinate.
 struct CloudLoadOptions {
-  /// false: such a point is an error (sweep::Error naming the file and the count).
-  /// true: such points are dropped (organized PCL clouds mark missing pixels with NaN).
-  bool drop_non_finite = false;
+  /// true (default, CONTRACTS.md section 3): points with NaN/infinite coordinates are dropped
+  /// and counted (organised PCL/Kinect clouds mark missing pixels with NaN); a cloud with no
+  /// valid point at all is still an error. false: any such point is an error (sweep::Error
+  /// naming the file and the count).
+  bool drop_non_finite = true;
+  /// When set, receives the number of points dropped as non-finite.
+  std::size_t* invalid_points = nullptr;
 };
 
 /// Reads a point cloud. `.pcd`: DATA ascii, binary and binary_compressed (LZF); fields x y z,

@@ -21,7 +21,8 @@ struct ScanSource {
   std::string rgbd_dir;
   std::string cloud_file;
   double depth_scale = 5000.0;  ///< TUM only: depth units per metre (--depth-scale)
-  bool drop_nan = false;        ///< cloud only: drop NaN points instead of failing (--drop-nan)
+  bool drop_nan = true;         ///< cloud only: NaN/inf points are dropped and counted (always, since
+                                ///< CONTRACTS.md section 3 makes organised clouds normal input)
 };
 
 struct ScenePlane {
@@ -49,6 +50,7 @@ struct Scene {
   std::string scene;
   int frames = 0;
   int points = 0;
+  int invalid_points = 0;  ///< --cloud: NaN/inf points dropped at load (organised clouds' missing pixels)
   std::vector<ScenePlane> planes;
   std::vector<SceneSegment> segments;
   double seconds_load = 0;
