@@ -207,6 +207,10 @@ PointCloud LoadPcd(const std::string& path, const CloudLoadOptions& options) {
                      "point cloud '{}': PCD FIELDS ({}), SIZE ({}), TYPE ({}) and COUNT ({}) "
                      "differ in length",
                      path, fields.size(), sizes.size(), types.size(), counts.size());
+  SWEEP_THROW_UNLESS(fields.size() <= 1024, "point cloud '{}': PCD has {} FIELDS (at most 1024 are read)", path,
+                     fields.size());
+  SWEEP_THROW_UNLESS(width >= -1 && width < (1LL << 31) && height >= 0 && height < (1LL << 31),
+                     "point cloud '{}': bad PCD WIDTH {} / HEIGHT {}", path, width, height);
   if (points < 0) points = width * height;
   SWEEP_THROW_UNLESS(points >= 0 && points < (1LL << 31), "point cloud '{}': bad POINTS {}", path,
                      points);
@@ -229,8 +233,8 @@ PointCloud LoadPcd(const std::string& path, const CloudLoadOptions& options) {
     else
       SWEEP_THROW(Status::kInvalidArgument, "point cloud '{}': field '{}' has unsupported TYPE {} SIZE {}",
                   path, fd.name, t, s);
-    SWEEP_THROW_UNLESS(fd.count >= 1, "point cloud '{}': field '{}' has COUNT {}", path, fd.name,
-                       fd.count);
+    SWEEP_THROW_UNLESS(fd.count >= 1 && fd.count <= 65536, "point cloud '{}': field '{}' has COUNT {} (1..65536)",
+                       path, fd.name, fd.count);
     record += fd.size * fd.count;
   }
   auto find = [&](std::string_view name) -> int {
@@ -248,6 +252,26 @@ PointCloud LoadPcd(const std::string& path, const CloudLoadOptions& options) {
   if (frgb >= 0 && fields[frgb].size != 4) frgb = -1;
 
   const auto n = static_cast<std::size_t>(points);
+  // The header's count is a claim: check it against the bytes that are there before sizing
+  // anything from it (a 12-byte file must not allocate gigabytes).
+  const std::size_t body_bytes = text.size() - std::min(pos, text.size());
+  if (data == "ascii") {
+    std::size_t per_point = 0;
+    for (const PcdField& f : fields) per_point += static_cast<std::size_t>(f.count);
+    SWEEP_THROW_UNLESS(n <= body_bytes / (2 * per_point) + 1,
+                       "point cloud '{}' is truncated: POINTS {} of {} values each cannot fit in {} data bytes", path,
+                       n, per_point, body_bytes);
+  } else if (data == "binary") {
+    SWEEP_THROW_UNLESS(body_bytes / static_cast<std::size_t>(record) >= n,
+                       "point cloud '{}' is truncated: {} data bytes, {} points need {}", path, body_bytes, n,
+                       n * static_cast<std::size_t>(record));
+  } else if (data == "binary_compressed" && body_bytes >= 8) {
+    // LZF expands at most ~88x (a 3-byte back reference copies 264 bytes).
+    const auto csize = ReadBits32(reinterpret_cast<const unsigned char*>(text.data() + pos));
+    SWEEP_THROW_UNLESS(n * static_cast<std::size_t>(record) <= 100 * static_cast<std::size_t>(csize) + 1024,
+                       "point cloud '{}': {} points of {} bytes cannot come from {} compressed bytes", path, n, record,
+                       csize);
+  }
   PointCloud cloud;
   cloud.points.resize(n);
   if (has_normals) cloud.normals.resize(n);
@@ -431,12 +455,22 @@ PointCloud LoadPly(const std::string& path, const CloudLoadOptions& options) {
                                                                  [](const PlyProperty& p) { return p.is_list; }),
                          "point cloud '{}': PLY element '{}' with lists before 'vertex' is not supported",
                          path, e.name);
-      for (long long i = 0; i < e.count; ++i) {
-        if (binary) {
-          for (const PlyProperty& p : e.props) pos += ScalarSize(p.type);
-        } else {
+      if (binary) {
+        std::size_t rec = 0;
+        for (const PlyProperty& p : e.props) rec += static_cast<std::size_t>(ScalarSize(p.type));
+        const std::size_t left = text.size() - std::min(pos, text.size());
+        SWEEP_THROW_UNLESS(rec == 0 || static_cast<std::size_t>(e.count) <= left / rec,
+                           "point cloud '{}' is truncated: PLY element '{}' claims {} entries of {} bytes, {} bytes left",
+                           path, e.name, e.count, rec, left);
+        pos += rec * static_cast<std::size_t>(e.count);
+      } else if (!e.props.empty()) {
+        SWEEP_THROW_UNLESS(static_cast<std::size_t>(e.count) <= text.size(),
+                           "point cloud '{}' is truncated: PLY element '{}' claims {} lines", path, e.name, e.count);
+        for (long long i = 0; i < e.count; ++i) {
           std::string skip;
-          std::getline(body, skip);
+          SWEEP_THROW_UNLESS(static_cast<bool>(std::getline(body, skip)),
+                             "point cloud '{}' is truncated: PLY element '{}' {} of {} missing", path, e.name, i,
+                             e.count);
         }
       }
       continue;
@@ -465,6 +499,12 @@ PointCloud LoadPly(const std::string& path, const CloudLoadOptions& options) {
     const bool has_n = inx >= 0 && iny >= 0 && inz >= 0;
     const bool has_c = ir >= 0 && ig >= 0 && ib >= 0;
     const auto n = static_cast<std::size_t>(e.count);
+    {
+      const std::size_t left = text.size() - std::min(pos, text.size());
+      const std::size_t min_bytes = binary ? static_cast<std::size_t>(record) : 2 * e.props.size();
+      SWEEP_THROW_UNLESS(min_bytes == 0 || n <= left / min_bytes + (binary ? 0 : 1),
+                         "point cloud '{}' is truncated: {} vertices cannot fit in {} data bytes", path, n, left);
+    }
     cloud.points.resize(n);
     if (has_n) cloud.normals.resize(n);
     if (has_c) cloud.colors.resize(n);

@@ -1,5 +1,7 @@
 #include "sweep/geometry/mesh_io.h"
 
+#include "sweep/geometry/cloud_io.h"
+
 #include <algorithm>
 #include <cctype>
 #include <cmath>
@@ -266,6 +268,12 @@ PlyData LoadPly(const std::string& path) {
     const bool has_n = inx >= 0 && iny >= 0 && inz >= 0;
     const bool has_c = ir >= 0 && ig >= 0 && ib >= 0;
     std::vector<int> list;
+    if (e.props.empty()) continue;  // nothing to read, however many it claims
+    // Every entry takes at least one byte: a count beyond the data is a lie (a 10^18 count
+    // must not keep a worker busy).
+    SWEEP_THROW_UNLESS(e.count <= data.size() - std::min(pos, data.size()),
+                       "{}: truncated PLY: element '{}' claims {} entries, {} data bytes remain", path, e.name,
+                       e.count, data.size() - std::min(pos, data.size()));
     for (std::size_t i = 0; i < e.count; ++i) {
       values.assign(e.props.size(), 0.0);
       list.clear();
@@ -325,121 +333,6 @@ PlyData LoadPly(const std::string& path) {
   return out;
 }
 
-// ---------------------------------------------------------------- PCD
-PointCloud LoadPcd(const std::string& path) {
-  const std::string data = detail::ReadWholeFile(path, "file");
-  std::vector<std::string> fields, types;
-  std::vector<int> sizes, counts;
-  std::size_t points = 0;
-  std::string format;
-  std::size_t pos = 0;
-  int line_no = 0;
-  while (format.empty()) {
-    const auto eol = data.find('\n', pos);
-    SWEEP_THROW_UNLESS(eol != std::string::npos, "{}: truncated PCD header (no DATA line)", path);
-    std::istringstream ls(data.substr(pos, eol - pos));
-    pos = eol + 1;
-    ++line_no;
-    std::string tag, tok;
-    ls >> tag;
-    if (tag == "FIELDS") {
-      while (ls >> tok) fields.push_back(tok);
-    } else if (tag == "SIZE") {
-      while (ls >> tok) sizes.push_back(std::stoi(tok));
-    } else if (tag == "TYPE") {
-      while (ls >> tok) types.push_back(tok);
-    } else if (tag == "COUNT") {
-      while (ls >> tok) counts.push_back(std::stoi(tok));
-    } else if (tag == "POINTS") {
-      ls >> points;
-    } else if (tag == "DATA") {
-      ls >> format;
-    }
-  }
-  if (counts.empty()) counts.assign(fields.size(), 1);
-  SWEEP_THROW_UNLESS(sizes.size() == fields.size() && types.size() == fields.size() && counts.size() == fields.size(),
-                     "{}: PCD header FIELDS/SIZE/TYPE/COUNT lengths differ", path);
-  SWEEP_THROW_UNLESS(format == "ascii" || format == "binary",
-                     "{}: PCD DATA '{}' not supported (ascii or binary)", path, format);
-  auto find = [&](const std::string& n) {
-    auto it = std::find(fields.begin(), fields.end(), n);
-    return it == fields.end() ? -1 : static_cast<int>(it - fields.begin());
-  };
-  const int ix = find("x"), iy = find("y"), iz = find("z");
-  const int inx = find("normal_x"), iny = find("normal_y"), inz = find("normal_z");
-  const int irgb = find("rgb") >= 0 ? find("rgb") : find("rgba");
-  SWEEP_THROW_UNLESS(ix >= 0 && iy >= 0 && iz >= 0, "{}: PCD lacks fields x y z", path);
-  std::vector<std::size_t> offset(fields.size(), 0);
-  std::size_t stride = 0;
-  for (std::size_t k = 0; k < fields.size(); ++k) {
-    offset[k] = stride;
-    stride += static_cast<std::size_t>(sizes[k]) * counts[k];
-  }
-  std::vector<std::size_t> first_value(fields.size(), 0);
-  for (std::size_t k = 1; k < fields.size(); ++k) first_value[k] = first_value[k - 1] + counts[k - 1];
-  PointCloud c;
-  std::istringstream text(format == "ascii" ? data.substr(pos) : std::string());
-  std::vector<double> vals;
-  std::vector<std::uint32_t> rgb_bits;
-  const std::size_t nvals = first_value.back() + counts.back();
-  for (std::size_t i = 0; i < points; ++i) {
-    vals.assign(nvals, 0.0);
-    std::uint32_t rgb = 0;
-    if (format == "ascii") {
-      for (std::size_t k = 0; k < nvals; ++k) {
-        std::string tok;
-        SWEEP_THROW_UNLESS(static_cast<bool>(text >> tok), "{}: truncated PCD data at point {} of {}", path, i, points);
-        vals[k] = std::strtod(tok.c_str(), nullptr);
-        if (irgb >= 0 && k == first_value[irgb]) {
-          const float f = static_cast<float>(vals[k]);
-          std::memcpy(&rgb, &f, 4);
-          if (types[irgb] == "U") rgb = static_cast<std::uint32_t>(vals[k]);
-        }
-      }
-    } else {
-      SWEEP_THROW_UNLESS(pos + stride * (i + 1) <= data.size(), "{}: truncated PCD data at point {} of {}", path, i,
-                         points);
-      const char* rec = data.data() + pos + stride * i;
-      for (std::size_t k = 0; k < fields.size(); ++k) {
-        for (int c2 = 0; c2 < counts[k]; ++c2) {
-          const char* p = rec + offset[k] + static_cast<std::size_t>(sizes[k]) * c2;
-          double v = 0;
-          if (types[k] == "F" && sizes[k] == 4) {
-            float f;
-            std::memcpy(&f, p, 4);
-            v = f;
-          } else if (types[k] == "F" && sizes[k] == 8) {
-            std::memcpy(&v, p, 8);
-          } else if (sizes[k] == 1) {
-            v = types[k] == "U" ? static_cast<std::uint8_t>(*p) : static_cast<std::int8_t>(*p);
-          } else if (sizes[k] == 2) {
-            std::uint16_t u;
-            std::memcpy(&u, p, 2);
-            v = types[k] == "U" ? u : static_cast<std::int16_t>(u);
-          } else if (sizes[k] == 4) {
-            std::uint32_t u;
-            std::memcpy(&u, p, 4);
-            v = types[k] == "U" ? u : static_cast<std::int32_t>(u);
-          }
-          if (static_cast<int>(k) == irgb && c2 == 0) std::memcpy(&rgb, p, 4);
-          vals[first_value[k] + c2] = v;
-        }
-      }
-    }
-    Vec3 p(vals[first_value[ix]], vals[first_value[iy]], vals[first_value[iz]]);
-    if (!p.allFinite()) continue;  // organized clouds mark missing points with NaN
-    c.points.push_back(p);
-    if (inx >= 0 && iny >= 0 && inz >= 0) {
-      c.normals.emplace_back(vals[first_value[inx]], vals[first_value[iny]], vals[first_value[inz]]);
-    }
-    if (irgb >= 0) {
-      c.colors.push_back({static_cast<std::uint8_t>((rgb >> 16) & 0xff), static_cast<std::uint8_t>((rgb >> 8) & 0xff),
-                          static_cast<std::uint8_t>(rgb & 0xff)});
-    }
-  }
-  return c;
-}
-
 template <typename T>
 void PutBinary(std::ostream& out, T v) {
   out.write(reinterpret_cast<const char*>(&v), sizeof(T));
@@ -485,7 +378,7 @@ PointCloud LoadPointCloud(const std::string& path) {
   if (ext == "ply") {
     c = LoadPly(path).cloud;
   } else if (ext == "pcd") {
-    c = LoadPcd(path);
+    c = LoadCloud(path);  // one PCD reader: cloud_io's (bounds-checked; organised clouds' NaNs dropped)
   } else {
     SWEEP_THROW(Status::kInvalidArgument, "{}: unknown point cloud extension '{}' (ply, pcd)", path, ext);
   }

@@ -1,5 +1,6 @@
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -336,6 +337,56 @@ TEST(CloudIo, OrganisedCloudsLoadWithTheirInvalidPixelsDroppedAndCounted) {
   } catch (const Error& e) {
     EXPECT_NE(std::string(e.what()).find("no valid point"), std::string::npos) << e.what();
   }
+}
+
+TEST(CloudIo, HeaderClaimsAreCheckedAgainstTheDataBeforeAnythingIsSized) {
+  // Each of these once crashed, allocated gigabytes or hung (issue 13): now an error naming it.
+  const std::string head = "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\n";
+  struct Case {
+    std::string name, text, says;
+  };
+  const std::vector<Case> cases = {
+      {"neg_count.pcd", head + "COUNT 1 -5 1\nWIDTH 1\nHEIGHT 1\nPOINTS 1\nDATA binary\n" + std::string(12, '\0'),
+       "COUNT -5"},
+      {"huge_count.pcd", head + "COUNT 1 1 2000000000\nWIDTH 1\nHEIGHT 1\nPOINTS 1\nDATA ascii\n0 0 0\n", "COUNT"},
+      {"huge_points.pcd", head + "COUNT 1 1 1\nWIDTH 2000000000\nHEIGHT 1\nPOINTS 2000000000\nDATA binary\n" +
+                              std::string(24, '\0'),
+       "truncated"},
+      {"huge_ascii.pcd", head + "COUNT 1 1 1\nWIDTH 2000000000\nHEIGHT 1\nPOINTS 2000000000\nDATA ascii\n0 0 0\n",
+       "truncated"},
+      {"huge_compressed.pcd", head + "COUNT 1 1 1\nWIDTH 100000000\nHEIGHT 1\nPOINTS 100000000\nDATA binary_compressed\n" +
+                                  std::string("\x04\x00\x00\x00\x00\x84\xd7\x17\x01\x02\x03\x04", 12),
+       "compressed"},
+      {"elements.ply", "ply\nformat binary_little_endian 1.0\nelement junk 1000000000000000000\nproperty float a\n"
+                       "element vertex 1\nproperty float x\nproperty float y\nproperty float z\nend_header\n" +
+                           std::string(12, '\0'),
+       "junk"},
+      {"vertices.ply", "ply\nformat ascii 1.0\nelement vertex 4000000000\nproperty float x\nproperty float y\n"
+                       "property float z\nend_header\n0 0 0\n",
+       "truncated"},
+  };
+  for (const auto& c : cases) {
+    const std::string path = TmpPath(c.name);
+    WriteText(path, c.text);
+    const auto t0 = std::chrono::steady_clock::now();
+    try {
+      LoadCloud(path);
+      ADD_FAILURE() << c.name << " loaded";
+    } catch (const Error& e) {
+      EXPECT_NE(std::string(e.what()).find(c.says), std::string::npos) << c.name << ": " << e.what();
+      EXPECT_NE(std::string(e.what()).find(c.name), std::string::npos) << c.name << ": " << e.what();
+    }
+    EXPECT_LT(std::chrono::steady_clock::now() - t0, std::chrono::seconds(1)) << c.name;
+  }
+  // The mesh reader's PCD path is the same reader; its PLY path bounds element counts too.
+  WriteText(TmpPath("neg_count2.pcd"), cases[0].text);
+  EXPECT_THROW(LoadPointCloud(TmpPath("neg_count2.pcd")), Error);
+  WriteText(TmpPath("mesh_elements.ply"),
+            "ply\nformat binary_little_endian 1.0\nelement junk 1000000000000000000\nelement vertex 1\n"
+            "property float x\nproperty float y\nproperty float z\nend_header\n" + std::string(12, '\0'));
+  const auto t0 = std::chrono::steady_clock::now();
+  EXPECT_EQ(LoadPointCloud(TmpPath("mesh_elements.ply")).size(), 1u);  // a property-less element: nothing to read
+  EXPECT_LT(std::chrono::steady_clock::now() - t0, std::chrono::seconds(1));
 }
 
 }  // namespace
