@@ -552,8 +552,12 @@ CutResult CutToDisk(const TriangleMesh& m) {
   CutResult r = CutAlongEdges(m, cut);
   r.seams = seams;
   const Topology after = AnalyseTopology(r.mesh);
-  SWEEP_CHECK_MSG(after.genus == 0 && after.boundary_loops >= 1 && after.components == 1,
-                  fmt::format("cut produced genus {} with {} loops", after.genus, after.boundary_loops));
+  // Reached on real scans (a tube whose seams leave a handle): an error for this surface, never
+  // an abort of the daemon that plans it.
+  SWEEP_THROW_UNLESS(after.genus == 0 && after.boundary_loops >= 1 && after.components == 1,
+                     "surface could not be cut into a disk: the cut left genus {} with {} boundary loops in {} "
+                     "component(s)",
+                     after.genus, after.boundary_loops, after.components);
   return r;
 }
 

@@ -70,6 +70,188 @@ double Median(std::vector<double> v) {
   return v[v.size() / 2];
 }
 
+/// A planar selection as the region its points cover, meshed on a grid in the plane (no
+/// Delaunay of the raw points: on real scans that leaves bow-ties, slivers and handles that no
+/// chart cutter accepts). Grid nodes `h` = 1.5 x the median spacing apart are occupied when a
+/// point lies within h/2; a cell is in the region when its four nodes are; pinholes (a node
+/// missing among >= 6 occupied neighbours) are filled, cells that touch only at a corner get
+/// one of the two cells between them (no non-manifold vertex), and the largest edge-connected
+/// piece is kept. The result is a manifold disk, with a hole wherever the scan has a gap wider
+/// than about 2 h (an object standing on a table), on the fitted plane; faces face `hint` (or
+/// the mean of the cloud's normals when `hint` is zero).
+///
+/// With `height` (a selection that is neither a plane nor a cylinder, seen as a height field
+/// over its best plane), each node sits at the mean height of its points above the plane, and
+/// cells whose corners differ in height by more than 3 h (a step, e.g. an object's silhouette
+/// against what is behind it) are left out, as the long-edge rule of the Delaunay route did.
+TriangleMesh MeshPlanarOutline(const PointCloud& cloud, const Vec3& c, const Vec3& u, const Vec3& v, Vec3 hint,
+                               double spacing, bool height = false) {
+  const auto& P = cloud.points;
+  const double h = 1.5 * spacing;
+  double umin = 1e300, vmin = 1e300, umax = -1e300, vmax = -1e300;
+  for (const auto& p : P) {
+    const double a = (p - c).dot(u), b = (p - c).dot(v);
+    umin = std::min(umin, a);
+    umax = std::max(umax, a);
+    vmin = std::min(vmin, b);
+    vmax = std::max(vmax, b);
+  }
+  // Per axis, the spacing nearest to h that divides the extent: the outline reaches the extreme
+  // points exactly (a plate's grid of points gives the plate's area).
+  const long long cu = std::max(1LL, std::llround((umax - umin) / h)), cv = std::max(1LL, std::llround((vmax - vmin) / h));
+  const double hu = (umax - umin) / static_cast<double>(cu), hv = (vmax - vmin) / static_cast<double>(cv);
+  const long long nu = cu + 1, nv = cv + 1;
+  SWEEP_THROW_UNLESS(hu > 0 && hv > 0, "planar selection is a line ({:.3g} x {:.3g} m): nothing to cover",
+                     umax - umin, vmax - vmin);
+  SWEEP_THROW_UNLESS(nu * nv <= 50'000'000,
+                     "planar selection of {:.3g} x {:.3g} m at a point spacing of {:.3g} m needs {} grid cells "
+                     "(at most 5e7): down-sample it",
+                     umax - umin, vmax - vmin, spacing, nu * nv);
+  const int NU = static_cast<int>(nu), NV = static_cast<int>(nv);
+  auto idx = [NU](int i, int j) { return static_cast<std::size_t>(j) * NU + i; };
+  std::vector<char> node(static_cast<std::size_t>(NU) * NV, 0);
+  const Vec3 w = u.cross(v);
+  std::vector<double> hsum(height ? node.size() : 0, 0.0);
+  std::vector<int> hcount(height ? node.size() : 0, 0);
+  for (const auto& p : P) {
+    const int i = static_cast<int>(std::lround(((p - c).dot(u) - umin) / hu));
+    const int j = static_cast<int>(std::lround(((p - c).dot(v) - vmin) / hv));
+    if (i >= 0 && i < NU && j >= 0 && j < NV) {
+      node[idx(i, j)] = 1;
+      if (height) {
+        hsum[idx(i, j)] += (p - c).dot(w);
+        ++hcount[idx(i, j)];
+      }
+    }
+  }
+  for (int pass = 0; pass < 2; ++pass) {  // pinholes
+    std::vector<char> next = node;
+    for (int j = 1; j + 1 < NV; ++j)
+      for (int i = 1; i + 1 < NU; ++i) {
+        if (node[idx(i, j)]) continue;
+        int k = 0;
+        for (int dj = -1; dj <= 1; ++dj)
+          for (int di = -1; di <= 1; ++di) k += (di || dj) && node[idx(i + di, j + dj)];
+        if (k >= 6) {
+          next[idx(i, j)] = 1;
+          if (height) {  // a filled pinhole takes its neighbours' mean height
+            double sh = 0;
+            int nh = 0;
+            for (int dj = -1; dj <= 1; ++dj)
+              for (int di = -1; di <= 1; ++di) {
+                const std::size_t q2 = idx(i + di, j + dj);
+                if (hcount[q2] > 0) {
+                  sh += hsum[q2] / hcount[q2];
+                  ++nh;
+                }
+              }
+            if (nh > 0) {
+              hsum[idx(i, j)] = sh / nh;
+              hcount[idx(i, j)] = 1;
+            } else {
+              next[idx(i, j)] = 0;
+            }
+          }
+        }
+      }
+    node.swap(next);
+  }
+  auto node_height = [&](int i, int j) {
+    return height && hcount[idx(i, j)] > 0 ? hsum[idx(i, j)] / hcount[idx(i, j)] : 0.0;
+  };
+  const int CU = NU - 1, CV = NV - 1;
+  SWEEP_THROW_UNLESS(CU >= 1 && CV >= 1, "planar selection too small to mesh: {:.3g} x {:.3g} m at a point "
+                     "spacing of {:.3g} m", umax - umin, vmax - vmin, spacing);
+  auto cid = [CU](int i, int j) { return static_cast<std::size_t>(j) * CU + i; };
+  std::vector<char> cell(static_cast<std::size_t>(CU) * CV, 0);
+  for (int j = 0; j < CV; ++j)
+    for (int i = 0; i < CU; ++i)
+      cell[cid(i, j)] = node[idx(i, j)] && node[idx(i + 1, j)] && node[idx(i, j + 1)] && node[idx(i + 1, j + 1)];
+  if (height) {
+    for (int j = 0; j < CV; ++j)
+      for (int i = 0; i < CU; ++i) {
+        if (!cell[cid(i, j)]) continue;
+        const double z[4] = {node_height(i, j), node_height(i + 1, j), node_height(i, j + 1),
+                             node_height(i + 1, j + 1)};
+        if (*std::max_element(z, z + 4) - *std::min_element(z, z + 4) > 3 * h) cell[cid(i, j)] = 0;
+      }
+  }
+  // Cells that meet at a corner only: add one between them (repeat until none is left); with
+  // heights, drop one of them instead (the cell between may span a step).
+  for (bool changed = true; changed;) {
+    changed = false;
+    for (int j = 0; j + 1 < CV; ++j)
+      for (int i = 0; i + 1 < CU; ++i) {
+        const bool a = cell[cid(i, j)], b = cell[cid(i + 1, j)], cc = cell[cid(i, j + 1)], d = cell[cid(i + 1, j + 1)];
+        if ((a && d && !b && !cc) || (b && cc && !a && !d)) {
+          if (height) cell[a ? cid(i, j) : cid(i + 1, j)] = 0;
+          else cell[cid(a ? i + 1 : i, j)] = 1;
+          changed = true;
+        }
+      }
+  }
+  // The largest edge-connected piece.
+  std::vector<int> comp(cell.size(), -1);
+  int best = -1, best_size = 0, ncomp = 0;
+  for (std::size_t s0 = 0; s0 < cell.size(); ++s0) {
+    if (!cell[s0] || comp[s0] >= 0) continue;
+    std::vector<std::size_t> stack{s0};
+    comp[s0] = ncomp;
+    int size = 0;
+    while (!stack.empty()) {
+      const std::size_t k = stack.back();
+      stack.pop_back();
+      ++size;
+      const int i = static_cast<int>(k % CU), j = static_cast<int>(k / CU);
+      const int di[4] = {1, -1, 0, 0}, dj[4] = {0, 0, 1, -1};
+      for (int e = 0; e < 4; ++e) {
+        const int a = i + di[e], b = j + dj[e];
+        if (a < 0 || b < 0 || a >= CU || b >= CV) continue;
+        const std::size_t q2 = cid(a, b);
+        if (cell[q2] && comp[q2] < 0) {
+          comp[q2] = ncomp;
+          stack.push_back(q2);
+        }
+      }
+    }
+    if (size > best_size) {
+      best_size = size;
+      best = ncomp;
+    }
+    ++ncomp;
+  }
+  SWEEP_THROW_UNLESS(best >= 0, "point cloud too sparse to mesh: no grid cell of {:.3g} m is covered by points "
+                     "at all four corners", h);
+  if (ncomp > 1) log::Info("planar selection: kept the largest of {} separate pieces ({} of its cells)", ncomp, best_size);
+  if (hint.squaredNorm() == 0) {
+    for (const auto& nn : cloud.normals) hint += nn;
+  }
+  const bool flip = hint.dot(w) < 0;
+  TriangleMesh mesh;
+  std::vector<int> vid(node.size(), -1);
+  auto vertex = [&](int i, int j) {
+    int& id = vid[idx(i, j)];
+    if (id < 0) {
+      id = static_cast<int>(mesh.vertices.size());
+      mesh.vertices.push_back(c + (umin + i * hu) * u + (vmin + j * hv) * v + node_height(i, j) * w);
+    }
+    return id;
+  };
+  for (int j = 0; j < CV; ++j)
+    for (int i = 0; i < CU; ++i) {
+      if (comp[cid(i, j)] != best) continue;
+      const int a = vertex(i, j), b = vertex(i + 1, j), d = vertex(i + 1, j + 1), e = vertex(i, j + 1);
+      if (!flip) {
+        mesh.faces.push_back({a, b, d});
+        mesh.faces.push_back({a, d, e});
+      } else {
+        mesh.faces.push_back({a, d, b});
+        mesh.faces.push_back({a, e, d});
+      }
+    }
+  return mesh;
+}
+
 }  // namespace
 
 std::vector<std::string> MeshingOptions::Validate() const {
@@ -121,8 +303,8 @@ TriangleMesh MeshPointCloud(const PointCloud& cloud, const MeshingOptions& optio
   const Vec3 outward_hint = w;  // plane / height field without normals: the PCA normal
   Vec3 axis_point = c, axis_dir = w;  // cylinder fit
   if (plane_rms <= options.planar_rms_fraction * extent) {
-    model = "plane";
-    for (int i = 0; i < n; ++i) q[i] = Vec2((P[i] - c).dot(u), (P[i] - c).dot(v));
+    if (model_out) *model_out = "plane";
+    return MeshPlanarOutline(cloud, c, u, v, has_normals ? Vec3::Zero() : Vec3(outward_hint), spacing);
   } else {
     // Cylinder: axis = direction most perpendicular to the normals.
     std::vector<Vec3> normals;
@@ -190,10 +372,10 @@ TriangleMesh MeshPointCloud(const PointCloud& cloud, const MeshingOptions& optio
       axis_dir = axis;
       axis_point = c + center.x() * e1 + center.y() * e2;
     } else {
-      model = "height-field";
       log::Warn("point cloud fits neither a plane nor a cylinder (radial rms {:.3g} m); meshing it as a height field",
                 res);
-      for (int i = 0; i < n; ++i) q[i] = Vec2((P[i] - c).dot(u), (P[i] - c).dot(v));
+      if (model_out) *model_out = "height-field";
+      return MeshPlanarOutline(cloud, c, u, v, has_normals ? Vec3::Zero() : Vec3(outward_hint), spacing, true);
     }
   }
   // Delaunay in the parameter plane, cull long edges (in the plane and in 3D).

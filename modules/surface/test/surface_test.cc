@@ -260,6 +260,35 @@ TEST(Meshing, PlaneAndCylinderClouds) {
   EXPECT_THROW(MeshPointCloud(sparse, MeshingOptions{}), sweep::Error);
 }
 
+TEST(Meshing, ScannedPlaneWithAHoleAndSpeckleBecomesOneManifoldDiskWithAHole) {
+  // A table top as a TSDF gives it: 0.6 x 0.4 m at ~1 cm, 2 mm noise, points missing at random
+  // (5 %), no points where a 0.12 m object stands, and a few stray points around it. The
+  // Delaunay route made handles of such speckle (genus 1..11 on TUM fr1_rpy's desk and floor).
+  std::mt19937 rng(11);
+  std::normal_distribution<double> noise(0, 0.002);
+  std::uniform_real_distribution<double> uni(0, 1);
+  PointCloud table;
+  for (int i = 0; i <= 60; ++i)
+    for (int j = 0; j <= 40; ++j) {
+      const double x = 0.01 * i + noise(rng), y = 0.01 * j + noise(rng);
+      if (std::hypot(x - 0.3, y - 0.2) < 0.06 && uni(rng) > 0.03) continue;  // the object's footprint
+      if (uni(rng) < 0.05) continue;
+      table.points.emplace_back(x, y, 0.75 + noise(rng));
+    }
+  std::string model;
+  const TriangleMesh m = MeshPointCloud(table, MeshingOptions{}, &model);
+  EXPECT_EQ(model, "plane");
+  const Topology t = AnalyseTopology(m);
+  EXPECT_EQ(t.non_manifold_edges, 0);
+  EXPECT_EQ(t.components, 1);
+  EXPECT_EQ(t.genus, 0);
+  EXPECT_EQ(t.boundary_loops, 2) << "the outline and the object's footprint";
+  EXPECT_NEAR(MeshArea(m), 0.6 * 0.4 - M_PI * 0.06 * 0.06, 0.025);
+  for (const auto& v : m.vertices) EXPECT_NEAR(v.z(), 0.75, 0.005);  // on the fitted plane
+  // It is a surface the coverage planner takes: it cuts into a disk without error.
+  EXPECT_NO_THROW(CutToDisk(m));
+}
+
 TEST(Prepare, ClosedCylinderSplitsIntoSideAndCaps) {
   // A closed cylinder (tube + two fan caps): one seam-cut LSCM chart would be badly
   // distorted, so it is split at its 90 degree rims into a side (cut, hinge-unrolled) and caps.
