@@ -372,10 +372,10 @@ TriangleMesh MeshPointCloud(const PointCloud& cloud, const MeshingOptions& optio
       axis_dir = axis;
       axis_point = c + center.x() * e1 + center.y() * e2;
     } else {
+      model = "height-field";
       log::Warn("point cloud fits neither a plane nor a cylinder (radial rms {:.3g} m); meshing it as a height field",
                 res);
-      if (model_out) *model_out = "height-field";
-      return MeshPlanarOutline(cloud, c, u, v, has_normals ? Vec3::Zero() : Vec3(outward_hint), spacing, true);
+      for (int i = 0; i < n; ++i) q[i] = Vec2((P[i] - c).dot(u), (P[i] - c).dot(v));
     }
   }
   // Delaunay in the parameter plane, cull long edges (in the plane and in 3D).
@@ -403,6 +403,29 @@ TriangleMesh MeshPointCloud(const PointCloud& cloud, const MeshingOptions& optio
     }
     if (fn.dot(want) < 0) std::swap(f[1], f[2]);
     mesh.faces.push_back(f);
+  }
+  if (model == "height-field") {
+    // The Delaunay of real scan points often leaves handles, bow-ties or pieces that no chart
+    // cutter takes: then the grid route, which gives one manifold disk (with holes).
+    // Judged as the coverage planner will see it: prepared into disk charts (cleaned, split,
+    // cut); a mesh it refuses is meshed on the grid instead.
+    Topology t;
+    bool usable = !mesh.faces.empty();
+    if (usable) {
+      try {
+        t = AnalyseTopology(CleanMesh(mesh, CleanOptions{}));
+        (void)PrepareSurface(mesh, SurfaceOptions{});
+      } catch (const Error&) {
+        usable = false;
+      }
+    }
+    if (!usable) {
+      log::Info("height field: the Delaunay mesh has genus {}, {} non-manifold edges, {} components; meshing it "
+                "on a grid instead",
+                t.genus, t.non_manifold_edges, t.components);
+      if (model_out) *model_out = model;
+      return MeshPlanarOutline(cloud, c, u, v, has_normals ? Vec3::Zero() : Vec3(outward_hint), spacing, true);
+    }
   }
   SWEEP_THROW_UNLESS(mesh.faces.size() >= 1,
                      "point cloud too sparse to mesh: no triangle has all edges below {:.3g} m ({} x median spacing)",
