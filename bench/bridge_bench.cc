@@ -107,8 +107,7 @@ json EndToEnd(const std::string& backend, int trials, const robot::RobotModel& m
       return json();
     }
   };
-  std::ofstream(dir + "/panel.json") << R"({"format": "sweep.mission.v1", "objective": "transit", "sensor_width": 0.1, "start": [0.5, 0, 0.7],
-    "surfaces": [{"id": "panel", "polygon": [[0.9, -0.15, 0.55], [0.9, 0.15, 0.55], [0.9, 0.15, 0.8], [0.9, -0.15, 0.8]]}]})";
+  std::ofstream(dir + "/panel.json") << t::WallPanelMission();
   const std::string plan = ctl_json("mission " + dir + "/panel.json").value("plan", "");
   // Starts an execution of a fresh trajectory and returns once the bridge streams it.
   auto start = [&](const std::string& tag) {

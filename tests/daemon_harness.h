@@ -118,6 +118,13 @@ inline int RunCommand(const std::string& cmd, std::string* out = nullptr) {
   return WIFEXITED(st) ? WEXITSTATUS(st) : -1;
 }
 
+/// A sweep.mission.v1 instance: one 0.3 x 0.25 m wall panel in front of the default robot at
+/// w = 0.1 m, whose trajectory lasts seconds (for execution tests and the bridge bench).
+inline const char* WallPanelMission() {
+  return R"({"format": "sweep.mission.v1", "objective": "transit", "sensor_width": 0.1, "start": [0.5, 0, 0.7],
+    "surfaces": [{"id": "panel", "polygon": [[0.9, -0.15, 0.55], [0.9, 0.15, 0.55], [0.9, 0.15, 0.8], [0.9, -0.15, 0.8]]}]})";
+}
+
 /// CLOCK_MONOTONIC in ns: the clock std::chrono::steady_clock uses in every process here, so
 /// stamps from the daemons (the bridge's stop tick) compare with the test's own.
 inline std::int64_t MonoNs() {

@@ -153,8 +153,7 @@ class ExecutionSafety : public ::testing::TestWithParam<std::string> {
   /// A wall panel in front of the robot: a short coverage path, so a trajectory of seconds.
   void MakePlan() {
     const std::string inst = dir_ + "/panel.json";
-    std::ofstream(inst) << R"({"format": "sweep.mission.v1", "objective": "transit", "sensor_width": 0.1, "start": [0.5, 0, 0.7],
-      "surfaces": [{"id": "panel", "polygon": [[0.9, -0.15, 0.55], [0.9, 0.15, 0.55], [0.9, 0.15, 0.8], [0.9, -0.15, 0.8]]}]})";
+    std::ofstream(inst) << WallPanelMission();
     json plan;
     std::string err;
     ASSERT_EQ(Ctl("mission " + inst, &plan, &err), 0) << err;

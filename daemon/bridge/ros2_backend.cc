@@ -7,15 +7,12 @@
 #include <cmath>
 #include <set>
 
+#include "sweep/core/cancel.h"
 #include "sweep/core/check.h"
 
 namespace sweep::daemon {
 
 namespace {
-std::int64_t SteadyNs() {
-  return std::chrono::duration_cast<std::chrono::nanoseconds>(
-             std::chrono::steady_clock::now().time_since_epoch()).count();
-}
 bool IsBaseJoint(const std::string& n) {
   return n == "base_x" || n == "base_y" || n == "base_yaw" || n == "base_z" || n == "base_pitch" || n == "base_roll";
 }
@@ -88,20 +85,19 @@ Ros2Backend::Ros2Backend(transport::Participant& participant, const robot::Robot
 
 bool Ros2Backend::Read(bridge::JointStateSample& out) {
   std::lock_guard<std::mutex> lk(mu_);
-  const std::int64_t now = SteadyNs();
+  const std::int64_t now = SteadyNowNs();
   const bool has_arm = io_.LatestArm(arm_);
   const bool base = ix_ >= 0;
   const bool has_odom = !base || io_.LatestOdometry(odom_);
-  arm_age_s_ = has_arm ? static_cast<double>(now - arm_.received_ns) * 1e-9 : INFINITY;
-  odom_age_s_ = !base ? 0.0 : has_odom ? static_cast<double>(now - odom_.received_ns) * 1e-9 : INFINITY;
-  if (!(arm_age_s_ <= options_.state_timeout_s) || !(odom_age_s_ <= options_.state_timeout_s)) {
-    silent_ = Silent::kStale;
-    fail_arm_age_s_ = arm_age_s_;
-    fail_odom_age_s_ = odom_age_s_;
+  const double arm_age_s = has_arm ? static_cast<double>(now - arm_.received_ns) * 1e-9 : INFINITY;
+  const double odom_age_s = !base ? 0.0 : has_odom ? static_cast<double>(now - odom_.received_ns) * 1e-9 : INFINITY;
+  stale_ = !(arm_age_s <= options_.state_timeout_s) || !(odom_age_s <= options_.state_timeout_s);
+  if (stale_) {
+    fail_arm_age_s_ = arm_age_s;
+    fail_odom_age_s_ = odom_age_s;
     failed_ = true;
     return false;
   }
-  silent_ = Silent::kNone;
   bridge::JointStateSample s{};
   s.n = n_;
   s.stamp_ns = now;
@@ -139,15 +135,14 @@ void Ros2Backend::Write(const bridge::JointCommandSample& cmd) {
   // (CONTRACTS.md section 10).
   for (std::size_t a = 0; a < arm_index_.size(); ++a) {
     const int i = arm_index_[a];
-    const bool stale = silent_ != Silent::kNone;
-    arm_cmd_[a] = cmd.hold && stale && have_last_ && std::isfinite(last_.position[i]) ? last_.position[i]
+    arm_cmd_[a] = cmd.hold && stale_ && have_last_ && std::isfinite(last_.position[i]) ? last_.position[i]
                                                                                      : cmd.position[i];
   }
   io_.PublishArmCommand(arm_cmd_.data(), static_cast<int>(arm_cmd_.size()));
   if (ix_ >= 0) {
     if (cmd.hold || !have_last_) {
       twist_ = {};
-      zero_twist_until_ns_ = SteadyNs() + 500'000'000;
+      zero_twist_until_ns_ = SteadyNowNs() + 500'000'000;
     } else {
       zero_twist_until_ns_ = 0;
       const bridge::Pose2 measured{last_.position[ix_], last_.position[iy_], last_.position[iyaw_]};
@@ -168,7 +163,7 @@ void Ros2Backend::Write(const bridge::JointCommandSample& cmd) {
 
 void Ros2Backend::Idle() {
   std::lock_guard<std::mutex> lk(mu_);
-  if (ix_ >= 0 && zero_twist_until_ns_ > 0 && SteadyNs() < zero_twist_until_ns_) io_.PublishTwist(0, 0, 0);
+  if (ix_ >= 0 && zero_twist_until_ns_ > 0 && SteadyNowNs() < zero_twist_until_ns_) io_.PublishTwist(0, 0, 0);
 }
 
 std::string Ros2Backend::Diagnose() const {

@@ -50,7 +50,6 @@ class Ros2Backend final : public bridge::RobotBackend {
   const Ros2BackendOptions& options() const { return options_; }
 
  private:
-  enum class Silent { kNone, kNever, kStale };
   Ros2BackendOptions options_;
   std::vector<std::string> names_;
   int n_ = 0;
@@ -66,9 +65,8 @@ class Ros2Backend final : public bridge::RobotBackend {
   bool have_last_ = false;
   std::vector<double> arm_cmd_;
   bridge::Twist2 twist_;
-  Silent silent_ = Silent::kNever;
-  double arm_age_s_ = INFINITY, odom_age_s_ = INFINITY;  ///< at the last Read
-  double fail_arm_age_s_ = INFINITY, fail_odom_age_s_ = INFINITY;  ///< at the last failed Read
+  bool stale_ = true;                     ///< the last Read failed (a hold then keeps the measured arm)
+  double fail_arm_age_s_ = INFINITY, fail_odom_age_s_ = INFINITY;  ///< state ages at the last failed Read
   bool failed_ = false;                   ///< a Read has failed (Diagnose reports the last failure)
   std::int64_t zero_twist_until_ns_ = 0;  ///< Idle repeats the zero cmd_vel until then
   std::array<double, robot::kMaxDof> body_cmd_{};  ///< body DoFs: measured = commanded (no topic)

@@ -5,7 +5,6 @@
 
 #include <filesystem>
 #include <fstream>
-#include <atomic>
 #include <cmath>
 #include <memory>
 #include <optional>
@@ -408,20 +407,10 @@ struct Pipeline {
     // Cancel request, and the bridge stops on its own within its heartbeat timeout.
     struct Beat {
       transport::HeartbeatPublisher* h;
-      std::atomic<bool> done{false};
-      std::thread watch;
       Beat(transport::HeartbeatPublisher* hb, const std::string& id, CancelToken cancel) : h(hb) {
-        if (!h) return;
-        h->Begin(id);
-        watch = std::thread([this, cancel] {
-          while (!done && !cancel.cancelled()) std::this_thread::sleep_for(std::chrono::milliseconds(10));
-          for (int i = 0; i < 100 && !done; ++i) std::this_thread::sleep_for(std::chrono::milliseconds(10));
-          if (!done) h->End();
-        });
+        if (h) h->Begin(id, std::move(cancel), 1.0);
       }
       ~Beat() {
-        done = true;
-        if (watch.joinable()) watch.join();
         if (h) h->End();
       }
     } beat(d.heartbeat, id, ctx.stop.cancel);

@@ -278,18 +278,10 @@ ExecutionResult Streamer::Run(const motion::Trajectory& traj, const StreamHooks&
   int fault_joint = -1;
   double fault_value = 0;
   ExecutionStatus stop_cause = ExecutionStatus::kCancelled;
-  const auto now_ns = [] {
-    return std::chrono::duration_cast<std::chrono::nanoseconds>(Clock::now().time_since_epoch()).count();
-  };
-  const auto mark_stop = [&] {
-    r.stop_tick = k;
-    r.stop_stamp_ns = now_ns();
-  };
 
   const auto stamp = [&] {
     cmd.seq = static_cast<std::uint64_t>(k);
-    cmd.stamp_ns = std::chrono::duration_cast<std::chrono::nanoseconds>(
-                       Clock::now().time_since_epoch()).count();
+    cmd.stamp_ns = SteadyNowNs();
   };
   // Sends cmd.position; velocity and acceleration are the step's, so the limits hold on exactly
   // what is sent.
@@ -323,6 +315,13 @@ ExecutionResult Streamer::Run(const motion::Trajectory& traj, const StreamHooks&
     cmd.hold = true;
     stamp();
     backend_.Write(cmd);
+  };
+  // Ends the loop's motion at once: hold at `at`, record why and when (the caller breaks).
+  const auto halt = [&](const Dof& at, ExecutionStatus why) {
+    hold(at);
+    status = why;
+    r.stop_tick = k;
+    r.stop_stamp_ns = SteadyNowNs();
   };
   // Whatever ends Run from here by an exception (a hook, the backend, the loop's bound), the
   // robot gets a hold at the last command on the way out, never a stale velocity.
@@ -361,7 +360,7 @@ ExecutionResult Streamer::Run(const motion::Trajectory& traj, const StreamHooks&
       }
     }
     if (k > 0) periods.Add(std::chrono::duration<double, std::micro>(now - prev_wake).count());
-    else r.start_stamp_ns = now_ns();
+    else r.start_stamp_ns = SteadyNowNs();
     prev_wake = now;
     next += period;
 
@@ -381,9 +380,7 @@ ExecutionResult Streamer::Run(const motion::Trajectory& traj, const StreamHooks&
         }
       }
       if (fault != FaultSource::kNone) {
-        hold(q_cmd);
-        status = ExecutionStatus::kFault;
-        mark_stop();
+        halt(q_cmd, ExecutionStatus::kFault);
         ++k;
         break;
       }
@@ -393,9 +390,7 @@ ExecutionResult Streamer::Run(const motion::Trajectory& traj, const StreamHooks&
       Dof at{};
       for (int i = 0; i < n; ++i)
         at[i] = have_state ? std::clamp(meas.position[i], lower[i], upper[i]) : q_cmd[i];
-      hold(at);
-      status = ExecutionStatus::kEstopped;
-      mark_stop();
+      halt(at, ExecutionStatus::kEstopped);
       ++k;
       break;
     }
@@ -404,9 +399,7 @@ ExecutionResult Streamer::Run(const motion::Trajectory& traj, const StreamHooks&
     } else {
       ++r.missed_reads;
       if (++no_state >= options_.backend_periods) {
-        hold(q_cmd);
-        status = ExecutionStatus::kBackendLost;
-        mark_stop();
+        halt(q_cmd, ExecutionStatus::kBackendLost);
         ++k;
         break;
       }
@@ -427,7 +420,8 @@ ExecutionResult Streamer::Run(const motion::Trajectory& traj, const StreamHooks&
     if (!stopping && (source_lost || hooks.cancel.cancelled())) {
       stopping = true;
       stop_cause = source_lost ? ExecutionStatus::kSourceLost : ExecutionStatus::kCancelled;
-      mark_stop();
+      r.stop_tick = k;
+      r.stop_stamp_ns = SteadyNowNs();
       double t_stop = 0;
       for (int i = 0; i < n; ++i) t_stop = std::max(t_stop, std::abs(v_cmd[i]) / amax[i]);
       for (int i = 0; i < n; ++i) decel[i] = t_stop > 0 ? std::abs(v_cmd[i]) / t_stop : 0.0;
@@ -449,9 +443,7 @@ ExecutionResult Streamer::Run(const motion::Trajectory& traj, const StreamHooks&
         cmd.position[i] = q;
       }
       if (!command_finite()) {
-        hold(q_cmd);
-        status = ExecutionStatus::kFault;
-        mark_stop();
+        halt(q_cmd, ExecutionStatus::kFault);
         ++k;
         break;
       }
@@ -515,9 +507,7 @@ ExecutionResult Streamer::Run(const motion::Trajectory& traj, const StreamHooks&
         cmd.position[i] = q;
       }
       if (!command_finite()) {
-        hold(q_cmd);
-        status = ExecutionStatus::kFault;
-        mark_stop();
+        halt(q_cmd, ExecutionStatus::kFault);
         ++k;
         break;
       }

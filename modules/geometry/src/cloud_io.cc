@@ -255,9 +255,9 @@ PointCloud LoadPcd(const std::string& path, const CloudLoadOptions& options) {
   // The header's count is a claim: check it against the bytes that are there before sizing
   // anything from it (a 12-byte file must not allocate gigabytes).
   const std::size_t body_bytes = text.size() - std::min(pos, text.size());
+  std::size_t per_point = 0;  // values per point (ascii)
+  for (const PcdField& f : fields) per_point += static_cast<std::size_t>(f.count);
   if (data == "ascii") {
-    std::size_t per_point = 0;
-    for (const PcdField& f : fields) per_point += static_cast<std::size_t>(f.count);
     SWEEP_THROW_UNLESS(n <= body_bytes / (2 * per_point) + 1,
                        "point cloud '{}' is truncated: POINTS {} of {} values each cannot fit in {} data bytes", path,
                        n, per_point, body_bytes);
@@ -282,8 +282,6 @@ PointCloud LoadPcd(const std::string& path, const CloudLoadOptions& options) {
     std::vector<std::string> tok;
     std::string line;
     std::size_t i = 0;
-    int per_point = 0;
-    for (const PcdField& f : fields) per_point += f.count;
     std::vector<int> first(fields.size());
     for (std::size_t f = 0, k = 0; f < fields.size(); ++f) {
       first[f] = static_cast<int>(k);
@@ -304,7 +302,7 @@ PointCloud LoadPcd(const std::string& path, const CloudLoadOptions& options) {
       std::string t;
       while (ls >> t) tok.push_back(t);
       if (tok.empty()) continue;
-      SWEEP_THROW_UNLESS(static_cast<int>(tok.size()) >= per_point,
+      SWEEP_THROW_UNLESS(tok.size() >= per_point,
                          "point cloud '{}': ascii point {} has {} values, expected {}", path, i,
                          tok.size(), per_point);
       cloud.points[i] = Vec3(num(fx), num(fy), num(fz));
@@ -328,9 +326,6 @@ PointCloud LoadPcd(const std::string& path, const CloudLoadOptions& options) {
     const unsigned char* base = nullptr;
     std::size_t field_major_stride = 0;  // 0: records (binary); else field-major (compressed)
     if (data == "binary") {
-      SWEEP_THROW_UNLESS(text.size() - pos >= n * record,
-                         "point cloud '{}' is truncated: {} data bytes, {} points need {}", path,
-                         text.size() - pos, n, n * record);
       base = reinterpret_cast<const unsigned char*>(text.data() + pos);
     } else {
       SWEEP_THROW_UNLESS(text.size() - pos >= 8, "point cloud '{}' is truncated (compressed header)",

@@ -409,20 +409,17 @@ TriangleMesh MeshPointCloud(const PointCloud& cloud, const MeshingOptions& optio
     // cutter takes: then the grid route, which gives one manifold disk (with holes).
     // Judged as the coverage planner will see it: prepared into disk charts (cleaned, split,
     // cut); a mesh it refuses is meshed on the grid instead.
-    Topology t;
-    bool usable = !mesh.faces.empty();
-    if (usable) {
+    std::string refused = mesh.faces.empty() ? "no triangle" : "";
+    if (refused.empty()) {
       try {
-        t = AnalyseTopology(CleanMesh(mesh, CleanOptions{}));
         (void)PrepareSurface(mesh, SurfaceOptions{});
-      } catch (const Error&) {
-        usable = false;
+      } catch (const Error& e) {
+        refused = e.what();
       }
     }
-    if (!usable) {
-      log::Info("height field: the Delaunay mesh has genus {}, {} non-manifold edges, {} components; meshing it "
-                "on a grid instead",
-                t.genus, t.non_manifold_edges, t.components);
+    if (!refused.empty()) {
+      log::Info("height field: the Delaunay mesh cannot be prepared for coverage ({}); meshing it on a grid instead",
+                refused);
       if (model_out) *model_out = model;
       return MeshPlanarOutline(cloud, c, u, v, has_normals ? Vec3::Zero() : Vec3(outward_hint), spacing, true);
     }

@@ -140,6 +140,34 @@ JointStateInfo FromIdl(const sweep_v1_JointState& m) {
   return d;
 }
 
+void ToIdl(const EstopCommand& d, const std::string& robot, sweep_v1_EmergencyStop& m) {
+  SWEEP_SET_BOUNDED(m.robot, robot);
+  m.engaged = d.engaged;
+  SWEEP_SET_BOUNDED(m.source, d.source);
+  m.stamp_ns = d.stamp_ns;
+}
+EstopCommand FromIdl(const sweep_v1_EmergencyStop& m) { return EstopCommand{m.engaged, m.source, m.stamp_ns}; }
+
+void ToIdl(const EstopAckInfo& d, const std::string& robot, sweep_v1_EstopAck& m) {
+  SWEEP_SET_BOUNDED(m.robot, robot);
+  m.engaged = d.engaged;
+  SWEEP_SET_BOUNDED(m.source, d.source);
+  m.command_stamp_ns = d.command_stamp_ns;
+  m.stamp_ns = d.stamp_ns;
+  m.persisted = d.persisted;
+  SetString(m.detail, d.detail);
+}
+EstopAckInfo FromIdl(const sweep_v1_EstopAck& m) {
+  EstopAckInfo d;
+  d.engaged = m.engaged;
+  d.source = m.source;
+  d.command_stamp_ns = m.command_stamp_ns;
+  d.stamp_ns = m.stamp_ns;
+  d.persisted = m.persisted;
+  d.detail = Str(m.detail);
+  return d;
+}
+
 void ToIdl(const Document& d, sweep_v1_DocumentReply& m) {
   SetChecked(m.id, d.id, "stored id");
   SetString(m.document, d.json);

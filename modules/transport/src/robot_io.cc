@@ -100,14 +100,11 @@ EstopPublisher::EstopPublisher(Participant& p, const std::string& robot) : impl_
 }
 EstopPublisher::~EstopPublisher() = default;
 std::int64_t EstopPublisher::Publish(bool engaged, const std::string& source) {
-  sweep_v1_EmergencyStop m;
-  std::memset(&m, 0, sizeof(m));
-  SWEEP_SET_BOUNDED(m.robot, impl_->robot);
-  m.engaged = engaged;
-  SWEEP_SET_BOUNDED(m.source, source);
-  m.stamp_ns = WallNs();
-  Check(dds_write(impl_->writer.get(), &m), "dds_write(estop)");
-  return m.stamp_ns;
+  Sample<sweep_v1_EmergencyStop> m;
+  const EstopCommand c{engaged, source, WallNs()};
+  ToIdl(c, impl_->robot, *m);
+  Check(dds_write(impl_->writer.get(), m.get()), "dds_write(estop)");
+  return c.stamp_ns;
 }
 bool EstopPublisher::WaitForBridge(double timeout_s) {
   const Deadline d = Deadline::In(timeout_s);
@@ -124,15 +121,7 @@ std::optional<EstopAckInfo> EstopPublisher::WaitForAck(std::int64_t command_stam
   for (;;) {
     std::optional<EstopAckInfo> found;
     TakeEach<sweep_v1_EstopAck>(impl_->ack_reader.get(), [&](const sweep_v1_EstopAck& m) {
-      if (m.command_stamp_ns != command_stamp_ns) return;
-      EstopAckInfo a;
-      a.engaged = m.engaged;
-      a.source = m.source;
-      a.command_stamp_ns = m.command_stamp_ns;
-      a.stamp_ns = m.stamp_ns;
-      a.persisted = m.persisted;
-      a.detail = Str(m.detail);
-      found = a;
+      if (m.command_stamp_ns == command_stamp_ns) found = FromIdl(m);
     });
     if (found) return found;
     if (d.expired()) return std::nullopt;
@@ -156,9 +145,8 @@ EstopMonitor::~EstopMonitor() = default;
 std::vector<EstopCommand> EstopMonitor::Take() {
   std::lock_guard<std::mutex> lk(impl_->mu);
   std::vector<EstopCommand> out;
-  TakeEach<sweep_v1_EmergencyStop>(impl_->reader.get(), [&](const sweep_v1_EmergencyStop& m) {
-    out.push_back(EstopCommand{m.engaged, m.source, m.stamp_ns});
-  });
+  TakeEach<sweep_v1_EmergencyStop>(impl_->reader.get(),
+                                   [&](const sweep_v1_EmergencyStop& m) { out.push_back(FromIdl(m)); });
   std::sort(out.begin(), out.end(), [](const EstopCommand& a, const EstopCommand& b) { return a.stamp_ns < b.stamp_ns; });
   return out;
 }
@@ -177,16 +165,11 @@ EstopAckPublisher::EstopAckPublisher(Participant& p, const std::string& robot) :
 }
 EstopAckPublisher::~EstopAckPublisher() = default;
 void EstopAckPublisher::Publish(const EstopAckInfo& a) {
-  sweep_v1_EstopAck m;
-  std::memset(&m, 0, sizeof(m));
-  SWEEP_SET_BOUNDED(m.robot, impl_->robot);
-  m.engaged = a.engaged;
-  SWEEP_SET_BOUNDED(m.source, a.source);
-  m.command_stamp_ns = a.command_stamp_ns;
-  m.stamp_ns = WallNs();
-  m.persisted = a.persisted;
-  m.detail = const_cast<char*>(a.detail.c_str());
-  Check(dds_write(impl_->writer.get(), &m), "dds_write(estop_ack)");
+  EstopAckInfo stamped = a;
+  stamped.stamp_ns = WallNs();
+  Sample<sweep_v1_EstopAck> m;
+  ToIdl(stamped, impl_->robot, *m);
+  Check(dds_write(impl_->writer.get(), m.get()), "dds_write(estop_ack)");
 }
 
 namespace {
@@ -194,10 +177,6 @@ void HeartbeatQos(dds_qos_t* q) {
   dds_qset_reliability(q, DDS_RELIABILITY_RELIABLE, DDS_MSECS(100));
   dds_qset_history(q, DDS_HISTORY_KEEP_LAST, 1);
   dds_qset_durability(q, DDS_DURABILITY_VOLATILE);
-}
-std::int64_t SteadyNs() {
-  return std::chrono::duration_cast<std::chrono::nanoseconds>(
-             std::chrono::steady_clock::now().time_since_epoch()).count();
 }
 }  // namespace
 
@@ -209,6 +188,9 @@ struct HeartbeatPublisher::Impl {
   bool stop = false;
   std::string execution;  // "" = not beating
   std::uint64_t seq = 0;
+  CancelToken cancel;                                   // of the execution beaten for
+  std::chrono::steady_clock::duration grace{};          // beats go on this long after a cancel
+  std::chrono::steady_clock::time_point cancel_seen{};  // when the beat loop first saw it
   std::chrono::steady_clock::duration period{};
   std::thread thread;
 
@@ -245,7 +227,15 @@ HeartbeatPublisher::HeartbeatPublisher(Participant& p, const std::string& robot,
         next = std::chrono::steady_clock::now() + im->period;
         continue;
       }
-      if (std::chrono::steady_clock::now() >= next) {
+      const auto now = std::chrono::steady_clock::now();
+      if (im->cancel.cancelled()) {
+        if (im->cancel_seen == std::chrono::steady_clock::time_point{}) im->cancel_seen = now;
+        if (now - im->cancel_seen >= im->grace) {
+          im->execution.clear();
+          continue;
+        }
+      }
+      if (now >= next) {
         im->Beat();
         next += im->period;
         if (next < std::chrono::steady_clock::now()) next = std::chrono::steady_clock::now() + im->period;
@@ -254,11 +244,16 @@ HeartbeatPublisher::HeartbeatPublisher(Participant& p, const std::string& robot,
     }
   });
 }
-void HeartbeatPublisher::Begin(const std::string& execution) {
+void HeartbeatPublisher::Begin(const std::string& execution, CancelToken cancel, double cancel_grace_s) {
   SWEEP_THROW_UNLESS(!execution.empty(), "heartbeat needs an execution id");
+  SWEEP_THROW_UNLESS(cancel_grace_s >= 0, "heartbeat cancel grace must be >= 0 s, got {}", cancel_grace_s);
   std::lock_guard<std::mutex> lk(impl_->mu);
   impl_->execution = execution;
   impl_->seq = 0;
+  impl_->cancel = std::move(cancel);
+  impl_->grace = std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+      std::chrono::duration<double>(cancel_grace_s));
+  impl_->cancel_seen = {};
   impl_->Beat();
   impl_->cv.notify_all();
 }
@@ -295,10 +290,10 @@ double HeartbeatMonitor::Age(const std::string& execution) {
   std::lock_guard<std::mutex> lk(impl_->mu);
   TakeEach<sweep_v1_Heartbeat>(impl_->reader.get(), [&](const sweep_v1_Heartbeat& m) {
     if (impl_->execution != m.execution) impl_->execution.assign(m.execution);
-    impl_->last_ns = SteadyNs();
+    impl_->last_ns = SteadyNowNs();
   });
   if (impl_->last_ns == 0 || impl_->execution != execution) return std::numeric_limits<double>::infinity();
-  return static_cast<double>(SteadyNs() - impl_->last_ns) * 1e-9;
+  return static_cast<double>(SteadyNowNs() - impl_->last_ns) * 1e-9;
 }
 
 }  // namespace sweep::transport

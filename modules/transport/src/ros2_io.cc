@@ -7,6 +7,7 @@
 #include "dds_util.h"
 #include "ros2/ros2_interfaces.h"
 #include "rpc.h"
+#include "sweep/core/cancel.h"
 
 namespace sweep::transport {
 
@@ -45,10 +46,6 @@ bool ValidRosName(const std::string& s, bool allow_empty) {
   for (char c : s)
     if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '/')) return false;
   return s.find("//") == std::string::npos;
-}
-std::int64_t SteadyNs() {
-  return std::chrono::duration_cast<std::chrono::nanoseconds>(
-             std::chrono::steady_clock::now().time_since_epoch()).count();
 }
 }  // namespace
 
@@ -190,7 +187,7 @@ bool Ros2RobotIo::LatestArm(Ros2ArmState& out) {
           m.arm.position[a] = js.position._buffer[i];
           m.arm.velocity[a] = i < js.velocity._length ? js.velocity._buffer[i] : 0.0;
         }
-        m.arm.received_ns = SteadyNs();
+        m.arm.received_ns = SteadyNowNs();
         m.arm.stamp_ns = static_cast<std::int64_t>(js.header.stamp.sec) * 1000000000 + js.header.stamp.nanosec;
         m.have_arm = true;
       }
@@ -216,7 +213,7 @@ bool Ros2RobotIo::LatestOdometry(Ros2Odometry& out) {
     if (got <= 0) break;
     if (info.valid_data) {
       const auto& o = *static_cast<const nav_msgs_msg_dds__Odometry_*>(bufs[0]);
-      m.odom.received_ns = SteadyNs();
+      m.odom.received_ns = SteadyNowNs();
       m.odom.x = o.pose.pose.position.x;
       m.odom.y = o.pose.pose.position.y;
       m.odom.z = o.pose.pose.position.z;

@@ -6,6 +6,7 @@
 #include <atomic>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <random>
 #include <thread>
 
@@ -17,6 +18,7 @@
 #include "sweep/transport/client.h"
 #include "sweep/transport/host.h"
 #include "sweep/transport/participant.h"
+#include "sweep/transport/robot_io.h"
 #include "upload.h"
 
 namespace fs = std::filesystem;
@@ -220,6 +222,34 @@ TEST(Convert, PipelineRequestsRoundTrip) {
   EXPECT_THROW(ToIdl(longid, *lm), Error);
 }
 
+TEST(Convert, EstopCommandAndAckRoundTrip) {
+  using namespace transport::detail;
+  const EstopCommand c{true, "sweepctl@host", 1234567890123};
+  Sample<sweep_v1_EmergencyStop> cm;
+  ToIdl(c, "r4", *cm);
+  EXPECT_STREQ(cm->robot, "r4");
+  const EstopCommand c2 = FromIdl(*cm);
+  EXPECT_EQ(c2.engaged, c.engaged);
+  EXPECT_EQ(c2.source, c.source);
+  EXPECT_EQ(c2.stamp_ns, c.stamp_ns);
+  EstopAckInfo a;
+  a.engaged = true;
+  a.source = "op";
+  a.command_stamp_ns = 42;
+  a.stamp_ns = 43;
+  a.persisted = true;
+  a.detail = "engaged and latched in /var/lib/sweep-bridge/estop.state";
+  Sample<sweep_v1_EstopAck> am;
+  ToIdl(a, "r4", *am);
+  const EstopAckInfo a2 = FromIdl(*am);
+  EXPECT_EQ(a2.engaged, a.engaged);
+  EXPECT_EQ(a2.source, a.source);
+  EXPECT_EQ(a2.command_stamp_ns, a.command_stamp_ns);
+  EXPECT_EQ(a2.stamp_ns, a.stamp_ns);
+  EXPECT_EQ(a2.persisted, a.persisted);
+  EXPECT_EQ(a2.detail, a.detail);
+}
+
 class InProcess : public ::testing::Test {
  protected:
   void SetUp() override {
@@ -391,4 +421,39 @@ TEST_F(InProcess, ANamespacedHostKeepsItsCancelApart) {
   EXPECT_TRUE(bridge_cancelled.load());
   EXPECT_LT(std::chrono::steady_clock::now() - t0, std::chrono::seconds(3));
   bridge.Stop();
+}
+
+TEST_F(InProcess, HeartbeatBeatsUntilEndAndStopsByItselfAfterACancel) {
+  HeartbeatMonitor monitor(*server_p_, "rt1");
+  HeartbeatPublisher beats(*client_p_, "rt1");
+  // The monitor is polled, as the bridge polls it every tick: the oldest age seen over `s`.
+  auto max_age = [&](const std::string& exec, double s) {
+    double worst = 0;
+    const auto until = std::chrono::steady_clock::now() + std::chrono::milliseconds(static_cast<int>(s * 1000));
+    while (std::chrono::steady_clock::now() < until) {
+      worst = std::max(worst, monitor.Age(exec));
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    }
+    return worst;
+  };
+  CancelToken cancel;
+  beats.Begin("exec-1", cancel, 0.2);
+  ASSERT_TRUE([&] {
+    for (int i = 0; i < 300; ++i) {
+      if (monitor.Age("exec-1") < 0.05) return true;
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    }
+    return false;
+  }());
+  EXPECT_EQ(monitor.Age("exec-2"), std::numeric_limits<double>::infinity());  // another execution
+  EXPECT_LT(max_age("exec-1", 0.3), 0.1);  // beating at 50 Hz
+  // A cancel whose request never arrived: the beats end after the grace, by themselves.
+  cancel.Cancel();
+  EXPECT_LT(max_age("exec-1", 0.1), 0.1);  // within the grace
+  EXPECT_GT(max_age("exec-1", 0.5), 0.2);
+  // End() stops them at once; a new Begin beats again.
+  beats.Begin("exec-3");
+  EXPECT_LT(max_age("exec-3", 0.2), 0.1);
+  beats.End();
+  EXPECT_GT(max_age("exec-3", 0.3), 0.2);
 }

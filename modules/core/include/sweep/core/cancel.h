@@ -3,6 +3,7 @@
 
 #include <atomic>
 #include <chrono>
+#include <cstdint>
 #include <memory>
 
 namespace sweep {
@@ -42,6 +43,13 @@ class Deadline {
  private:
   Clock::time_point at_;
 };
+
+/// The monotonic clock (CLOCK_MONOTONIC on Linux, the same in every process), ns: for stamps
+/// that another process of this host compares with its own (the bridge's stop tick).
+inline std::int64_t SteadyNowNs() {
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now().time_since_epoch())
+      .count();
+}
 
 /// Both stop conditions together, as most long calls take them.
 struct StopCondition {

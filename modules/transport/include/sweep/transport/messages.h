@@ -116,6 +116,21 @@ struct JointStateInfo {
   std::vector<double> position, velocity;
 };
 
+/// One e-stop command or acknowledgement as it travels (rt/<robot>/estop, rt/<robot>/estop_ack).
+struct EstopCommand {
+  bool engaged = false;
+  std::string source;
+  std::int64_t stamp_ns = 0;  ///< the sender's wall clock; identifies the command
+};
+struct EstopAckInfo {
+  bool engaged = false;
+  std::string source;
+  std::int64_t command_stamp_ns = 0;  ///< the command acknowledged (0: state loaded at start)
+  std::int64_t stamp_ns = 0;
+  bool persisted = false;
+  std::string detail;
+};
+
 struct GetDocumentArgs {
   std::string kind, id;
 };

@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "sweep/core/cancel.h"
 #include "sweep/transport/messages.h"
 #include "sweep/transport/participant.h"
 
@@ -36,21 +37,6 @@ class JointStateMonitor {
  private:
   struct Impl;
   std::unique_ptr<Impl> impl_;
-};
-
-/// One e-stop command or acknowledgement as it travels (rt/<robot>/estop, rt/<robot>/estop_ack).
-struct EstopCommand {
-  bool engaged = false;
-  std::string source;
-  std::int64_t stamp_ns = 0;  ///< the sender's wall clock; identifies the command
-};
-struct EstopAckInfo {
-  bool engaged = false;
-  std::string source;
-  std::int64_t command_stamp_ns = 0;  ///< the command acknowledged (0: state loaded at start)
-  std::int64_t stamp_ns = 0;
-  bool persisted = false;
-  std::string detail;
 };
 
 /// Engages or releases the emergency stop of `robot` (any authorised client may) and waits for
@@ -106,8 +92,10 @@ class HeartbeatPublisher {
   ~HeartbeatPublisher();
   HeartbeatPublisher(const HeartbeatPublisher&) = delete;
   HeartbeatPublisher& operator=(const HeartbeatPublisher&) = delete;
-  /// Starts beating for `execution` (the first beat is sent before this returns).
-  void Begin(const std::string& execution);
+  /// Starts beating for `execution` (the first beat is sent before this returns). Once
+  /// `cancel` is set, the beats end `cancel_grace_s` later whatever became of the Cancel
+  /// request (the bridge then stops on its own within its heartbeat timeout).
+  void Begin(const std::string& execution, CancelToken cancel = {}, double cancel_grace_s = 1.0);
   /// Stops beating (the bridge stops a running execution within its heartbeat timeout).
   void End();
 
@@ -121,7 +109,9 @@ class HeartbeatMonitor {
  public:
   HeartbeatMonitor(Participant& participant, const std::string& robot);
   ~HeartbeatMonitor();
-  /// Seconds since a heartbeat of `execution` last arrived (steady clock); +inf if never.
+  /// Seconds since a heartbeat of `execution` was last taken from the reader (steady clock);
+  /// +inf if never. Samples are taken by this call, so poll it often (the bridge does, every
+  /// control tick): the age is then that of the newest beat within one polling period.
   /// Non-blocking, allocation-free once warmed up; safe from any thread.
   double Age(const std::string& execution);
 
