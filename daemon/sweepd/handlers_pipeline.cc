@@ -72,6 +72,15 @@ geometry::TriangleMesh LoadSurfaceMesh(const Daemon& d, const std::string& id) {
   return geometry::LoadMesh(ply);
 }
 
+/// The selected points of a stored surface, when they were kept.
+std::optional<geometry::PointCloud> LoadSurfacePoints(const Daemon& d, const std::string& id) {
+  if (!d.store->Get("surface_points", id)) return std::nullopt;
+  Scratch s(d);
+  const std::string ply = s.path() + "/points.ply";
+  fs::copy_file(d.store->BlobPath("surface_points", id), ply);
+  return geometry::LoadPointCloud(ply);
+}
+
 /// The tool position p_WE of `model` at joint positions `q` (model order).
 geometry::Vec3 ToolPosition(const robot::RobotModel& model, const std::vector<double>& q) {
   return robot::EndEffectorPose(model, Eigen::Map<const Eigen::VectorXd>(q.data(), static_cast<Eigen::Index>(q.size())))
@@ -190,6 +199,15 @@ struct Pipeline {
       doc["scene"] = a.scene;
       it.meta = doc.dump();
       it.doc = doc.dump();
+      // The selected points too: coverage is judged on them, not on the mesh (CONTRACTS.md section 5).
+      const std::string pts = s.path() + "/" + id + ".points.ply";
+      geometry::SavePointsPly(pts, sf.points);
+      store::Item pi;
+      pi.kind = "surface_points";
+      pi.id = id;
+      pi.meta = Json{{"points", sf.points.points.size()}, {"surface", id}}.dump();
+      pi.doc = pi.meta;
+      d.store->Put(pi, pts);
       d.store->Put(it, ply);
       out["surfaces"].push_back(entry);
       if (first.empty()) first = id;
@@ -207,7 +225,11 @@ struct Pipeline {
     const auto problems = o.Validate();
     SWEEP_THROW_UNLESS(problems.empty(), "coverage options: {}", fmt::join(problems, "; "));
     JobScope job(d, "coverage " + a.surface);
-    const auto path = planner::PlanCoverage(mesh, a.surface, o);
+    // A selection is judged on its points; a surface stored without them (before points were
+    // kept) on its mesh.
+    const auto points = LoadSurfacePoints(d, a.surface);
+    const auto path = points ? planner::PlanCoverageOfPoints(mesh, *points, a.surface, o)
+                             : planner::PlanCoverage(mesh, a.surface, o);
     Json doc = planner::ToJson(path);
     doc["surface"] = a.surface;
     return {a.surface, doc.dump()};

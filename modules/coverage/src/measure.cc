@@ -6,12 +6,32 @@
 #include <cmath>
 #include <limits>
 #include <random>
+#include <unordered_map>
 
 #include "sweep/core/check.h"
 #include "sweep/coverage/coverage.h"
 
 namespace sweep::coverage {
 namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+Eigen::Vector3i CellOf(const Vec3& p, const Vec3& origin, double cell) {
+  return ((p - origin) / cell).array().floor().cast<int>();
+}
+std::uint64_t Key(const Eigen::Vector3i& c) {
+  // 21 bits per axis (cells are >= 0 from the box's corner; the ring search may step to -1).
+  auto u = [](int v) { return static_cast<std::uint64_t>(v + 1) & 0x1fffffu; };
+  return u(c.x()) | (u(c.y()) << 21) | (u(c.z()) << 42);
+}
+std::uint64_t CellKey(const Vec3& p, const Vec3& origin, double cell) { return Key(CellOf(p, origin, cell)); }
+// Calls fn for every cell within Chebyshev distance `ring` of c (the whole cube).
+template <typename Fn>
+void ForCells(const Eigen::Vector3i& c, int ring, Fn&& fn) {
+  for (int z = -ring; z <= ring; ++z)
+    for (int y = -ring; y <= ring; ++y)
+      for (int x = -ring; x <= ring; ++x) fn(Eigen::Vector3i(c.x() + x, c.y() + y, c.z() + z));
+}
 
 double SegmentDistance(const Vec3& p, const Vec3& a, const Vec3& b) {
   const Vec3 ab = b - a;
@@ -93,6 +113,29 @@ class SegmentGrid {
   std::vector<double> arc_;
 };
 
+// Distance of p to the polyline through the grid: exact within ring 0..1 (w/2 cells), then
+// rings grow until the nearest segment is certain. `arcs` (optional) collects the arc
+// positions of the segments within r.
+double PathDistance(const SegmentGrid& grid, const std::vector<Vec3>& poly, const Vec3& p, double r,
+                    std::vector<double>* arcs) {
+  const Eigen::Vector3i c = grid.Cell(p);
+  double dmin = std::numeric_limits<double>::infinity();
+  if (arcs) arcs->clear();
+  auto visit = [&](int s) {
+    const double d = SegmentDistance(p, poly[s], poly[s + 1]);
+    dmin = std::min(dmin, d);
+    if (arcs && d <= r) arcs->push_back(grid.Arc(s));
+  };
+  for (int ring = 0; ring <= 1; ++ring) grid.Ring(c, ring, visit);
+  if (dmin > r) {
+    for (int ring = 2; ring <= grid.MaxRing(); ++ring) {
+      if (dmin <= (ring - 1) * grid.cell()) break;
+      grid.Ring(c, ring, visit);
+    }
+  }
+  return dmin;
+}
+
 }  // namespace
 
 std::vector<std::string> MeasureOptions::Validate() const {
@@ -151,15 +194,7 @@ CoverageReport MeasureCoverage(const geometry::TriangleMesh& surface, const std:
     const auto& t = surface.faces[f];
     const Vec3 p = surface.vertices[t[0]] + u * (surface.vertices[t[1]] - surface.vertices[t[0]]) +
                    v * (surface.vertices[t[2]] - surface.vertices[t[0]]);
-    const Eigen::Vector3i c = grid.Cell(p);
-    double dmin = std::numeric_limits<double>::infinity();
-    arcs.clear();
-    auto visit = [&](int s) {
-      const double d = SegmentDistance(p, poly[s], poly[s + 1]);
-      dmin = std::min(dmin, d);
-      if (d <= r) arcs.push_back(grid.Arc(s));
-    };
-    for (int ring = 0; ring <= 1; ++ring) grid.Ring(c, ring, visit);
+    const double dmin = PathDistance(grid, poly, p, r, &arcs);
     if (dmin <= r) {
       ++covered;
       std::sort(arcs.begin(), arcs.end());
@@ -169,12 +204,8 @@ CoverageReport MeasureCoverage(const geometry::TriangleMesh& surface, const std:
       }
       passes_sum += passes;
       if (passes >= 2) ++multi;
-    } else {
-      for (int ring = 2; ring <= grid.MaxRing(); ++ring) {
-        if (dmin <= (ring - 1) * grid.cell()) break;
-        grid.Ring(c, ring, visit);
-      }
-      if (static_cast<int>(rep.uncovered.size()) < o.keep_uncovered) rep.uncovered.push_back(p);
+    } else if (static_cast<int>(rep.uncovered.size()) < o.keep_uncovered) {
+      rep.uncovered.push_back(p);
     }
     if (dmin > rep.max_gap_m) {
       rep.max_gap_m = dmin;
@@ -184,6 +215,92 @@ CoverageReport MeasureCoverage(const geometry::TriangleMesh& surface, const std:
   rep.coverage = static_cast<double>(covered) / rep.samples;
   rep.mean_passes = covered > 0 ? passes_sum / covered : 0;
   rep.multi_pass_fraction = covered > 0 ? static_cast<double>(multi) / covered : 0;
+  return rep;
+}
+
+std::vector<double> PointAreaWeights(const std::vector<Vec3>& points, double* spacing_m) {
+  const int n = static_cast<int>(points.size());
+  SWEEP_THROW_UNLESS(n >= 3, "point area weights: need at least 3 points, got {}", n);
+  Eigen::AlignedBox3d box;
+  for (int i = 0; i < n; ++i) {
+    SWEEP_THROW_UNLESS(points[i].allFinite(), "point area weights: point {} is not finite", i);
+    box.extend(points[i]);
+  }
+  // Hash grid of point indices; cell size chosen for ~4 points per occupied cell on a surface.
+  auto build = [&](double cell, std::unordered_map<std::uint64_t, std::vector<int>>& g) {
+    g.clear();
+    for (int i = 0; i < n; ++i) g[CellKey(points[i], box.min(), cell)].push_back(i);
+  };
+  const double diag = std::max(box.diagonal().norm(), 1e-9);
+  std::unordered_map<std::uint64_t, std::vector<int>> grid;
+  double cell = diag / std::sqrt(static_cast<double>(n)) * 2;
+  build(cell, grid);
+  auto nearest = [&](int i, double cell_size, const auto& g) {
+    double best = std::numeric_limits<double>::infinity();
+    const Eigen::Vector3i c = CellOf(points[i], box.min(), cell_size);
+    for (int ring = 1; ring <= 64; ++ring) {
+      ForCells(c, ring, [&](const Eigen::Vector3i& k) {
+        auto it = g.find(Key(k));
+        if (it == g.end()) return;
+        for (int j : it->second) {
+          if (j != i) best = std::min(best, (points[j] - points[i]).squaredNorm());
+        }
+      });
+      if (best <= std::pow(ring * cell_size, 2)) break;
+    }
+    return std::sqrt(best);
+  };
+  std::vector<double> nn;
+  const int step = std::max(1, n / 2000);
+  for (int i = 0; i < n; i += step) nn.push_back(nearest(i, cell, grid));
+  std::nth_element(nn.begin(), nn.begin() + static_cast<long>(nn.size() / 2), nn.end());
+  const double spacing = std::max(nn[nn.size() / 2], 1e-6);
+  if (spacing_m) *spacing_m = spacing;
+  const double R = 2 * spacing;
+  build(R, grid);
+  std::vector<double> w(n);
+  for (int i = 0; i < n; ++i) {
+    int count = 0;
+    ForCells(CellOf(points[i], box.min(), R), 1, [&](const Eigen::Vector3i& k) {
+      auto it = grid.find(Key(k));
+      if (it == grid.end()) return;
+      for (int j : it->second) count += (points[j] - points[i]).squaredNorm() <= R * R;
+    });
+    w[i] = kPi * R * R / std::max(count, 1);
+  }
+  return w;
+}
+
+PointCoverageReport MeasurePointCoverage(const std::vector<Vec3>& points, const std::vector<Vec3>& path,
+                                         const MeasureOptions& o) {
+  SWEEP_THROW_UNLESS(o.width_m > 0 && std::isfinite(o.width_m), "sensor width must be > 0, got {}", o.width_m);
+  SWEEP_THROW_UNLESS(!path.empty(), "coverage measure: path is empty");
+  PointCoverageReport rep;
+  const std::vector<double> w = PointAreaWeights(points, &rep.spacing_m);
+  std::vector<Vec3> poly = path;
+  if (poly.size() == 1) poly.push_back(poly[0]);
+  Eigen::AlignedBox3d box;
+  for (const auto& p : points) box.extend(p);
+  for (const auto& p : poly) box.extend(p);
+  const double r = 0.5 * o.width_m;
+  SegmentGrid grid(poly, box, r);
+  double covered = 0;
+  rep.points = static_cast<int>(points.size());
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    rep.area_m2 += w[i];
+    const double d = PathDistance(grid, poly, points[i], r, nullptr);
+    if (d <= r + 1e-9) {  // a point of a regular grid often lies exactly w/2 from a lane
+      covered += w[i];
+    } else {
+      ++rep.uncovered_points;
+      if (static_cast<int>(rep.uncovered.size()) < o.keep_uncovered) rep.uncovered.push_back(points[i]);
+    }
+    if (d > rep.max_gap_m) {
+      rep.max_gap_m = d;
+      rep.worst_point = points[i];
+    }
+  }
+  rep.coverage = covered / rep.area_m2;
   return rep;
 }
 

@@ -9,6 +9,8 @@
 #include <queue>
 
 #include "sweep/core/check.h"
+#include "sweep/core/log.h"
+#include "sweep/geometry/distance.h"
 #include "sweep/geometry/mesh_io.h"
 #include "sweep/geometry/polygon.h"
 #include "sweep/surface/surface.h"
@@ -321,7 +323,42 @@ CoveragePath PlanCoverageFromCloud(const geometry::PointCloud& cloud, const std:
                                    const CoverageOptions& o, CoverageDiagnostics* diag) {
   CheckOptions(o);
   const geometry::TriangleMesh mesh = surface::MeshPointCloud(cloud, surface::MeshingOptions{});
-  return PlanCoverage(mesh, name, o, diag);
+  return PlanCoverageOfPoints(mesh, cloud, name, o, diag);
+}
+
+CoveragePath PlanCoverageOfPoints(const geometry::TriangleMesh& mesh, const geometry::PointCloud& points,
+                                  const std::string& name, const CoverageOptions& o, CoverageDiagnostics* diag) {
+  const auto t0 = Clock::now();
+  SWEEP_THROW_UNLESS(points.size() >= 3, "{}: coverage judged on the input points needs at least 3, got {}", name,
+                     points.size());
+  CoverageDiagnostics local;
+  CoverageDiagnostics* dg = diag ? diag : &local;
+  CoveragePath out = PlanCoverage(mesh, name, o, dg);
+  if (!o.measure) return out;
+  std::vector<geometry::Vec3> poly;
+  poly.reserve(dg->path.size());
+  for (const auto& p : dg->path) poly.push_back(p.p);
+  coverage::MeasureOptions mo;
+  mo.width_m = o.width;
+  const auto rep = coverage::MeasurePointCoverage(points.points, poly, mo);
+  out.mesh_coverage = out.coverage;
+  out.coverage = rep.coverage;
+  out.max_gap = rep.max_gap_m;
+  out.input_points = rep.points;
+  out.uncovered_points = rep.uncovered_points;
+  // How much of the selection the planner's mesh (cleaned, largest component) stands for.
+  const geometry::MeshDistanceTree tree(dg->surface);
+  const double r = 0.25 * o.width;
+  std::size_t near = 0;
+  for (const auto& p : points.points) near += tree.Distance(p).distance <= r;
+  out.model_fraction = static_cast<double>(near) / static_cast<double>(points.size());
+  out.seconds = std::chrono::duration<double>(Clock::now() - t0).count();
+  if (out.model_fraction < 0.9) {
+    log::Warn("{}: the planner's mesh stands for only {:.1f} % of the {} selected points (within w/4); coverage "
+              "{:.1f} % is judged on all of them",
+              name, 100 * out.model_fraction, points.size(), 100 * out.coverage);
+  }
+  return out;
 }
 
 CoveragePath PlanCoverageFile(const std::string& path, const CoverageOptions& o, CoverageDiagnostics* diag) {
@@ -377,6 +414,12 @@ Json ToJson(const CoveragePath& p) {
   j["lanes"] = p.lanes;
   j["samples"] = p.samples;
   j["charts"] = p.charts;
+  if (p.model_fraction >= 0) {
+    j["model_fraction"] = p.model_fraction;
+    j["mesh_coverage"] = p.mesh_coverage;
+    j["input_points"] = p.input_points;
+    j["uncovered_points"] = p.uncovered_points;
+  }
   Json vars = Json::array();
   for (const auto& v : p.variants) {
     vars.push_back({{"name", v.name}, {"length", v.length}, {"start", ToJson(v.start)}, {"end", ToJson(v.end)}});
@@ -417,6 +460,10 @@ CoveragePath CoveragePathFromJson(const Json& j) {
   p.lanes = static_cast<int>(NumberField(j, "lanes", where, 0.0));
   p.samples = static_cast<int>(NumberField(j, "samples", where, 0.0));
   p.charts = static_cast<int>(NumberField(j, "charts", where, 1.0));
+  p.model_fraction = NumberField(j, "model_fraction", where, -1.0);
+  p.mesh_coverage = NumberField(j, "mesh_coverage", where, -1.0);
+  p.input_points = static_cast<int>(NumberField(j, "input_points", where, 0.0));
+  p.uncovered_points = static_cast<int>(NumberField(j, "uncovered_points", where, 0.0));
   SWEEP_THROW_UNLESS(j.contains("waypoints") && j["waypoints"].is_array(), "{}: missing array 'waypoints'", where);
   for (std::size_t i = 0; i < j["waypoints"].size(); ++i) {
     const auto& w = j["waypoints"][i];

@@ -315,6 +315,48 @@ TEST(CoveragePlan, DoublyCurvedSphereCap) {
   std::printf("[ sphere-cap-paper ] coverage %.4f max_gap %.4f\n", pp.coverage, pp.max_gap);
 }
 
+TriangleMesh Torus(double R, double r, int a, int b, double noise) {
+  TriangleMesh torus;
+  std::uint64_t state = 12345;
+  auto rnd = [&] {  // deterministic, in [-1, 1]
+    state = state * 6364136223846793005ull + 1442695040888963407ull;
+    return static_cast<double>(state >> 11) / static_cast<double>(1ull << 53) * 2 - 1;
+  };
+  for (int i = 0; i < a; ++i) {
+    for (int j = 0; j < b; ++j) {
+      const double u = 2 * kPi * i / a, v = 2 * kPi * j / b;
+      const double rr = r + noise * rnd();
+      torus.vertices.emplace_back((R + rr * std::cos(v)) * std::cos(u), (R + rr * std::cos(v)) * std::sin(u),
+                                  rr * std::sin(v));
+    }
+  }
+  for (int i = 0; i < a; ++i) {
+    for (int j = 0; j < b; ++j) {
+      const int p = i * b + j, q = ((i + 1) % a) * b + j, r2 = i * b + (j + 1) % b, s = ((i + 1) % a) * b + (j + 1) % b;
+      torus.faces.push_back({p, q, s});
+      torus.faces.push_back({p, s, r2});
+    }
+  }
+  return torus;
+}
+
+TEST(CoveragePlan, HandlesNeverBlockAPlan) {
+  // A closed torus (genus 1: no seam cuts it into one disk) and the same with 2 mm of scan-like
+  // noise on every vertex: both decomposed into disk charts and covered.
+  CoverageOptions o;
+  o.width = 0.05;
+  o.samples_per_m2 = 2e5;
+  for (double noise : {0.0, 0.002}) {
+    const TriangleMesh torus = Torus(0.4, 0.12, 96, 32, noise);
+    const Case c = RunMesh(torus, noise > 0 ? "noisy-torus" : "torus", o, 0.004);
+    EXPECT_GT(c.path.charts, 1);
+    EXPECT_GE(c.path.coverage, 0.98);
+    EXPECT_GE(c.ind.coverage, 0.98);
+    EXPECT_NEAR(c.path.area, geometry::MeshArea(torus), 1e-9);
+    EXPECT_TRUE(WellFormed(c.path, c.diag.surface));
+  }
+}
+
 TEST(CoveragePlan, RealMeshes) {
   const std::string dir = std::string(SWEEP_SHARED_DATA) + "/meshes";
   if (!std::filesystem::exists(dir)) GTEST_SKIP() << "shared data not found at " << dir;
@@ -398,7 +440,54 @@ TEST(CoveragePlan, PointCloudOfAPlate) {
   const CoveragePath cp = PlanCoverageFromCloud(cloud, "plate", o, &d);
   EXPECT_NEAR(cp.area, 0.6 * 0.4, 1e-6);
   EXPECT_GE(cp.coverage, 0.999);
+  EXPECT_GE(cp.mesh_coverage, 0.999);
+  EXPECT_GE(cp.model_fraction, 0.999);
+  EXPECT_EQ(cp.input_points, 61 * 41);
   EXPECT_TRUE(WellFormed(cp, d.surface));
+  const Json j = ToJson(cp);
+  EXPECT_TRUE(j.contains("model_fraction"));
+  EXPECT_EQ(CoveragePathFromJson(j).model_fraction, cp.model_fraction);
+}
+
+TEST(CoveragePlan, ACloudIsJudgedOnItsPointsNotOnTheMesh) {
+  // Two plates of one selection, 0.5 m apart and at an angle: the planner's mesh keeps one
+  // piece, so the path covers only the points of that piece. The mesh measure reads 100 %;
+  // `coverage` must read the fraction of the selection, checked here by brute force (uniform
+  // spacing: every point stands for the same area).
+  geometry::PointCloud cloud;
+  for (int i = 0; i <= 60; ++i) {
+    for (int j = 0; j <= 40; ++j) cloud.points.emplace_back(0.01 * i, 0.01 * j, 0.0);
+  }
+  const std::size_t first = cloud.points.size();
+  for (int i = 0; i <= 30; ++i) {
+    for (int j = 0; j <= 30; ++j) cloud.points.emplace_back(0.01 * i, 0.9 + 0.01 * j * std::cos(0.6), 0.5 + 0.01 * j * std::sin(0.6));
+  }
+  CoverageOptions o;
+  o.width = 0.05;
+  CoverageDiagnostics d;
+  const CoveragePath cp = PlanCoverageFromCloud(cloud, "two-plates", o, &d);
+  std::size_t near_path = 0, near_mesh = 0;
+  for (const auto& p : cloud.points) {
+    double dmin = std::numeric_limits<double>::infinity();
+    for (std::size_t k = 0; k + 1 < cp.waypoints.size(); ++k) {
+      const Vec3 a = cp.waypoints[k].p, b = cp.waypoints[k + 1].p;
+      const double t = std::clamp((p - a).dot(b - a) / std::max((b - a).squaredNorm(), 1e-18), 0.0, 1.0);
+      dmin = std::min(dmin, (a + t * (b - a) - p).norm());
+    }
+    near_path += dmin <= 0.5 * o.width + 1e-9;
+    near_mesh += geometry::PointMeshDistance(p, d.surface).distance <= 0.25 * o.width;
+  }
+  const double brute = static_cast<double>(near_path) / cloud.points.size();
+  const double brute_model = static_cast<double>(near_mesh) / cloud.points.size();
+  std::printf("[ two-plates ] coverage %.4f (brute force %.4f) mesh %.4f model_fraction %.4f (brute %.4f), %zu of "
+              "%zu points in the first plate\n",
+              cp.coverage, brute, cp.mesh_coverage, cp.model_fraction, brute_model, first, cloud.points.size());
+  EXPECT_NEAR(cp.model_fraction, brute_model, 1e-12);
+  EXPECT_NEAR(cp.coverage, brute, 0.02);  // area weights vs. equal weights at the plates' borders
+  EXPECT_LT(cp.model_fraction, 0.9);
+  EXPECT_LT(cp.coverage, 0.9);
+  EXPECT_GE(cp.mesh_coverage, 0.99);
+  EXPECT_EQ(cp.uncovered_points, static_cast<int>(cloud.points.size() - near_path));
 }
 
 }  // namespace

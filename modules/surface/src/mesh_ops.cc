@@ -6,6 +6,7 @@
 #include <cmath>
 #include <limits>
 #include <numeric>
+#include <optional>
 #include <queue>
 #include <set>
 #include <unordered_map>
@@ -67,6 +68,37 @@ int CompactVertices(TriangleMesh& m, std::vector<int>* old_of_new = nullptr) {
   m.vertex_normals = std::move(out.vertex_normals);
   return removed;
 }
+
+// Meshes of face subsets of one mesh, each with its own compacted vertices and vertex normals
+// recomputed within the subset (one index map reused: O(faces) per subset).
+class SubMeshBuilder {
+ public:
+  explicit SubMeshBuilder(const TriangleMesh& m) : m_(m), map_(m.vertices.size(), -1) {}
+  TriangleMesh Build(const std::vector<int>& faces) {
+    TriangleMesh out;
+    out.faces.reserve(faces.size());
+    for (int f : faces) {
+      std::array<int, 3> t = m_.faces[f];
+      for (int& v : t) {
+        if (map_[v] < 0) {
+          map_[v] = static_cast<int>(out.vertices.size());
+          out.vertices.push_back(m_.vertices[v]);
+          touched_.push_back(v);
+        }
+        v = map_[v];
+      }
+      out.faces.push_back(t);
+    }
+    for (int v : touched_) map_[v] = -1;
+    touched_.clear();
+    out.vertex_normals = geometry::ComputeVertexNormals(out);
+    return out;
+  }
+
+ private:
+  const TriangleMesh& m_;
+  std::vector<int> map_, touched_;
+};
 
 }  // namespace
 
@@ -582,25 +614,25 @@ std::vector<TriangleMesh> SplitAtFeatureEdges(const TriangleMesh& m, double feat
     if (fn[fs[0]].dot(fn[fs[1]]) >= cos_max) uf.Unite(fs[0], fs[1]);
   }
   std::unordered_map<int, int> chart_of_root;
-  std::vector<TriangleMesh> charts;
+  std::vector<std::vector<int>> chart_faces;
   std::vector<double> area;
   for (int f = 0; f < nf; ++f) {
     const int r = uf.Find(f);
     auto it = chart_of_root.find(r);
     if (it == chart_of_root.end()) {
-      it = chart_of_root.emplace(r, static_cast<int>(charts.size())).first;
-      charts.emplace_back();
-      charts.back().vertices = m.vertices;  // compacted below
+      it = chart_of_root.emplace(r, static_cast<int>(chart_faces.size())).first;
+      chart_faces.emplace_back();
       area.push_back(0);
     }
-    charts[it->second].faces.push_back(m.faces[f]);
+    chart_faces[it->second].push_back(f);
     area[it->second] += fa[f];
   }
-  for (auto& c : charts) {
-    c.vertex_normals.clear();
-    CompactVertices(c);
-    c.vertex_normals = geometry::ComputeVertexNormals(c);
-  }
+  // Each chart with its own vertices (a noisy scan makes thousands of charts: never a copy of
+  // all vertices per chart).
+  SubMeshBuilder sub(m);
+  std::vector<TriangleMesh> charts;
+  charts.reserve(chart_faces.size());
+  for (const auto& faces : chart_faces) charts.push_back(sub.Build(faces));
   std::vector<int> order(charts.size());
   std::iota(order.begin(), order.end(), 0);
   std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return area[a] > area[b]; });
@@ -622,6 +654,162 @@ Chart MakeChart(const TriangleMesh& mesh, const FlattenOptions& options) {
   return c;
 }
 
+// Face adjacency across manifold edges (non-manifold and boundary edges separate).
+std::vector<std::vector<int>> FaceNeighbours(const TriangleMesh& m) {
+  std::vector<std::vector<int>> nb(m.faces.size());
+  EdgeFaces ef(m);
+  for (const auto& [k, fs] : ef.map) {
+    if (fs.size() != 2) continue;
+    nb[fs[0]].push_back(fs[1]);
+    nb[fs[1]].push_back(fs[0]);
+  }
+  return nb;
+}
+
+// Hop distances over `faces` (a subset, marked in `in`) from `seed`.
+std::vector<int> FaceHops(const std::vector<std::vector<int>>& nb, const std::vector<char>& in, int seed,
+                          std::vector<int>& dist) {
+  std::vector<int> order{seed};
+  dist[seed] = 0;
+  for (std::size_t i = 0; i < order.size(); ++i) {
+    for (int g : nb[order[i]]) {
+      if (in[g] && dist[g] < 0) {
+        dist[g] = dist[order[i]] + 1;
+        order.push_back(g);
+      }
+    }
+  }
+  return order;  // the reached faces, nearest first
+}
+
+// A chart that is a topological disk (or disk with holes) with a working flattening, or
+// nothing. Errors of the cut or the flattening mean "split further".
+std::optional<Chart> TryChart(const TriangleMesh& mesh, const FlattenOptions& options) {
+  const Topology t = AnalyseTopology(mesh);
+  if (t.non_manifold_edges != 0 || t.components != 1 || t.genus != 0 || t.boundary_loops < 1) return std::nullopt;
+  try {
+    return MakeChart(mesh, options);
+  } catch (const Error& e) {
+    log::Debug("chart of {} faces not flattened ({}); splitting it", mesh.faces.size(), e.what());
+    return std::nullopt;
+  }
+}
+
+// Decomposes a part that is no disk (handles, tunnels, non-manifold vertices, a failed
+// flattening) into disk charts that always exist: region growing on smoothed face normals
+// within a normal cone (each region near a height field over its mean plane), then every
+// region that is still no disk split in two by graph-Voronoi cells of two far-apart faces,
+// recursively; a single triangle is always a disk. Appends the charts and returns the area of
+// faces that could not be charted (only degenerate triangles).
+double DecomposeIntoDisks(const TriangleMesh& part, const FlattenOptions& options, double cone_rad,
+                          std::vector<Chart>* out) {
+  const int nf = static_cast<int>(part.faces.size());
+  const auto nb = FaceNeighbours(part);
+  std::vector<Vec3> n(nf);
+  std::vector<double> area(nf);
+  for (int f = 0; f < nf; ++f) {
+    const auto& t = part.faces[f];
+    const Vec3 c = (part.vertices[t[1]] - part.vertices[t[0]]).cross(part.vertices[t[2]] - part.vertices[t[0]]);
+    area[f] = 0.5 * c.norm();
+    n[f] = c;  // area-weighted
+  }
+  // Two rounds of averaging over edge neighbours: scan noise below a few triangles is ignored.
+  for (int round = 0; round < 2; ++round) {
+    std::vector<Vec3> next = n;
+    for (int f = 0; f < nf; ++f) {
+      for (int g : nb[f]) next[f] += n[g];
+    }
+    n.swap(next);
+  }
+  for (auto& v : n) v = v.norm() > 0 ? Vec3(v.normalized()) : Vec3::UnitZ();
+  const double cos_cone = std::cos(cone_rad);
+  std::vector<int> region(nf, -1);
+  std::vector<int> by_area(nf);
+  std::iota(by_area.begin(), by_area.end(), 0);
+  std::stable_sort(by_area.begin(), by_area.end(), [&](int a, int b) { return area[a] > area[b]; });
+  std::vector<std::vector<int>> regions;
+  for (int seed : by_area) {
+    if (region[seed] >= 0) continue;
+    const int id = static_cast<int>(regions.size());
+    regions.emplace_back();
+    Vec3 sum = area[seed] * n[seed];
+    std::vector<int> queue{seed};
+    region[seed] = id;
+    for (std::size_t i = 0; i < queue.size(); ++i) {
+      const int f = queue[i];
+      regions[id].push_back(f);
+      for (int g : nb[f]) {
+        if (region[g] >= 0 || n[g].dot(sum.normalized()) < cos_cone) continue;
+        region[g] = id;
+        sum += area[g] * n[g];
+        queue.push_back(g);
+      }
+    }
+  }
+  SubMeshBuilder sub(part);
+  std::vector<char> in(nf, 0);
+  std::vector<int> da(nf, -1), db(nf, -1);
+  double dropped = 0;
+  std::vector<std::vector<int>> stack(regions.rbegin(), regions.rend());
+  int splits = 0;
+  while (!stack.empty()) {
+    std::vector<int> faces = std::move(stack.back());
+    stack.pop_back();
+    if (auto c = TryChart(sub.Build(faces), options)) {
+      out->push_back(std::move(*c));
+      continue;
+    }
+    if (faces.size() == 1) {
+      dropped += area[faces[0]];
+      continue;
+    }
+    // Two far-apart faces; every face goes to the nearer (hops), each side split into its
+    // connected pieces.
+    for (int f : faces) in[f] = 1;
+    const auto from0 = FaceHops(nb, in, faces[0], da);
+    const int a = from0.back();
+    for (int f : faces) da[f] = -1;
+    const auto froma = FaceHops(nb, in, a, da);
+    const int b = froma.back();
+    FaceHops(nb, in, b, db);
+    std::vector<int> side[2];
+    for (int f : faces) {
+      const bool to_b = da[f] < 0 || (db[f] >= 0 && db[f] < da[f]);
+      side[to_b ? 1 : 0].push_back(f);
+    }
+    if (side[0].empty() || side[1].empty()) {  // unreachable halves cannot happen; split by index
+      side[0].assign(faces.begin(), faces.begin() + static_cast<long>(faces.size() / 2));
+      side[1].assign(faces.begin() + static_cast<long>(faces.size() / 2), faces.end());
+    }
+    for (int f : faces) {
+      in[f] = 0;
+      da[f] = db[f] = -1;
+    }
+    for (auto& half : side) {
+      // connected pieces of the half
+      for (int f : half) in[f] = 1;
+      for (int f : half) {
+        if (!in[f]) continue;
+        std::vector<int> piece{f};
+        in[f] = 0;
+        for (std::size_t i = 0; i < piece.size(); ++i) {
+          for (int g : nb[piece[i]]) {
+            if (in[g]) {
+              in[g] = 0;
+              piece.push_back(g);
+            }
+          }
+        }
+        stack.push_back(std::move(piece));
+      }
+    }
+    ++splits;
+  }
+  log::Debug("decomposed a {}-face part into disks: {} normal-cone regions, {} splits, {:.2e} m^2 left out", nf,
+             regions.size(), splits, dropped);
+  return dropped;
+}
+
 bool LowDistortion(const Chart& c, double max_stretch) {
   return c.flatten.sigma_max <= max_stretch && c.flatten.sigma_min >= 1.0 / max_stretch;
 }
@@ -637,6 +825,7 @@ std::vector<std::string> SurfaceOptions::Validate() const {
     e.push_back(fmt::format("feature_angle_rad must be in (0, pi], got {}", feature_angle_rad));
   }
   if (!(max_stretch >= 1)) e.push_back(fmt::format("max_stretch must be >= 1, got {}", max_stretch));
+  if (!(cone_rad > 0 && cone_rad < kPi / 2)) e.push_back(fmt::format("cone_rad must be in (0, pi/2), got {}", cone_rad));
   return e;
 }
 
@@ -664,12 +853,27 @@ PreparedSurface PrepareSurface(const TriangleMesh& mesh, const SurfaceOptions& o
     const auto parts = SplitAtFeatureEdges(s.surface, options.feature_angle_rad);
     for (std::size_t i = 0; i < parts.size(); ++i) {
       const Topology t = AnalyseTopology(parts[i]);
-      SWEEP_THROW_UNLESS(t.genus == 0,
-                         "surface has genus {} and its chart {} (of {}, split at {:.0f} degree edges) still has genus "
-                         "{}; only genus-0 charts can be cut into a disk",
-                         s.topology.genus, i, parts.size(), options.feature_angle_rad * 180 / kPi, t.genus);
-      s.charts.push_back(MakeChart(parts[i], options.flatten));
+      // A genus-0 part is cut and flattened whole (a closed one along a seam); a part with
+      // handles, or one whose cut or flattening fails, is decomposed into disk charts.
+      std::optional<Chart> whole;
+      if (t.genus == 0 && t.non_manifold_edges == 0) {
+        try {
+          whole = MakeChart(parts[i], options.flatten);
+        } catch (const Error& e) {
+          log::Debug("chart {} of {} not flattened whole ({}); decomposing it", i, parts.size(), e.what());
+        }
+      }
+      if (whole) {
+        s.charts.push_back(std::move(*whole));
+        continue;
+      }
+      const std::size_t before = s.charts.size();
+      s.dropped_area += DecomposeIntoDisks(parts[i], options.flatten, options.cone_rad, &s.charts);
+      ++s.decomposed_parts;
+      log::Info("surface part {} of {} (genus {}, {} faces) decomposed into {} disk charts", i, parts.size(), t.genus,
+                parts[i].faces.size(), s.charts.size() - before);
     }
+    SWEEP_THROW_UNLESS(!s.charts.empty(), "surface could not be charted: every face is degenerate");
   }
   for (const auto& c : s.charts) {
     log::Debug("surface chart: {} faces, kind {}, {} seams, flattening {}, sigma [{:.4f}, {:.4f}]",

@@ -144,28 +144,47 @@ TEST(Topology, KindsAndCuts) {
   EXPECT_EQ(rep.method, "lscm");
   EXPECT_NEAR(map.area2(), map.area3(), 1e-9 * map.area3());
   // genus 1: a torus
-  TriangleMesh torus;
-  const int a = 12, b = 8;
-  for (int i = 0; i < a; ++i) {
-    for (int j = 0; j < b; ++j) {
-      const double u = 2 * kPi * i / a, v = 2 * kPi * j / b;
-      torus.vertices.emplace_back((1 + 0.3 * std::cos(v)) * std::cos(u), (1 + 0.3 * std::cos(v)) * std::sin(u),
-                                  0.3 * std::sin(v));
+  auto make_torus = [](int a, int b) {
+    TriangleMesh t;
+    for (int i = 0; i < a; ++i) {
+      for (int j = 0; j < b; ++j) {
+        const double u = 2 * kPi * i / a, v = 2 * kPi * j / b;
+        t.vertices.emplace_back((1 + 0.3 * std::cos(v)) * std::cos(u), (1 + 0.3 * std::cos(v)) * std::sin(u),
+                                0.3 * std::sin(v));
+      }
     }
-  }
-  for (int i = 0; i < a; ++i) {
-    for (int j = 0; j < b; ++j) {
-      const int p = i * b + j, q = ((i + 1) % a) * b + j, r = i * b + (j + 1) % b, s = ((i + 1) % a) * b + (j + 1) % b;
-      torus.faces.push_back({p, q, s});
-      torus.faces.push_back({p, s, r});
+    for (int i = 0; i < a; ++i) {
+      for (int j = 0; j < b; ++j) {
+        const int p = i * b + j, q = ((i + 1) % a) * b + j, r = i * b + (j + 1) % b, s = ((i + 1) % a) * b + (j + 1) % b;
+        t.faces.push_back({p, q, s});
+        t.faces.push_back({p, s, r});
+      }
     }
-  }
+    return t;
+  };
+  const TriangleMesh torus = make_torus(12, 8);
   try {
     CutToDisk(torus);
     ADD_FAILURE() << "torus accepted";
   } catch (const sweep::Error& e) {
     EXPECT_NE(std::string(e.what()).find("genus 1"), std::string::npos) << e.what();
   }
+  // ... but the surface model decomposes it (fine enough to have no feature edges at 40
+  // degrees: one part of genus 1) into disk charts that hold every face.
+  const TriangleMesh fine = make_torus(64, 24);
+  const PreparedSurface ps = PrepareSurface(fine, SurfaceOptions{});
+  EXPECT_EQ(ps.topology.genus, 1);
+  EXPECT_GE(ps.decomposed_parts, 1);
+  EXPECT_EQ(ps.dropped_area, 0.0);
+  std::size_t faces = 0;
+  for (const auto& c : ps.charts) {
+    const Topology ct = AnalyseTopology(c.map.mesh());
+    EXPECT_EQ(ct.genus, 0);
+    EXPECT_EQ(ct.components, 1);
+    EXPECT_GE(ct.boundary_loops, 1);
+    faces += c.map.mesh().faces.size();
+  }
+  EXPECT_EQ(faces, fine.faces.size());
 }
 
 TEST(Flatten, CylinderUnrollsExactlyAndPaperShortens) {

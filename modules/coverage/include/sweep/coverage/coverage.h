@@ -107,6 +107,32 @@ struct CoverageReport {
 CoverageReport MeasureCoverage(const geometry::TriangleMesh& surface, const std::vector<Vec3>& path,
                                const MeasureOptions& options);
 
+/// The measure on a set of input points (a selected point cloud, CONTRACTS.md section 5): the
+/// surface is the points, each standing for the area around it.
+struct PointCoverageReport {
+  double coverage = 0;       ///< area-weighted fraction of the points within w/2 of the path
+  double max_gap_m = 0;      ///< largest distance of any point to the path
+  Vec3 worst_point = Vec3::Zero();
+  double area_m2 = 0;        ///< sum of the points' area weights
+  double spacing_m = 0;      ///< median nearest-neighbour spacing of the points
+  int points = 0;
+  int uncovered_points = 0;
+  std::vector<Vec3> uncovered;  ///< up to keep_uncovered uncovered points
+};
+
+/// Area each point stands for: pi R^2 / (points within R of it, itself included), with R twice
+/// the median nearest-neighbour spacing (a uniform grid makes it local; the spacing is
+/// estimated on up to 2000 points). Points at the selection's border (within R of it) are
+/// weighted up to twice, a band of width R. Throws sweep::Error for fewer than 3 points or
+/// non-finite coordinates.
+std::vector<double> PointAreaWeights(const std::vector<Vec3>& points, double* spacing_m = nullptr);
+
+/// Coverage of `points` by the polyline `path`: a point is covered within w/2 (+ 1 nm) of it. Throws
+/// sweep::Error for an empty path, fewer than 3 points or invalid options (only width_m and
+/// keep_uncovered of `options` are used).
+PointCoverageReport MeasurePointCoverage(const std::vector<Vec3>& points, const std::vector<Vec3>& path,
+                                         const MeasureOptions& options);
+
 /// The paper's measure (sec. III-A): between each pair of adjacent contours a triangle strip
 /// is built; per triangle the sensor covers a trapezium of height min(w/2, h) at the base and
 /// a triangle of height min(w/2, h - that) at the apex. Returns covered / strip area (1 if no pairs).

@@ -62,6 +62,10 @@ struct CoveragePath {
   double max_stretch = 1, min_stretch = 1;  ///< extreme singular values of the flattening's d p3 / d uv
   int cells = 0, lanes = 0, samples = 0;
   int charts = 1;               ///< flattened charts the surface was split into
+  // Judged on input points (a point cloud or a stored selection): -1 when judged on a mesh.
+  double model_fraction = -1;   ///< fraction of the input points within w/4 of the planner's mesh
+  double mesh_coverage = -1;    ///< the footprint measure on the planner's mesh, for comparison
+  int input_points = 0, uncovered_points = 0;
 };
 
 /// What PlanCoverage saw and built, for pictures and tests.
@@ -81,7 +85,15 @@ CoveragePath PlanCoverage(const geometry::TriangleMesh& mesh, const std::string&
 /// Coverage path of a planar polygon with holes (validated: see geometry::ValidatePolygon3).
 CoveragePath PlanCoverage(const geometry::Polygon3& polygon, const std::string& name, const CoverageOptions& options,
                           CoverageDiagnostics* diagnostics = nullptr);
-/// Coverage path of a selected point cloud (meshed first: surface::MeshPointCloud).
+/// Coverage path of `mesh`, a model built from `points`, judged on the points (CONTRACTS.md
+/// section 5): `coverage` and `max_gap` are over the input points (area-weighted), and
+/// `model_fraction` says how much of them the planner's mesh (cleaned, largest component)
+/// represents. Throws sweep::Error like PlanCoverage, and for fewer than 3 points.
+CoveragePath PlanCoverageOfPoints(const geometry::TriangleMesh& mesh, const geometry::PointCloud& points,
+                                  const std::string& name, const CoverageOptions& options,
+                                  CoverageDiagnostics* diagnostics = nullptr);
+/// Coverage path of a selected point cloud (meshed first: surface::MeshPointCloud), judged on
+/// the points (PlanCoverageOfPoints).
 CoveragePath PlanCoverageFromCloud(const geometry::PointCloud& cloud, const std::string& name,
                                    const CoverageOptions& options, CoverageDiagnostics* diagnostics = nullptr);
 /// Dispatch on the file: .obj/.stl/.ply with faces -> mesh, .pcd/.ply without faces -> cloud,

@@ -140,6 +140,10 @@ struct SurfaceOptions {
   /// `feature_angle_rad` and every chart is cut and flattened on its own.
   double feature_angle_rad = 0.6981317007977318;  ///< 40 degrees
   double max_stretch = 1.25;
+  /// A part that is no disk (handles, tunnels, a failed cut or flattening) is decomposed into
+  /// regions whose smoothed normals stay within this cone of the region's mean normal, each
+  /// split further until it is a disk (always possible: a triangle is one).
+  double cone_rad = 1.0471975511965976;  ///< 60 degrees
   std::vector<std::string> Validate() const;
 };
 
@@ -158,10 +162,13 @@ struct PreparedSurface {
   CleanReport clean;
   std::string orientation_rule;
   bool split = false;      ///< true when the surface was split at feature edges
+  int decomposed_parts = 0;  ///< parts that were no disk and were decomposed into disk charts
+  double dropped_area = 0;   ///< area of degenerate faces no chart holds (m^2)
 };
 
 /// Clean (keeping the largest component), orient, split into charts when needed, cut and
-/// flatten. Throws sweep::Error for invalid options or meshes (see CleanMesh, CutToDisk).
+/// flatten; any topology ends in disk charts (handles are cut between charts). Throws
+/// sweep::Error for invalid options, non-manifold or empty meshes.
 PreparedSurface PrepareSurface(const TriangleMesh& mesh, const SurfaceOptions& options);
 
 }  // namespace sweep::surface
