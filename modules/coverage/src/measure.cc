@@ -117,7 +117,7 @@ class SegmentGrid {
 // rings grow until the nearest segment is certain. `arcs` (optional) collects the arc
 // positions of the segments within r.
 double PathDistance(const SegmentGrid& grid, const std::vector<Vec3>& poly, const Vec3& p, double r,
-                    std::vector<double>* arcs) {
+                    std::vector<double>* arcs, int max_ring = std::numeric_limits<int>::max()) {
   const Eigen::Vector3i c = grid.Cell(p);
   double dmin = std::numeric_limits<double>::infinity();
   if (arcs) arcs->clear();
@@ -128,7 +128,7 @@ double PathDistance(const SegmentGrid& grid, const std::vector<Vec3>& poly, cons
   };
   for (int ring = 0; ring <= 1; ++ring) grid.Ring(c, ring, visit);
   if (dmin > r) {
-    for (int ring = 2; ring <= grid.MaxRing(); ++ring) {
+    for (int ring = 2; ring <= std::min(grid.MaxRing(), max_ring); ++ring) {
       if (dmin <= (ring - 1) * grid.cell()) break;
       grid.Ring(c, ring, visit);
     }
@@ -284,11 +284,15 @@ PointCoverageReport MeasurePointCoverage(const std::vector<Vec3>& points, const 
   for (const auto& p : poly) box.extend(p);
   const double r = 0.5 * o.width_m;
   SegmentGrid grid(poly, box, r);
+  // Points far from the path (a selection the path misses in part) are measured on a coarse
+  // grid (cells 16 w): a ring search on the fine one would visit O(distance^3 / w^3) cells.
+  SegmentGrid coarse(poly, box, 16 * o.width_m);
   double covered = 0;
   rep.points = static_cast<int>(points.size());
   for (std::size_t i = 0; i < points.size(); ++i) {
     rep.area_m2 += w[i];
-    const double d = PathDistance(grid, poly, points[i], r, nullptr);
+    double d = PathDistance(grid, poly, points[i], r, nullptr, 4);
+    if (d > 3 * grid.cell()) d = std::min(d, PathDistance(coarse, poly, points[i], r, nullptr));
     if (d <= r + 1e-9) {  // a point of a regular grid often lies exactly w/2 from a lane
       covered += w[i];
     } else {

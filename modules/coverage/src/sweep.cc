@@ -606,6 +606,10 @@ SweepPlan PlanSweep(const SurfaceMap& map, const SweepOptions& o) {
   for (const auto& s : map.stretch()) {
     if (std::isfinite(s.sigma_max)) sigma_max = std::max(sigma_max, s.sigma_max);
   }
+  // The stretch sets the resolution of lane extraction and routing (w / 8 and w / 20 in 3D);
+  // a sliver of a noisy scan chart can be stretched 1e4 times, which would make both
+  // unbounded: capped at 20 (the final path is resampled to its step in 3D anyway).
+  sigma_max = std::min(sigma_max, 20.0);
   const double s3 = o.width_m * (1 - o.overlap) * (1 - o.spacing_safety);
   const Router router(poly, o.width_m / 20 / std::max(sigma_max, 1e-9), 1e-4 * o.width_m);
 

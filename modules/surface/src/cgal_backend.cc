@@ -1,6 +1,7 @@
 // The only file of the project that includes CGAL (slow headers): LSCM parameterisation and
-// the 2D Delaunay triangulation.
+// the 2D Delaunay triangulation and the advancing-front surface reconstruction.
 
+#include <CGAL/Advancing_front_surface_reconstruction.h>
 #include <CGAL/Delaunay_triangulation_2.h>
 #include <CGAL/Polygon_mesh_processing/measure.h>
 #include <CGAL/Simple_cartesian.h>
@@ -72,6 +73,19 @@ std::vector<std::array<int, 3>> Delaunay2(const std::vector<geometry::Vec2>& poi
   for (auto f = dt.finite_faces_begin(); f != dt.finite_faces_end(); ++f) {
     out.push_back({f->vertex(0)->info(), f->vertex(1)->info(), f->vertex(2)->info()});
   }
+  return out;
+}
+
+std::vector<std::array<int, 3>> AdvancingFront(const std::vector<geometry::Vec3>& points) {
+  using K = CGAL::Exact_predicates_inexact_constructions_kernel;
+  std::vector<K::Point_3> pts;
+  pts.reserve(points.size());
+  for (const auto& p : points) pts.emplace_back(p.x(), p.y(), p.z());
+  std::vector<std::array<std::size_t, 3>> facets;
+  CGAL::advancing_front_surface_reconstruction(pts.begin(), pts.end(), std::back_inserter(facets));
+  std::vector<std::array<int, 3>> out;
+  out.reserve(facets.size());
+  for (const auto& f : facets) out.push_back({static_cast<int>(f[0]), static_cast<int>(f[1]), static_cast<int>(f[2])});
   return out;
 }
 

@@ -688,7 +688,25 @@ std::optional<Chart> TryChart(const TriangleMesh& mesh, const FlattenOptions& op
   const Topology t = AnalyseTopology(mesh);
   if (t.non_manifold_edges != 0 || t.components != 1 || t.genus != 0 || t.boundary_loops < 1) return std::nullopt;
   try {
-    return MakeChart(mesh, options);
+    Chart c = MakeChart(mesh, options);
+    // Bounded distortion: a chart whose flattening stretches more than 3x on over 5 % of its
+    // area (LSCM of a folded scan piece) would space its lanes badly; split it further.
+    double bad = 0, total = 0;
+    const auto& cm = c.map.mesh();
+    for (std::size_t f = 0; f < cm.faces.size(); ++f) {
+      const auto& t = cm.faces[f];
+      const double a = 0.5 * (cm.vertices[t[1]] - cm.vertices[t[0]]).cross(cm.vertices[t[2]] - cm.vertices[t[0]]).norm();
+      const auto& st = c.map.stretch()[f];
+      total += a;
+      if (!(st.sigma_max <= 3 && st.sigma_min >= 1.0 / 3)) bad += a;
+    }
+    // (Small charts are kept however stretched: halving them again only adds transitions.)
+    if (mesh.faces.size() > 256 && bad > 0.05 * total) {
+      log::Debug("chart of {} faces stretched [{:.3g}, {:.3g}] by its flattening; splitting it", mesh.faces.size(),
+                 c.flatten.sigma_min, c.flatten.sigma_max);
+      return std::nullopt;
+    }
+    return c;
   } catch (const Error& e) {
     log::Debug("chart of {} faces not flattened ({}); splitting it", mesh.faces.size(), e.what());
     return std::nullopt;
@@ -713,8 +731,8 @@ double DecomposeIntoDisks(const TriangleMesh& part, const FlattenOptions& option
     area[f] = 0.5 * c.norm();
     n[f] = c;  // area-weighted
   }
-  // Two rounds of averaging over edge neighbours: scan noise below a few triangles is ignored.
-  for (int round = 0; round < 2; ++round) {
+  // Four rounds of averaging over edge neighbours: scan noise below a few triangles is ignored.
+  for (int round = 0; round < 4; ++round) {
     std::vector<Vec3> next = n;
     for (int f = 0; f < nf; ++f) {
       for (int g : nb[f]) next[f] += n[g];
@@ -723,28 +741,121 @@ double DecomposeIntoDisks(const TriangleMesh& part, const FlattenOptions& option
   }
   for (auto& v : n) v = v.norm() > 0 ? Vec3(v.normalized()) : Vec3::UnitZ();
   const double cos_cone = std::cos(cone_rad);
+  // Region growing that keeps every region a topological disk: a face joins when its smoothed
+  // normal is within the cone of the region's mean and it shares one edge with the region
+  // (its third vertex new to the region) or two (filling a notch); a face whose third vertex
+  // is already in the region would close a handle or a hole and waits for another region.
   std::vector<int> region(nf, -1);
+  std::vector<int> vertex_region(part.vertices.size(), -1);
   std::vector<int> by_area(nf);
   std::iota(by_area.begin(), by_area.end(), 0);
   std::stable_sort(by_area.begin(), by_area.end(), [&](int a, int b) { return area[a] > area[b]; });
   std::vector<std::vector<int>> regions;
+  auto shared_edges = [&](int g, int id) {
+    int k = 0;
+    for (int h : nb[g]) k += region[h] == id;
+    return k;
+  };
   for (int seed : by_area) {
     if (region[seed] >= 0) continue;
     const int id = static_cast<int>(regions.size());
     regions.emplace_back();
-    Vec3 sum = area[seed] * n[seed];
-    std::vector<int> queue{seed};
-    region[seed] = id;
-    for (std::size_t i = 0; i < queue.size(); ++i) {
-      const int f = queue[i];
+    Vec3 sum = Vec3::Zero();
+    auto add = [&](int f) {
+      region[f] = id;
       regions[id].push_back(f);
-      for (int g : nb[f]) {
-        if (region[g] >= 0 || n[g].dot(sum.normalized()) < cos_cone) continue;
-        region[g] = id;
-        sum += area[g] * n[g];
-        queue.push_back(g);
+      sum += area[f] * n[f];
+      for (int v : part.faces[f]) vertex_region[v] = id;
+    };
+    add(seed);
+    std::vector<int> queue(nb[seed].begin(), nb[seed].end());
+    for (std::size_t i = 0; i < queue.size(); ++i) {
+      const int g = queue[i];
+      if (region[g] >= 0 || n[g].dot(sum.normalized()) < cos_cone) continue;
+      const int k = shared_edges(g, id);
+      if (k == 0) continue;
+      if (k == 1) {
+        int outside = 0;
+        for (int v : part.faces[g]) outside += vertex_region[v] != id;
+        if (outside != 1) continue;  // would pinch the boundary: a handle or a hole
+      }
+      add(g);
+      for (int h : nb[g]) {
+        if (region[h] < 0) queue.push_back(h);
       }
     }
+  }
+  // Scan noise leaves many small regions: each region below 2 % of the part's area joins a
+  // neighbour (most shared edges first) when the union is still a disk (one boundary loop,
+  // genus 0), smallest first, so that charts stay few and compact.
+  {
+    const int nr = static_cast<int>(regions.size());
+    double total = 0;
+    std::vector<double> ra(nr, 0);
+    for (int f = 0; f < nf; ++f) {
+      ra[region[f]] += area[f];
+      total += area[f];
+    }
+    std::vector<int> order(nr);
+    std::iota(order.begin(), order.end(), 0);
+    std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return ra[a] < ra[b]; });
+    std::vector<int> owner(nr);
+    std::iota(owner.begin(), owner.end(), 0);
+    auto find = [&](int x) {
+      while (owner[x] != x) x = owner[x] = owner[owner[x]];
+      return x;
+    };
+    std::vector<std::vector<int>> vertex_faces(part.vertices.size());
+    for (int f = 0; f < nf; ++f) {
+      for (int v : part.faces[f]) vertex_faces[v].push_back(f);
+    }
+    const double min_area = 0.02 * total;
+    int merges = 0;
+    for (int r : order) {
+      if (find(r) != r || ra[r] >= min_area || regions[r].empty()) continue;
+      std::unordered_map<int, int> shared;
+      for (int f : regions[r]) {
+        for (int g : nb[f]) {
+          const int o = find(region[g]);
+          if (o != r) ++shared[o];
+        }
+      }
+      std::vector<std::pair<int, int>> cands(shared.begin(), shared.end());
+      std::sort(cands.begin(), cands.end(), [](const auto& a, const auto& b) {
+        return a.second != b.second ? a.second > b.second : a.first < b.first;
+      });
+      // Two disks glued along their common boundary make a disk iff it is one path: then
+      // (shared vertices) - (shared edges) = 1 (Euler characteristic 1 + 1 - 1).
+      std::vector<int> verts;
+      for (int f : regions[r]) verts.insert(verts.end(), part.faces[f].begin(), part.faces[f].end());
+      std::sort(verts.begin(), verts.end());
+      verts.erase(std::unique(verts.begin(), verts.end()), verts.end());
+      for (const auto& [o, k] : cands) {
+        int shared_vertices = 0;
+        for (int v : verts) {
+          for (int f : vertex_faces[v]) {
+            if (region[f] == o) {
+              ++shared_vertices;
+              break;
+            }
+          }
+        }
+        if (shared_vertices - k != 1) continue;
+        for (int f : regions[r]) region[f] = o;
+        regions[o].insert(regions[o].end(), regions[r].begin(), regions[r].end());
+        regions[r].clear();
+        owner[r] = o;
+        ra[o] += ra[r];
+        ++merges;
+        break;
+      }
+    }
+    std::vector<std::vector<int>> kept;
+    for (auto& rg : regions) {
+      if (!rg.empty()) kept.push_back(std::move(rg));
+    }
+    log::Debug("disk regions: {} grown, {} merges, {} kept", nr, merges, kept.size());
+    regions = std::move(kept);
   }
   SubMeshBuilder sub(part);
   std::vector<char> in(nf, 0);
@@ -842,22 +953,46 @@ PreparedSurface PrepareSurface(const TriangleMesh& mesh, const SurfaceOptions& o
                      s.topology.non_manifold_edges);
   const bool open = s.topology.kind == "disk" || s.topology.kind == "tube";
   if (open) {
-    Chart whole = MakeChart(s.surface, options.flatten);
-    // The paper's flattening is kept as it is (for comparison), however distorted.
-    if (options.flatten.method == "paper" || LowDistortion(whole, options.max_stretch)) {
-      s.charts.push_back(std::move(whole));
+    try {
+      Chart whole = MakeChart(s.surface, options.flatten);
+      // The paper's flattening is kept as it is (for comparison), however distorted.
+      if (options.flatten.method == "paper" || LowDistortion(whole, options.max_stretch)) {
+        s.charts.push_back(std::move(whole));
+      }
+    } catch (const Error& e) {  // e.g. a scanned tube whose seams leave a handle
+      log::Debug("surface not flattened whole ({}); splitting it", e.what());
     }
   }
   if (s.charts.empty()) {
     s.split = true;
-    const auto parts = SplitAtFeatureEdges(s.surface, options.feature_angle_rad);
+    auto parts = SplitAtFeatureEdges(s.surface, options.feature_angle_rad);
+    // Scan noise makes speckle of the feature-edge split (thousands of charts of a few
+    // triangles, each its own little path): then the whole surface is decomposed on smoothed
+    // normals instead.
+    if (parts.size() > 20) {
+      double total = 0, top = 0;
+      for (std::size_t i = 0; i < parts.size(); ++i) {
+        const double a = geometry::MeshArea(parts[i]);
+        total += a;
+        if (i < 20) top += a;  // parts are sorted by decreasing area
+      }
+      if (top < 0.9 * total) {
+        log::Info("feature-edge split gives {} charts, the largest 20 hold {:.0f} % of the area: decomposing the "
+                  "surface on smoothed normals instead",
+                  parts.size(), 100 * top / total);
+        parts.assign(1, s.surface);
+        parts[0].vertex_normals = geometry::ComputeVertexNormals(parts[0]);
+        s.speckled = true;
+      }
+    }
     for (std::size_t i = 0; i < parts.size(); ++i) {
       const Topology t = AnalyseTopology(parts[i]);
       // A genus-0 part is cut and flattened whole (a closed one along a seam); a part with
       // handles, or one whose cut or flattening fails, is decomposed into disk charts.
       std::optional<Chart> whole;
-      if (t.genus == 0 && t.non_manifold_edges == 0) {
-        try {
+      if (t.genus == 0 && t.non_manifold_edges == 0 && !s.speckled) whole = TryChart(parts[i], options.flatten);
+      if (!whole && t.genus == 0 && t.non_manifold_edges == 0 && t.boundary_loops == 0 && !s.speckled) {
+        try {  // a closed genus-0 part: cut along a seam (TryChart takes open parts only)
           whole = MakeChart(parts[i], options.flatten);
         } catch (const Error& e) {
           log::Debug("chart {} of {} not flattened whole ({}); decomposing it", i, parts.size(), e.what());

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <numeric>
 #include <random>
 #include <unordered_map>
 
@@ -63,6 +64,30 @@ class PointGrid {
   double cell_;
   std::unordered_map<std::uint64_t, std::vector<int>> grid_;
 };
+
+// Fraction of the n points that are vertices of the largest face-connected piece of `m`.
+double LargestPieceFraction(const TriangleMesh& m, int n) {
+  if (m.faces.empty() || n <= 0) return 0;
+  std::vector<int> parent(m.vertices.size());
+  std::iota(parent.begin(), parent.end(), 0);
+  auto find = [&](int x) {
+    while (parent[x] != x) x = parent[x] = parent[parent[x]];
+    return x;
+  };
+  std::vector<char> used(m.vertices.size(), 0);
+  for (const auto& f : m.faces) {
+    for (int k = 0; k < 3; ++k) {
+      used[f[k]] = 1;
+      parent[find(f[k])] = find(f[(k + 1) % 3]);
+    }
+  }
+  std::unordered_map<int, int> size;
+  int best = 0;
+  for (std::size_t v = 0; v < m.vertices.size(); ++v) {
+    if (used[v]) best = std::max(best, ++size[find(static_cast<int>(v))]);
+  }
+  return static_cast<double>(best) / n;
+}
 
 double Median(std::vector<double> v) {
   if (v.empty()) return 0;
@@ -405,6 +430,37 @@ TriangleMesh MeshPointCloud(const PointCloud& cloud, const MeshingOptions& optio
     mesh.faces.push_back(f);
   }
   if (model == "height-field") {
+    // An object that is no height field (seen from several sides) folds over its plane: the
+    // culled Delaunay mesh falls apart and its largest piece, the one the planner keeps, holds
+    // only part of the points. Then the points are reconstructed in 3D (advancing front) and
+    // the mesh whose largest piece holds more of them is kept.
+    const double held = LargestPieceFraction(mesh, n);
+    if (held < 0.9) {
+      TriangleMesh af;
+      af.vertices = P;
+      for (const auto& t : AdvancingFront(P)) {
+        bool ok = true;
+        for (int k = 0; k < 3 && ok; ++k) ok = (P[t[k]] - P[t[(k + 1) % 3]]).norm() <= max_edge;
+        if (ok) af.faces.push_back(t);
+      }
+      const double af_held = LargestPieceFraction(af, n);
+      log::Info("height field holds {:.1f} % of the {} points in one piece; advancing front {:.1f} %", 100 * held, n,
+                100 * af_held);
+      if (af_held > held) {
+        // Orientation: consistent per piece; towards the normals (or the PCA hint) on the whole.
+        double agree = 0;
+        for (const auto& f : af.faces) {
+          const Vec3 fn = (P[f[1]] - P[f[0]]).cross(P[f[2]] - P[f[0]]);
+          agree += fn.dot(has_normals ? Vec3(cloud.normals[f[0]] + cloud.normals[f[1]] + cloud.normals[f[2]])
+                                      : Vec3(outward_hint));
+        }
+        if (agree < 0) {
+          for (auto& f : af.faces) std::swap(f[1], f[2]);
+        }
+        if (model_out) *model_out = "advancing-front";
+        return af;
+      }
+    }
     // The Delaunay of real scan points often leaves handles, bow-ties or pieces that no chart
     // cutter takes: then the grid route, which gives one manifold disk (with holes).
     // Judged as the coverage planner will see it: prepared into disk charts (cleaned, split,

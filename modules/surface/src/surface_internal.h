@@ -24,4 +24,9 @@ bool LscmParameterize(const geometry::TriangleMesh& disk, std::vector<geometry::
 /// Delaunay triangulation of 2D points (CGAL::Delaunay_triangulation_2), counter-clockwise.
 std::vector<std::array<int, 3>> Delaunay2(const std::vector<geometry::Vec2>& points);
 
+/// Advancing-front surface reconstruction of 3D points (CGAL, Cohen-Steiner and Da, "A greedy
+/// Delaunay-based surface reconstruction algorithm", 2004): an orientable manifold with
+/// boundary through the points, faces consistently oriented. Indices into `points`.
+std::vector<std::array<int, 3>> AdvancingFront(const std::vector<geometry::Vec3>& points);
+
 }  // namespace sweep::surface

@@ -95,7 +95,10 @@ struct MeshingOptions {
 /// algebraic Kasa fit) for pipes, cut at the largest angular gap; otherwise the best plane as a
 /// height field. The parameter points are Delaunay-triangulated and triangles with edges longer
 /// than `max_edge_factor` x the median nearest-neighbour spacing (in 2D or 3D) are culled.
-/// `model` (optional) gets "plane", "cylinder" or "height-field". Throws sweep::Error
+/// A height field whose culled mesh keeps less than 90 % of the points in its largest piece (an
+/// object seen from several sides) is reconstructed in 3D by CGAL's advancing front instead
+/// when that keeps more. `model` (optional) gets "plane", "cylinder", "height-field" or
+/// "advancing-front". Throws sweep::Error
 /// (kInvalidArgument) for fewer than 3 points or a cloud too sparse to mesh.
 TriangleMesh MeshPointCloud(const PointCloud& cloud, const MeshingOptions& options, std::string* model = nullptr);
 
@@ -163,6 +166,7 @@ struct PreparedSurface {
   std::string orientation_rule;
   bool split = false;      ///< true when the surface was split at feature edges
   int decomposed_parts = 0;  ///< parts that were no disk and were decomposed into disk charts
+  bool speckled = false;   ///< the feature-edge split was speckle (scan noise): decomposed whole
   double dropped_area = 0;   ///< area of degenerate faces no chart holds (m^2)
 };
 
