@@ -11,7 +11,7 @@ if(TARGET sweepd AND TARGET sweep-plan AND TARGET sweepctl)
   sweep_add_test(NAME pipeline_integration_test
     SOURCES pipeline_integration_test.cc
     LIBS sweep::core nlohmann_json::nlohmann_json
-    LABELS integration TIMEOUT 600)
+    LABELS integration TIMEOUT 1200)
   add_dependencies(pipeline_integration_test sweepd sweepctl sweep-plan sweep-bridge)
 endif()
 

@@ -29,10 +29,10 @@ class PipelineTest : public ::testing::Test {
                   dir_ + "/sweepd.log");
   }
   /// Runs sweepctl --json ARGS; returns the exit code, `out` the parsed JSON when rc == 0.
-  int Ctl(const std::string& args, json* out, std::string* err = nullptr) {
+  int Ctl(const std::string& args, json* out, std::string* err = nullptr, int timeout_s = 60) {
     std::string text;
-    const int rc = RunCommand(fmt("{} --domain {} --timeout 60 --json {} 2>{}/ctl.err", Bin("sweepctl"),
-                                  domain_, args, dir_), &text);
+    const int rc = RunCommand(fmt("{} --domain {} --timeout {} --json {} 2>{}/ctl.err", Bin("sweepctl"),
+                                  domain_, timeout_s, args, dir_), &text);
     if (err) *err = ReadAll(dir_ + "/ctl.err");
     if (rc == 0 && out) *out = json::parse(text);
     return rc;
@@ -66,28 +66,61 @@ TEST_F(PipelineTest, ScanToTrajectoryThroughTheDaemon) {
   ASSERT_EQ(Ctl("scan upload --rgbd " + dir_ + "/scan", &scene, &err), 0) << err;
   EXPECT_EQ(scene["format"], "sweep.scene.v1");
   const std::string scene_id = scene["scene"];
-  // A wall panel (the second largest plane piece; the largest is the floor) and a pipe (the
-  // second largest object; the largest, the domed tank, does not mesh into a disk yet).
+  // A wall panel (the second largest plane piece; the largest is the floor), a pipe (the
+  // second largest object) and the domed tank (the largest object).
   std::vector<int> objects, planes;
   for (const auto& s : scene["segments"])
     (s["kind"] == "object" ? objects : planes).push_back(s["id"]);
   ASSERT_GE(objects.size(), 2u) << scene.dump();
   ASSERT_GE(planes.size(), 2u) << scene.dump();
 
-  ASSERT_EQ(Ctl(fmt("select --scene {} --segment {} --segment {}", scene_id, planes[1], objects[1]), &sel, &err), 0) << err;
-  ASSERT_EQ(sel["surfaces"].size(), 2u);
-  const std::string s0 = sel["surfaces"][0]["surface"], s1 = sel["surfaces"][1]["surface"];
+  ASSERT_EQ(Ctl(fmt("select --scene {} --segment {} --segment {} --segment {}", scene_id, planes[1], objects[1],
+                    objects[0]),
+                &sel, &err),
+            0)
+      << err;
+  ASSERT_EQ(sel["surfaces"].size(), 3u);
+  const std::string s0 = sel["surfaces"][0]["surface"], s1 = sel["surfaces"][1]["surface"],
+                    tank = sel["surfaces"][2]["surface"];
 
   ASSERT_EQ(Ctl("coverage --surface " + s0 + " --width 0.05", &path, &err), 0) << err;
   EXPECT_EQ(path["format"], "sweep.path.v1");
   EXPECT_EQ(path["surface"], s0);
   EXPECT_GT(path["coverage"].get<double>(), 0.9);
   EXPECT_FALSE(path["waypoints"].empty());
+  // A stored selection is judged on its points (CONTRACTS.md section 5).
+  ASSERT_TRUE(path.contains("model_fraction")) << path.dump().substr(0, 300);
+  EXPECT_GT(path["model_fraction"].get<double>(), 0.9);
+  EXPECT_EQ(path["input_points"], sel["surfaces"][0]["points"]);
 
-  ASSERT_EQ(Ctl("mission --surfaces " + s0 + " " + s1 + " --start 0 0 1", &plan, &err), 0) << err;
+  // The tank: planned and judged on its points; offline (sweep-plan select + coverage on the
+  // saved scene) gives the same document's figures.
+  json tank_path;
+  ASSERT_EQ(Ctl("coverage --surface " + tank + " --width 0.05", &tank_path, &err), 0) << err;
+  EXPECT_GT(tank_path["coverage"].get<double>(), 0.9) << tank_path.dump().substr(0, 400);
+  EXPECT_GT(tank_path["model_fraction"].get<double>(), 0.9);
+  ASSERT_EQ(RunCommand(Bin("sweep-plan") + " reconstruct --rgbd " + dir_ + "/scan --save-scene " + dir_ +
+                       "/scene.bin > /dev/null 2>&1"),
+            0);
+  ASSERT_EQ(RunCommand(fmt("{} select --scene {}/scene.bin --segment {} --out-prefix {}/off- > /dev/null",
+                           Bin("sweep-plan"), dir_, objects[0], dir_)),
+            0);
+  std::string offline_text;
+  ASSERT_EQ(RunCommand(fmt("{} coverage {}/off-segment-{}.ply --width 0.05 2>/dev/null", Bin("sweep-plan"), dir_,
+                           objects[0]),
+                       &offline_text),
+            0);
+  const json offline = json::parse(offline_text);
+  EXPECT_EQ(offline["input_points"], tank_path["input_points"]);
+  EXPECT_NEAR(offline["coverage"].get<double>(), tank_path["coverage"].get<double>(), 1e-9);
+  EXPECT_NEAR(offline["model_fraction"].get<double>(), tank_path["model_fraction"].get<double>(), 1e-9);
+  EXPECT_NEAR(offline["length"].get<double>(), tank_path["length"].get<double>(), 1e-6);
+  EXPECT_EQ(offline["waypoints"].size(), tank_path["waypoints"].size());
+
+  ASSERT_EQ(Ctl("mission --surfaces " + s0 + " " + s1 + " " + tank + " --start 0 0 1", &plan, &err), 0) << err;
   EXPECT_EQ(plan["format"], "sweep.mission_result.v1");
   EXPECT_EQ(plan["status"], "optimal");
-  EXPECT_EQ(plan["sequence"].size(), 2u);
+  EXPECT_EQ(plan["sequence"].size(), 3u);
   const std::string plan_id = plan["plan"];
 
   json plans;
@@ -111,6 +144,47 @@ TEST_F(PipelineTest, ScanToTrajectoryThroughTheDaemon) {
   ASSERT_EQ(Ctl("plans show " + plan_id, &shown, &err), 0) << err;
   EXPECT_EQ(shown["cost"], plan["cost"]);
   ASSERT_EQ(Ctl("coverage --surface " + s1, &path, &err), 0) << err;
+}
+
+TEST_F(PipelineTest, EveryTumSegmentIsPlannedThroughTheDaemon) {
+  // Real sensor data (TUM RGB-D fr1_rpy, ../shared/data): every segment of at least 0.05 m^2
+  // is selected, covered (exit 0, judged on its points) and planned into one mission with the
+  // paths' lengths in the objective.
+  const std::string tum = std::string(SWEEP_SHARED_DATA) + "/tum_fr1_rpy";
+  if (!std::ifstream(tum + "/associations_subset.txt")) GTEST_SKIP() << "shared data not found at " << tum;
+  json scene, sel, plan;
+  std::string err;
+  ASSERT_EQ(Ctl("scan upload --tum " + tum, &scene, &err, 300), 0) << err;
+  std::string segs;
+  int n = 0;
+  for (const auto& s : scene["segments"]) {
+    if (s["area"].get<double>() < 0.05) continue;
+    segs += " --segment " + std::to_string(s["id"].get<int>());
+    ++n;
+  }
+  ASSERT_GE(n, 10) << scene.dump().substr(0, 500);
+  ASSERT_EQ(Ctl("select --scene " + scene["scene"].get<std::string>() + segs, &sel, &err, 300), 0) << err;
+  ASSERT_EQ(static_cast<int>(sel["surfaces"].size()), n);
+  std::string ids;
+  for (const auto& s : sel["surfaces"]) {
+    const std::string id = s["surface"];
+    ids += " " + id;
+    json path;
+    ASSERT_EQ(Ctl("coverage --surface " + id + " --width 0.05", &path, &err, 300), 0) << s.dump() << "\n" << err;
+    const double c = path["coverage"], mf = path["model_fraction"];
+    std::printf("[ %s %s ] %zu points, model %s: coverage %.3f model_fraction %.3f length/(A/w) %.2f charts %d\n",
+                id.c_str(), s["name"].get<std::string>().c_str(), s["points"].get<std::size_t>(),
+                s["model"].get<std::string>().c_str(), c, mf, path["length_ratio"].get<double>(),
+                path["charts"].get<int>());
+    EXPECT_GE(c, 0.0);
+    EXPECT_LE(c, 1.0);
+    EXPECT_GT(mf, 0.0);
+    EXPECT_FALSE(path["waypoints"].empty());
+  }
+  // 21 scan surfaces take minutes to plan their path variants: a time limit to match.
+  ASSERT_EQ(Ctl("mission --surfaces" + ids + " --objective total --width 0.05 --time-limit 540", &plan, &err, 600), 0)
+      << err;
+  EXPECT_EQ(static_cast<int>(plan["sequence"].size()), n);
 }
 
 TEST_F(PipelineTest, OrganisedCloudWithNaNPixelsUploadsAndCountsThem) {

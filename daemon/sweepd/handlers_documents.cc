@@ -24,7 +24,7 @@ const bool kDocuments = RegisterHandlers([](Daemon& d, transport::ServiceHost& h
     }
     const bool known = std::any_of(std::begin(store::kKinds), std::end(store::kKinds),
                                    [&](const char* k) { return a.kind == k; });
-    SWEEP_THROW_UNLESS(known, "unknown item kind '{}' (scan, scene, surface, plan, trajectory, execution)",
+    SWEEP_THROW_UNLESS(known, "unknown item kind '{}' (scan, scene, surface, surface_points, plan, trajectory, execution)",
                        a.kind);
     const auto item = d.store->Get(a.kind, a.id);
     if (!item) SWEEP_THROW(Status::kNotFound, "no {} '{}' in the store", a.kind, a.id);

@@ -64,8 +64,14 @@ std::string ReadBlob(const Daemon& d, const std::string& kind, const std::string
   return std::string(std::istreambuf_iterator<char>(in), {});
 }
 
+std::optional<geometry::PointCloud> LoadSurfacePoints(const Daemon& d, const std::string& id);
+
+/// The planner's mesh of a stored surface: re-meshed from its stored points when it has them
+/// (the same computation as `sweep-plan coverage` of the saved selection, bit for bit; the
+/// stored mesh file, written with float normals, is for viewers), else the stored mesh.
 geometry::TriangleMesh LoadSurfaceMesh(const Daemon& d, const std::string& id) {
   Need(d, "surface", id);
+  if (auto points = LoadSurfacePoints(d, id)) return surface::MeshPointCloud(*points, surface::MeshingOptions{});
   Scratch s(d);
   const std::string ply = s.path() + "/surface.ply";
   fs::copy_file(d.store->BlobPath("surface", id), ply);

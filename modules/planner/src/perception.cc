@@ -369,8 +369,13 @@ std::vector<SelectedSurface> SelectSurfaces(const Scene& scene, const std::vecto
   perception::SelectOptions opt;
   opt.merge = merge;
   std::vector<SelectedSurface> out;
-  for (perception::Selection& s : perception::Select(scene.cloud, scene.labels, segs, segment_ids, boxes, opt))
+  for (perception::Selection& s : perception::Select(scene.cloud, scene.labels, segs, segment_ids, boxes, opt)) {
+    // At the precision a selection is stored in (float PLY, sweepd's store and `select
+    // --out-prefix`): what sweepd meshes is what an offline run meshes from the saved file.
+    for (auto& p : s.points.points) p = p.cast<float>().cast<double>();
+    for (auto& n : s.points.normals) n = n.cast<float>().cast<double>();
     out.push_back({s.name, std::move(s.points), s.area_m2});
+  }
   return out;
 }
 

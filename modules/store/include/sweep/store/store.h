@@ -21,7 +21,7 @@ struct Item {
   std::uint64_t blob_bytes = 0;
 };
 
-inline constexpr const char* kKinds[] = {"scan", "scene", "surface", "plan", "trajectory",
+inline constexpr const char* kKinds[] = {"scan", "scene", "surface", "surface_points", "plan", "trajectory",
                                          "execution"};
 
 class Store {
