@@ -2,11 +2,14 @@
 // the project's footprint measure (area-uniform samples within w/2 of the path on the true 3D
 // surface) and with the paper's contour-triangle measure, on flat / cylinder / pipe with a
 // valve hole / hedge (a box, all sides) / doubly curved patch; the paper's Fig. 5 (coverage vs
-// sensor width, flat); a 50k-triangle patch for time. Anchors: paper 99.6 % flat, 96.0 % cylinder.
+// sensor width, flat); a 50k-triangle patch for time; and surfaces it was not tuned on (cone
+// frustum, half cylinder with a hole, torus elbow, closed torus, noisy torus, noisy capped
+// cylinder). Anchors: paper 99.6 % flat, 96.0 % cylinder.
 // Usage: coverage_bench [OUT.json]
 
 #include <chrono>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <fstream>
 #include <string>
@@ -103,6 +106,77 @@ TriangleMesh Dome(int n, double half = 0.25) {  // doubly curved: a square patch
   }, false);
 }
 
+// Surfaces it was not tuned on (issue 12): developable with and without holes, doubly
+// curved, genus 1, and scan-like noise.
+TriangleMesh ConeFrustum() {  // r from 0.25 to 0.10 m over 0.5 m
+  return Grid(96, 30, [](double u, double v) {
+    const double r = 0.25 - 0.15 * v;
+    return Vec3(r * std::cos(2 * kPi * u), r * std::sin(2 * kPi * u), 0.5 * v);
+  }, true);
+}
+TriangleMesh TorusSection() {  // a quarter of a torus R = 0.4, r = 0.12 (a pipe elbow)
+  return Grid(64, 48, [](double u, double v) {
+    const double a = 2 * kPi * u, b = 0.5 * kPi * v;
+    return Vec3((0.4 + 0.12 * std::cos(a)) * std::cos(b), (0.4 + 0.12 * std::cos(a)) * std::sin(b), 0.12 * std::sin(a));
+  }, true);
+}
+TriangleMesh HalfCylinderWithHole() {
+  TriangleMesh t = Grid(64, 40, [](double u, double v) {
+    return Vec3(0.2 * std::cos(kPi * u), 0.2 * std::sin(kPi * u), 0.6 * v);
+  }, false);
+  std::vector<std::array<int, 3>> keep;
+  for (const auto& f : t.faces) {
+    const Vec3 c = (t.vertices[f[0]] + t.vertices[f[1]] + t.vertices[f[2]]) / 3.0;
+    if ((c - Vec3(0, 0.2, 0.3)).norm() > 0.08) keep.push_back(f);
+  }
+  t.faces = keep;
+  return t;
+}
+double Jitter(std::uint64_t& state) {  // deterministic, in [-1, 1]
+  state = state * 6364136223846793005ull + 1442695040888963407ull;
+  return static_cast<double>(state >> 11) / static_cast<double>(1ull << 53) * 2 - 1;
+}
+TriangleMesh ClosedTorus(double noise) {  // R = 0.4, r = 0.12: genus 1
+  TriangleMesh t;
+  const int a = 96, b = 32;
+  std::uint64_t st = 7;
+  for (int i = 0; i < a; ++i) {
+    for (int j = 0; j < b; ++j) {
+      const double u = 2 * kPi * i / a, v = 2 * kPi * j / b, r = 0.12 + noise * Jitter(st);
+      t.vertices.emplace_back((0.4 + r * std::cos(v)) * std::cos(u), (0.4 + r * std::cos(v)) * std::sin(u),
+                              r * std::sin(v));
+    }
+  }
+  for (int i = 0; i < a; ++i) {
+    for (int j = 0; j < b; ++j) {
+      const int p = i * b + j, q = ((i + 1) % a) * b + j, r = i * b + (j + 1) % b, s = ((i + 1) % a) * b + (j + 1) % b;
+      t.faces.push_back({p, q, s});
+      t.faces.push_back({p, s, r});
+    }
+  }
+  return t;
+}
+TriangleMesh NoisyCappedCylinder() {  // closed, r = 0.15, h = 0.5, 2 mm radial noise (TSDF-like)
+  const int n = 96, m = 32;
+  TriangleMesh t = Grid(n, m, [](double u, double v) {
+    return Vec3(0.15 * std::cos(2 * kPi * u), 0.15 * std::sin(2 * kPi * u), 0.5 * v);
+  }, true);
+  std::uint64_t st = 11;
+  for (auto& p : t.vertices) {
+    const double k = 1 + 0.002 / 0.15 * Jitter(st);
+    p.x() *= k;
+    p.y() *= k;
+  }
+  t.vertices.emplace_back(0, 0, 0);
+  t.vertices.emplace_back(0, 0, 0.5);
+  const int c0 = static_cast<int>(t.vertices.size()) - 2, c1 = c0 + 1;
+  for (int i = 0; i < n; ++i) {
+    t.faces.push_back({c0, (i + 1) % n, i});
+    t.faces.push_back({c1, m * n + i, m * n + (i + 1) % n});
+  }
+  return t;
+}
+
 struct Row {
   std::string name, flattening;
   CoveragePath p;
@@ -132,7 +206,13 @@ int main(int argc, char** argv) {
                              {"hedge (box)", Hedge(), "-", 0.995},
                              {"saddle", Saddle(60), "-", 0.98},
                              {"dome", Dome(60), "95.9 (NUC, curved)", 0.98},
-                             {"steep dome", Dome(60, 0.35), "-", 0.98}};
+                             {"steep dome", Dome(60, 0.35), "-", 0.98},
+                             {"cone frustum", ConeFrustum(), "-", 0.995},
+                             {"half cyl+hole", HalfCylinderWithHole(), "-", 0.995},
+                             {"torus elbow", TorusSection(), "-", 0.98},
+                             {"closed torus", ClosedTorus(0), "-", 0.98},
+                             {"noisy torus", ClosedTorus(0.002), "-", 0.98},
+                             {"noisy capped cyl", NoisyCappedCylinder(), "-", 0.98}};
   Json out;
   out["bench"] = "coverage";
   out["width"] = w;

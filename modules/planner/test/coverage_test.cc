@@ -449,6 +449,34 @@ TEST(CoveragePlan, PointCloudOfAPlate) {
   EXPECT_EQ(CoveragePathFromJson(j).model_fraction, cp.model_fraction);
 }
 
+TEST(CoveragePlan, ACloudOfPureNoiseGetsAPlanOrAClearError) {
+  // 3000 points uniform in a 0.3 m cube: no surface at all. Either a plan whose figures say
+  // how little of the points it covers and represents, or a sweep::Error; never a crash or an
+  // empty success.
+  geometry::PointCloud cloud;
+  std::uint64_t st = 99;
+  auto rnd = [&] {
+    st = st * 6364136223846793005ull + 1442695040888963407ull;
+    return static_cast<double>(st >> 11) / static_cast<double>(1ull << 53);
+  };
+  for (int i = 0; i < 3000; ++i) cloud.points.emplace_back(0.3 * rnd(), 0.3 * rnd(), 0.3 * rnd());
+  CoverageOptions o;
+  o.width = 0.05;
+  try {
+    const CoveragePath cp = PlanCoverageFromCloud(cloud, "noise", o);
+    std::printf("[ noise ] coverage %.4f model_fraction %.4f charts %d waypoints %zu\n", cp.coverage,
+                cp.model_fraction, cp.charts, cp.waypoints.size());
+    EXPECT_FALSE(cp.waypoints.empty());
+    EXPECT_GE(cp.coverage, 0.0);
+    EXPECT_LE(cp.coverage, 1.0);
+    EXPECT_GE(cp.model_fraction, 0.0);
+    EXPECT_LE(cp.model_fraction, 1.0);
+  } catch (const sweep::Error& e) {
+    std::printf("[ noise ] refused: %s\n", e.what());
+    EXPECT_FALSE(std::string(e.what()).empty());
+  }
+}
+
 TEST(CoveragePlan, ACloudIsJudgedOnItsPointsNotOnTheMesh) {
   // Two plates of one selection, 0.5 m apart and at an angle: the planner's mesh keeps one
   // piece, so the path covers only the points of that piece. The mesh measure reads 100 %;
