@@ -19,7 +19,7 @@ Json LoadJsonFile(const std::string& path) {
 Json ParseJson(std::string_view text, std::string_view what) {
   try {
     return Json::parse(text.begin(), text.end());
-  } catch (const Json::parse_error& e) {
+  } catch (const Json::exception& e) {  // parse_error, and out_of_range for numbers such as 1e999
     SWEEP_THROW(Status::kInvalidArgument, "{}: not valid JSON: {}", what, e.what());
   }
 }

@@ -453,3 +453,30 @@ TEST(MissionJson, ResultRoundTripAndInstanceRoundTrip) {
 
 }  // namespace
 }  // namespace sweep::planner
+
+namespace sweep::planner {
+namespace {
+
+TEST(MissionInput, HostileJsonIsRefusedWithoutACrash) {
+  // A million nested arrays (a stack overflow in a recursive parser or destructor), a number
+  // that overflows a double, and an inline NaN: each an invalid-argument error naming it.
+  const std::string deep = std::string(1000000, '[') + std::string(1000000, ']');
+  try {
+    MissionInstanceFromJson(ParseJson(deep, "deep"), "");
+    ADD_FAILURE() << "deep nesting accepted";
+  } catch (const sweep::Error& e) {
+    EXPECT_EQ(e.status(), Status::kInvalidArgument);
+    EXPECT_NE(std::string(e.what()).find("must be a JSON object"), std::string::npos) << e.what();
+  }
+  try {
+    ParseJson(R"({"format": "sweep.mission.v1", "start": [0, 0, 1e999], "surfaces": []})", "overflow");
+    ADD_FAILURE() << "1e999 accepted";
+  } catch (const sweep::Error& e) {
+    EXPECT_EQ(e.status(), Status::kInvalidArgument);
+    EXPECT_NE(std::string(e.what()).find("1e999"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(ParseJson(R"({"start": [0, 0, NaN]})", "nan"), sweep::Error);
+}
+
+}  // namespace
+}  // namespace sweep::planner
