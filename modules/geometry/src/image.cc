@@ -84,6 +84,11 @@ RawPng ReadPng(const std::string& path, bool want_depth, const ImageExpect& expe
     if (out.bit_depth == 16)
       problem = fmt::format("colour PNG '{}' must be 8-bit, got 16-bit {}", path, ColorTypeName(out.color_type));
   }
+  // A header may claim up to 2^31 x 2^31 pixels before a single pixel is read: refused above
+  // 64 Mpx (a depth camera frame is 0.3-2 Mpx), before anything is allocated.
+  if (problem.empty() && static_cast<double>(out.width) * out.height > 64.0 * 1024 * 1024)
+    problem = fmt::format("PNG '{}' claims {}x{} pixels, more than the 64 Mpx an RGB-D frame may have", path,
+                          out.width, out.height);
   if (problem.empty() && ((expect.width > 0 && out.width != expect.width) ||
                           (expect.height > 0 && out.height != expect.height)))
     problem = fmt::format("PNG '{}' is {}x{}, expected {}x{}", path, out.width, out.height, expect.width,

@@ -8,6 +8,8 @@
 #include <random>
 
 #include "sweep/core/check.h"
+#include "sweep/core/crc32.h"
+#include "sweep/geometry/image.h"
 #include "sweep/geometry/cloud_io.h"
 #include "sweep/geometry/mesh_io.h"
 #include "sweep/geometry/polygon.h"
@@ -387,6 +389,37 @@ TEST(CloudIo, HeaderClaimsAreCheckedAgainstTheDataBeforeAnythingIsSized) {
   const auto t0 = std::chrono::steady_clock::now();
   EXPECT_EQ(LoadPointCloud(TmpPath("mesh_elements.ply")).size(), 1u);  // a property-less element: nothing to read
   EXPECT_LT(std::chrono::steady_clock::now() - t0, std::chrono::seconds(1));
+}
+
+TEST(ImageIo, PngHeaderClaimingHugeSizeIsRefusedBeforeAllocation) {
+  // A valid PNG signature and IHDR chunk claiming 200000 x 200000 16-bit gray pixels (80 GB),
+  // a few bytes of data and IEND: refused by its claim, not by running out of memory.
+  auto be32 = [](std::string& s, std::uint32_t v) {
+    for (int k = 3; k >= 0; --k) s.push_back(static_cast<char>((v >> (8 * k)) & 0xff));
+  };
+  auto chunk = [&](std::string& out, const std::string& type, const std::string& data) {
+    be32(out, static_cast<std::uint32_t>(data.size()));
+    const std::string td = type + data;
+    out += td;
+    be32(out, sweep::Crc32(td.data(), td.size()));
+  };
+  std::string png = "\x89PNG\r\n\x1a\n";
+  std::string ihdr;
+  be32(ihdr, 200000);
+  be32(ihdr, 200000);
+  ihdr += std::string("\x10\x00\x00\x00\x00", 5);  // 16-bit, gray, deflate, filter 0, no interlace
+  chunk(png, "IHDR", ihdr);
+  chunk(png, "IDAT", std::string("\x78\x9c\x03\x00\x00\x00\x00\x01", 8));  // a few bytes of zlib
+  chunk(png, "IEND", "");
+  const std::string path = ::testing::TempDir() + "/huge.png";
+  std::ofstream(path, std::ios::binary) << png;
+  try {
+    LoadDepthPng(path);
+    ADD_FAILURE() << "huge PNG accepted";
+  } catch (const sweep::Error& e) {
+    EXPECT_EQ(e.status(), Status::kInvalidArgument);
+    EXPECT_NE(std::string(e.what()).find("200000x200000"), std::string::npos) << e.what();
+  }
 }
 
 }  // namespace
