@@ -114,7 +114,7 @@ class Router {
         if (done[w] || w == src) continue;
         const double nd = d + (pts[v] - pts[w]).norm();
         if (nd >= dist[w]) continue;
-        if (!geometry::SegmentInside(poly_, pts[v], pts[w])) continue;
+        if (!Visible(pts, v, w, src)) continue;
         dist[w] = nd;
         prev[w] = v;
         pq.push({nd, w});
@@ -128,8 +128,19 @@ class Router {
   }
 
  private:
+  // Node-node visibility is the same for every route: memoised (0 unknown, 1 yes, 2 no) when
+  // the node count allows an n x n table; a or b (index >= src) are checked every time.
+  bool Visible(const std::vector<Vec2>& pts, int v, int w, int src) const {
+    if (v >= src || w >= src || nodes_.size() > 6000) return geometry::SegmentInside(poly_, pts[v], pts[w]);
+    const std::size_t n = nodes_.size();
+    if (visible_.empty()) visible_.assign(n * n, 0);
+    signed char& c = visible_[static_cast<std::size_t>(std::min(v, w)) * n + static_cast<std::size_t>(std::max(v, w))];
+    if (c == 0) c = geometry::SegmentInside(poly_, pts[v], pts[w]) ? 1 : 2;
+    return c == 1;
+  }
   const Polygon2& poly_;
   std::vector<Vec2> nodes_;
+  mutable std::vector<signed char> visible_;
 };
 
 // Intervals of the horizontal line y = y0 inside the (rotated) polygon, sorted.
