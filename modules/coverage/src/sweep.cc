@@ -134,7 +134,8 @@ class Router {
     if (v >= src || w >= src || nodes_.size() > 6000) return geometry::SegmentInside(poly_, pts[v], pts[w]);
     const std::size_t n = nodes_.size();
     if (visible_.empty()) visible_.assign(n * n, 0);
-    signed char& c = visible_[static_cast<std::size_t>(std::min(v, w)) * n + static_cast<std::size_t>(std::max(v, w))];
+    // Ordered (v, w): SegmentInside is not exactly symmetric at its tolerances.
+    signed char& c = visible_[static_cast<std::size_t>(v) * n + static_cast<std::size_t>(w)];
     if (c == 0) c = geometry::SegmentInside(poly_, pts[v], pts[w]) ? 1 : 2;
     return c == 1;
   }
