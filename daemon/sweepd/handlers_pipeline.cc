@@ -223,7 +223,7 @@ struct Pipeline {
 
   // ---- Coverage of a stored surface ------------------------------------------------------
   transport::Document Coverage(const transport::CoverageArgs& a, transport::CallContext&) {
-    const auto mesh = LoadSurfaceMesh(d, a.surface);
+    Need(d, "surface", a.surface);
     planner::CoverageOptions o;
     o.width = a.width;
     o.overlap = a.overlap;
@@ -231,11 +231,12 @@ struct Pipeline {
     const auto problems = o.Validate();
     SWEEP_THROW_UNLESS(problems.empty(), "coverage options: {}", fmt::join(problems, "; "));
     JobScope job(d, "coverage " + a.surface);
-    // A selection is judged on its points; a surface stored without them (before points were
-    // kept) on its mesh.
+    // A selection is meshed from its points and judged on them, as `sweep-plan coverage` does
+    // with the saved selection; a surface stored without them (before points were kept) is
+    // planned on its stored mesh.
     const auto points = LoadSurfacePoints(d, a.surface);
-    const auto path = points ? planner::PlanCoverageOfPoints(mesh, *points, a.surface, o)
-                             : planner::PlanCoverage(mesh, a.surface, o);
+    const auto path = points ? planner::PlanCoverageFromCloud(*points, a.surface, o)
+                             : planner::PlanCoverage(LoadSurfaceMesh(d, a.surface), a.surface, o);
     Json doc = planner::ToJson(path);
     doc["surface"] = a.surface;
     return {a.surface, doc.dump()};

@@ -799,12 +799,6 @@ double DecomposeIntoDisks(const TriangleMesh& part, const FlattenOptions& option
     std::vector<int> order(nr);
     std::iota(order.begin(), order.end(), 0);
     std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return ra[a] < ra[b]; });
-    std::vector<int> owner(nr);
-    std::iota(owner.begin(), owner.end(), 0);
-    auto find = [&](int x) {
-      while (owner[x] != x) x = owner[x] = owner[owner[x]];
-      return x;
-    };
     std::vector<std::vector<int>> vertex_faces(part.vertices.size());
     for (int f = 0; f < nf; ++f) {
       for (int v : part.faces[f]) vertex_faces[v].push_back(f);
@@ -812,11 +806,12 @@ double DecomposeIntoDisks(const TriangleMesh& part, const FlattenOptions& option
     const double min_area = 0.02 * total;
     int merges = 0;
     for (int r : order) {
-      if (find(r) != r || ra[r] >= min_area || regions[r].empty()) continue;
+      // region[] always names a live region: a merge relabels the merged faces.
+      if (ra[r] >= min_area || regions[r].empty()) continue;
       std::unordered_map<int, int> shared;
       for (int f : regions[r]) {
         for (int g : nb[f]) {
-          const int o = find(region[g]);
+          const int o = region[g];
           if (o != r) ++shared[o];
         }
       }
@@ -844,7 +839,6 @@ double DecomposeIntoDisks(const TriangleMesh& part, const FlattenOptions& option
         for (int f : regions[r]) region[f] = o;
         regions[o].insert(regions[o].end(), regions[r].begin(), regions[r].end());
         regions[r].clear();
-        owner[r] = o;
         ra[o] += ra[r];
         ++merges;
         break;
