@@ -6,6 +6,7 @@
 #include <cmath>
 
 #include "sweep/core/check.h"
+#include "sweep/motion/clearance.h"
 
 namespace sweep::motion {
 
@@ -59,6 +60,14 @@ void IkSolver::ResidualAndJacobian(const ToolTarget& target, const double* q,
   }
 }
 
+void IkSolver::SetClearance(const SceneClearance* clearance, double margin) {
+  SWEEP_THROW_UNLESS(margin >= 0 && std::isfinite(margin), "clearance margin must be >= 0, got {}", margin);
+  SWEEP_THROW_UNLESS(clearance == nullptr || &clearance->model() == &model_,
+                     "the clearance model belongs to another robot model");
+  clearance_ = clearance;
+  margin_ = margin;
+}
+
 IkResult IkSolver::Evaluate(const ToolTarget& target, const double* q) {
   robot::ForwardKinematics(model_, q, ws_);
   Eigen::Matrix<double, 6, 1> r;
@@ -68,6 +77,11 @@ IkResult IkSolver::Evaluate(const ToolTarget& target, const double* q) {
   const double c = std::clamp(ws_.X_WE.linear().col(2).dot(target.axis_W), -1.0, 1.0);
   res.ang_err = std::acos(c);
   res.reached = res.pos_err <= config_.position_tolerance_m && res.ang_err <= config_.angle_tolerance_rad;
+  if (clearance_) {
+    const ClearanceResult c = clearance_->Evaluate(ws_);
+    res.clearance = c.clearance;
+    res.clearance_sphere = c.sphere;
+  }
   return res;
 }
 
@@ -91,6 +105,12 @@ IkResult IkSolver::Solve(const ToolTarget& target, double* q, JointMask active,
   double lambda = config_.damping;
   Eigen::Matrix<double, 6, 1> r;
   double cost = Residual(target, r);
+  // With a scene the step is judged on the task cost plus the squared clearance deficit, and
+  // the null space is also used to push the spheres closer than the margin away (gain per m^2).
+  constexpr double kClearanceGain = 5.0;
+  auto penalty = [&]() { return clearance_ ? clearance_->Penalty(ws_, margin_) : 0.0; };
+  double pen = penalty();
+  double gc[kMaxDof];
   Jr J(6, m);
   Mat H(m, m);
   Vec g(m), dq(m), dn(m);
@@ -98,7 +118,9 @@ IkResult IkSolver::Solve(const ToolTarget& target, double* q, JointMask active,
   bool blocked[kMaxDof];
   int it = 0;
   for (; it < max_iterations; ++it) {
-    if (res.pos_err <= pos_goal && res.ang_err <= ang_goal) break;
+    if (res.pos_err <= pos_goal && res.ang_err <= ang_goal && pen <= 0) break;
+    const bool push = pen > 0;
+    if (push) clearance_->PushDirection(ws_, margin_, gc);
     robot::ComputeJacobian(model_, ws_);
     const Vec3 z = ws_.X_WE.linear().col(2);
     for (int c = 0; c < m; ++c) {
@@ -126,10 +148,13 @@ IkResult IkSolver::Solve(const ToolTarget& target, double* q, JointMask active,
         }
         Eigen::LLT<Mat> llt(H);
         dq = -llt.solve(g);
-        if (q_posture && config_.posture_gain > 0) {
-          // Null-space posture: dn = (I - H^-1 J^T J) k (q_ref - q).
-          for (int c = 0; c < m; ++c)
-            dn[c] = blocked[c] ? 0.0 : config_.posture_gain * (q_posture[idx[c]] - q[idx[c]]);
+        if ((q_posture && config_.posture_gain > 0) || push) {
+          // Null-space posture and clearance: dn = (I - H^-1 J^T J) (k (q_ref - q) + k_c g).
+          for (int c = 0; c < m; ++c) {
+            double v = q_posture ? config_.posture_gain * (q_posture[idx[c]] - q[idx[c]]) : 0.0;
+            if (push) v += kClearanceGain * gc[idx[c]];
+            dn[c] = blocked[c] ? 0.0 : v;
+          }
           Vec jj = J.transpose() * (J * dn);
           for (int c = 0; c < m; ++c)
             if (blocked[c]) jj[c] = 0;
@@ -155,10 +180,13 @@ IkResult IkSolver::Solve(const ToolTarget& target, double* q, JointMask active,
       robot::ForwardKinematics(model_, qn, ws_);
       Eigen::Matrix<double, 6, 1> rn;
       const double cn = Residual(target, rn);
-      if (cn < cost || (cn <= cost * (1 + 1e-12) && q_posture)) {
+      const double pn = penalty();
+      const double merit = cost + pen, mn = cn + pn;
+      if (mn < merit || (mn <= merit * (1 + 1e-12) && q_posture)) {
         accepted = true;
         for (int i = 0; i < n; ++i) q[i] = qn[i];
         cost = cn;
+        pen = pn;
         r = rn;
         lambda = std::max(lambda * 0.1, 1e-9);
         res.pos_err = (ws_.X_WE.translation() - target.p_W).norm();
@@ -175,6 +203,11 @@ IkResult IkSolver::Solve(const ToolTarget& target, double* q, JointMask active,
   res.iterations = it;
   res.cost = cost;
   res.reached = res.pos_err <= config_.position_tolerance_m && res.ang_err <= config_.angle_tolerance_rad;
+  if (clearance_) {
+    const ClearanceResult c = clearance_->Evaluate(q, ws_);
+    res.clearance = c.clearance;
+    res.clearance_sphere = c.sphere;
+  }
   return res;
 }
 
@@ -190,7 +223,7 @@ IkResult IkSolver::SolveWithRestarts(const ToolTarget& target, double* q, JointM
   IkResult best_res = Solve(target, best, active, q_posture);
   std::uniform_real_distribution<double> u(0.0, 1.0);
   int restarts = 0;
-  while (!best_res.reached && restarts < max_restarts &&
+  while (!best_res.ok() && restarts < max_restarts &&
          std::chrono::duration<double>(Clock::now() - t0).count() < time_budget_s) {
     for (int i = 0; i < n; ++i) {
       trial[i] = q[i];
@@ -205,7 +238,9 @@ IkResult IkSolver::SolveWithRestarts(const ToolTarget& target, double* q, JointM
     ++restarts;
     IkResult r = Solve(target, trial, active, q_posture, config_.restart_iterations);
     if (!r.reached && r.cost < 1e-4) r = Solve(target, trial, active, q_posture);  // nearly there
-    if (r.reached || r.cost < best_res.cost) {
+    // Better: collision-free beats in collision, then reached beats not, then lower cost.
+    auto rank = [](const IkResult& x) { return (x.clearance >= 0 ? 2 : 0) + (x.reached ? 1 : 0); };
+    if (rank(r) > rank(best_res) || (rank(r) == rank(best_res) && r.cost < best_res.cost)) {
       best_res = r;
       for (int i = 0; i < n; ++i) best[i] = trial[i];
     }

@@ -75,17 +75,17 @@ bool OneStepPlanner::PlaceBase(const std::vector<ToolTarget>& targets, std::size
       for (int j = 3; j < model_.num_joints(); ++j) trial[j] = posture_[j];
       model_.Clamp(trial.data());
       IkResult r = ik_.Solve(targets[i], trial.data(), arm_mask_, posture_.data());
-      if (!r.reached) {
+      if (!r.ok()) {
         r = ik_.SolveWithRestarts(targets[i], trial.data(), arm_mask_, rng_,
                                   config_.restart_budget_s, posture_.data(), config_.arm_restarts);
       }
-      if (!r.reached) continue;
+      if (!r.ok()) continue;
       // Score: how many consecutive waypoints of the stretch the arm then reaches alone.
       Eigen::VectorXd probe = trial;
       int score = 1;
       for (std::size_t k = i + 1; k < end; ++k) {
         const IkResult rk = ik_.Solve(targets[k], probe.data(), arm_mask_, posture_.data());
-        if (!rk.reached || rk.cost > config_.base_lock_cost) break;
+        if (!rk.ok() || rk.cost > config_.base_lock_cost) break;
         ++score;
       }
       if (score > best_score) {
@@ -122,18 +122,18 @@ std::vector<OneStepPoint> OneStepPlanner::Plan(const std::vector<ToolTarget>& ta
     // 1. The base stays still: the arm alone, warm-started.
     Eigen::VectorXd trial = q;
     IkResult r = ik_.Solve(t, trial.data(), arm_mask_, posture_.data());
-    bool ok = r.reached && r.cost <= config_.base_lock_cost;
+    bool ok = r.ok() && r.cost <= config_.base_lock_cost;
     if (!ok && model_.has_planar_base() && config_.arm_restarts > 0) {
       trial = q;
       r = ik_.SolveWithRestarts(t, trial.data(), arm_mask_, rng_, config_.restart_budget_s,
                                 posture_.data(), config_.arm_restarts);
-      ok = r.reached && r.cost <= config_.base_lock_cost;
+      ok = r.ok() && r.cost <= config_.base_lock_cost;
     }
     if (!ok && !model_.has_planar_base()) {
       // A fixed-base arm: random restarts are all there is.
       r = ik_.SolveWithRestarts(t, trial.data(), arm_mask_, rng_, config_.restart_budget_s,
                                 posture_.data());
-      ok = r.reached;
+      ok = r.ok();
     }
     if (!ok && model_.has_planar_base()) {
       // 2. Re-place the base behind the next stretch, facing it.
@@ -149,10 +149,10 @@ std::vector<OneStepPoint> OneStepPlanner::Plan(const std::vector<ToolTarget>& ta
         posture_.head<3>() = q.head<3>();
         trial = q;
         r = ik_.Solve(t, trial.data(), all_mask_, posture_.data());
-        if (!r.reached)
+        if (!r.ok())
           r = ik_.SolveWithRestarts(t, trial.data(), all_mask_, rng_, config_.restart_budget_s,
                                     posture_.data());
-        ok = r.reached;
+        ok = r.ok();
         pt.base_moved = ok && (trial.head<3>() - q.head<3>()).norm() > 1e-9;
       }
     }

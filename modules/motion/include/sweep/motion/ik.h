@@ -4,12 +4,15 @@
 // (Levenberg-Marquardt) with projection onto the joint limits.
 
 #include <cstdint>
+#include <limits>
 #include <random>
 #include <string>
 #include <vector>
 
 #include "sweep/geometry/types.h"
 #include "sweep/robot/kinematics.h"
+
+namespace sweep::motion { class SceneClearance; }
 
 namespace sweep::motion {
 
@@ -42,6 +45,11 @@ struct IkResult {
   double cost = 0;      ///< weighted squared residual of eq. (10)
   int iterations = 0;
   int restarts = 0;     ///< random restarts used (SolveWithRestarts)
+  /// Smallest clearance to the scene (m) when the solver has one (SetClearance), else +inf.
+  double clearance = std::numeric_limits<double>::infinity();
+  int clearance_sphere = -1;  ///< the sphere closest to the scene
+  /// Reached and not inside the scene.
+  bool ok() const { return reached && clearance >= 0; }
 };
 
 /// Bit i set: joint i may move.
@@ -71,6 +79,12 @@ class IkSolver {
   void ResidualAndJacobian(const ToolTarget& target, const double* q,
                            Eigen::Matrix<double, 6, 1>& r, Eigen::MatrixXd& J);
 
+  /// From now on solutions also keep the robot `margin` (m) clear of the scene where the task
+  /// leaves room (a null-space push), and results carry their clearance; nullptr: no scene.
+  /// `clearance` must outlive the solver's use of it.
+  void SetClearance(const SceneClearance* clearance, double margin);
+  const SceneClearance* clearance() const { return clearance_; }
+
   const IkConfig& config() const { return config_; }
   const robot::RobotModel& model() const { return model_; }
 
@@ -78,6 +92,8 @@ class IkSolver {
   const robot::RobotModel& model_;
   IkConfig config_;
   robot::KinematicsWorkspace ws_;
+  const SceneClearance* clearance_ = nullptr;
+  double margin_ = 0;
   IkResult Solve(const ToolTarget& target, double* q, JointMask active, const double* q_posture,
                  int max_iterations);
   double Residual(const ToolTarget& t, Eigen::Matrix<double, 6, 1>& r) const;

@@ -3,9 +3,11 @@
 // straight lines in joint space with a quintic time scaling (zero velocity and acceleration at
 // both ends), slow enough for every joint's velocity limit.
 
+#include <string>
 #include <utility>
 #include <vector>
 
+#include "sweep/core/cancel.h"
 #include "sweep/robot/robot_model.h"
 
 namespace sweep::motion {
@@ -23,5 +25,47 @@ std::vector<std::pair<double, Eigen::VectorXd>> JointTransit(const robot::RobotM
                                                               const Eigen::VectorXd& qa,
                                                               const Eigen::VectorXd& qb,
                                                               const TransitConfig& config = {});
+
+class SceneClearance;
+
+/// Collision-free transfers (OMPL, CONTRACTS.md section 8): a joint-space path from qa to qb
+/// whose every configuration, checked every `resolution` along each straight piece, keeps
+/// `clearance_m` from the scene. The straight line is tried first; otherwise the planner runs
+/// within its time budget and the path is shortened by greedy shortcuts (deterministic: the
+/// planner's sampler is seeded per call, so equal inputs give equal paths).
+struct CollisionFreeTransitConfig {
+  std::string planner = "rrtconnect";  ///< rrtconnect, rrtstar, bitstar or prm
+  double time_budget_s = 2.0;          ///< per transit (rrtstar, bitstar, prm use all of it)
+  double clearance_m = 0.0;            ///< configurations need at least this clearance
+  double resolution = 0.01;            ///< largest joint step (rad, m) between checked states
+  double base_box_margin_m = 1.5;      ///< base x/y sampled within the start/goal box + this
+  unsigned seed = 11;
+  std::vector<std::string> Validate() const;
+};
+
+struct CollisionFreeTransit {
+  bool solved = false;
+  bool straight = false;                ///< the straight line was free: no planner needed
+  std::vector<Eigen::VectorXd> vertices;  ///< qa ... qb (straight pieces between them)
+  std::string planner;                  ///< "straight" or the planner used
+  double seconds = 0;                   ///< planning time
+  double length = 0;                    ///< joint-space length of the path (rad and m mixed)
+  double base_length_m = 0;             ///< x-y length of the base's path (planar base)
+  int checks = 0;                       ///< clearance evaluations
+  std::string failure;                  ///< why it is not solved (start/goal in collision, budget)
+};
+
+/// Plans a collision-free transfer. Never throws for an unsolvable problem: `solved` is false
+/// and `failure` says why (the start or goal in collision names the sphere and its clearance).
+CollisionFreeTransit PlanCollisionFreeTransit(const SceneClearance& clearance,
+                                              const Eigen::VectorXd& qa, const Eigen::VectorXd& qb,
+                                              const CollisionFreeTransitConfig& config,
+                                              const StopCondition& stop = {});
+
+/// True when every configuration on the straight line qa-qb (at `resolution`) keeps
+/// `clearance_m`; `checks` (optional) counts the evaluations.
+bool StraightLineFree(const SceneClearance& clearance, const Eigen::VectorXd& qa,
+                      const Eigen::VectorXd& qb, double clearance_m, double resolution,
+                      int* checks = nullptr);
 
 }  // namespace sweep::motion

@@ -1,0 +1,65 @@
+#pragma once
+// Clearance of the robot against the scene (CONTRACTS.md section 8): the smallest distance from
+// the robot's collision spheres to the scene's distance field, over the spheres that must not
+// touch it. Excepted are the end effector and every link rigidly fixed to it (the tool touches
+// the surface it serves) and the links that stand on the floor (feet, legs, wheels).
+
+#include <string>
+#include <vector>
+
+#include "sweep/motion/distance_field.h"
+#include "sweep/robot/kinematics.h"
+
+namespace sweep::motion {
+
+struct ClearanceConfig {
+  /// Links allowed to touch the scene besides the end effector's (their spheres are not
+  /// checked). Empty with auto_ground_contact: the links with a sphere reaching within
+  /// ground_height_m of the root frame's z = 0 at the model's mid configuration.
+  std::vector<std::string> contact_links;
+  bool auto_ground_contact = true;
+  double ground_height_m = 0.05;
+};
+
+/// The closest approach of one configuration.
+struct ClearanceResult {
+  double clearance = 0;   ///< m: distance to the scene less the sphere's radius (< 0: inside)
+  int sphere = -1;        ///< index into RobotModel::collision_spheres(), -1 if none checked
+  geometry::Vec3 at = geometry::Vec3::Zero();  ///< that sphere's centre in W
+};
+
+class SceneClearance {
+ public:
+  /// Keeps references: `model` and `field` must outlive this.
+  SceneClearance(const robot::RobotModel& model, const DistanceField& field,
+                 const ClearanceConfig& config = {});
+
+  /// For the configuration of the last ForwardKinematics(ws) call.
+  ClearanceResult Evaluate(const robot::KinematicsWorkspace& ws) const;
+  /// Convenience: forward kinematics of q into ws, then Evaluate.
+  ClearanceResult Evaluate(const double* q, robot::KinematicsWorkspace& ws) const;
+  /// The joint-space direction that increases the clearance of every checked sphere closer
+  /// than `margin`: g = sum over them of (margin - d_s) J_s^T grad d_s (size n, zeros when all
+  /// are farther). After ForwardKinematics(ws). Returns the deficit sum of (margin - d_s).
+  double PushDirection(const robot::KinematicsWorkspace& ws, double margin, double* g) const;
+
+  /// Sum over the checked spheres closer than `margin` of (margin - d_s)^2; after
+  /// ForwardKinematics(ws).
+  double Penalty(const robot::KinematicsWorkspace& ws, double margin) const;
+
+  const std::vector<int>& checked_spheres() const { return checked_; }
+  /// The links excepted from the check (the tool's and the contact links), for messages.
+  const std::vector<std::string>& excepted_links() const { return excepted_; }
+  const DistanceField& field() const { return field_; }
+  const robot::RobotModel& model() const { return model_; }
+  /// "sphere 12 of link 'forearm_link'", for messages.
+  std::string Describe(int sphere) const;
+
+ private:
+  const robot::RobotModel& model_;
+  const DistanceField& field_;
+  std::vector<int> checked_;
+  std::vector<std::string> excepted_;
+};
+
+}  // namespace sweep::motion

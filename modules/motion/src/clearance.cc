@@ -1,0 +1,102 @@
+#include "sweep/motion/clearance.h"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <limits>
+#include <set>
+
+#include "sweep/core/log.h"
+
+namespace sweep::motion {
+
+using geometry::Vec3;
+
+SceneClearance::SceneClearance(const robot::RobotModel& model, const DistanceField& field,
+                               const ClearanceConfig& config)
+    : model_(model), field_(field) {
+  const auto& spheres = model.collision_spheres();
+  const int n = model.num_joints();
+  std::set<std::string> excepted(config.contact_links.begin(), config.contact_links.end());
+  std::set<std::string> tool;
+  for (const auto& s : spheres)
+    if (s.body == n - 1 || s.body < 0) tool.insert(s.link);  // fixed to the tool, or never moves
+  if (config.contact_links.empty() && config.auto_ground_contact && n > 0) {
+    robot::KinematicsWorkspace ws(model);
+    Eigen::VectorXd q = model.MidConfiguration();
+    if (model.has_planar_base()) q.head<3>().setZero();
+    robot::ForwardKinematics(model, q.data(), ws);
+    for (const auto& s : spheres) {
+      if (tool.count(s.link)) continue;
+      if (robot::SphereCenter(model, ws, s).z() - s.radius <= config.ground_height_m) excepted.insert(s.link);
+    }
+    if (!excepted.empty())
+      log::Debug("links {} stand on the floor and are not checked against the scene",
+                 fmt::join(excepted, ", "));
+  }
+  for (std::size_t i = 0; i < spheres.size(); ++i)
+    if (!excepted.count(spheres[i].link) && !tool.count(spheres[i].link)) checked_.push_back(static_cast<int>(i));
+  excepted.insert(tool.begin(), tool.end());
+  excepted_.assign(excepted.begin(), excepted.end());
+}
+
+ClearanceResult SceneClearance::Evaluate(const robot::KinematicsWorkspace& ws) const {
+  ClearanceResult r;
+  r.clearance = field_.max_distance();
+  const auto& spheres = model_.collision_spheres();
+  for (int i : checked_) {
+    const auto& s = spheres[static_cast<std::size_t>(i)];
+    const Vec3 c = robot::SphereCenter(model_, ws, s);
+    const double d = field_.Distance(c) - s.radius;
+    if (d < r.clearance || r.sphere < 0) {
+      r.clearance = d;
+      r.sphere = i;
+      r.at = c;
+    }
+  }
+  return r;
+}
+
+ClearanceResult SceneClearance::Evaluate(const double* q, robot::KinematicsWorkspace& ws) const {
+  robot::ForwardKinematics(model_, q, ws);
+  return Evaluate(ws);
+}
+
+double SceneClearance::PushDirection(const robot::KinematicsWorkspace& ws, double margin, double* g) const {
+  const int n = model_.num_joints();
+  std::fill(g, g + n, 0.0);
+  const auto& spheres = model_.collision_spheres();
+  robot::Jacobian J(6, n);
+  double deficit = 0;
+  for (int i : checked_) {
+    const auto& s = spheres[static_cast<std::size_t>(i)];
+    const Vec3 c = robot::SphereCenter(model_, ws, s);
+    Vec3 grad;
+    const double d = field_.Distance(c, &grad) - s.radius;
+    if (d >= margin) continue;
+    deficit += margin - d;
+    robot::PointJacobian(model_, ws, s.body, c, J);
+    const Eigen::VectorXd gi = J.topRows<3>().transpose() * grad;
+    for (int j = 0; j < n; ++j) g[j] += (margin - d) * gi[j];
+  }
+  return deficit;
+}
+
+double SceneClearance::Penalty(const robot::KinematicsWorkspace& ws, double margin) const {
+  const auto& spheres = model_.collision_spheres();
+  double pen = 0;
+  for (int i : checked_) {
+    const auto& s = spheres[static_cast<std::size_t>(i)];
+    const double d = field_.Distance(robot::SphereCenter(model_, ws, s)) - s.radius;
+    if (d < margin) pen += (margin - d) * (margin - d);
+  }
+  return pen;
+}
+
+std::string SceneClearance::Describe(int sphere) const {
+  if (sphere < 0) return "no collision sphere";
+  const auto& s = model_.collision_spheres()[static_cast<std::size_t>(sphere)];
+  return fmt::format("sphere {} (r {:.3f} m) of link '{}'", sphere, s.radius, s.link);
+}
+
+}  // namespace sweep::motion

@@ -1,0 +1,292 @@
+// The scene's distance field, clearance, clearance-aware IK and collision-free transits,
+// each checked against something independent: brute-force nearest points, finite
+// differences, and the point-sphere checker of collision.h.
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "sweep/core/check.h"
+#include "sweep/motion/clearance.h"
+#include "sweep/motion/collision.h"
+#include "sweep/motion/distance_field.h"
+#include "sweep/motion/ik.h"
+#include "sweep/motion/transit.h"
+#include "sweep/robot/kinematics.h"
+
+namespace sweep::motion {
+namespace {
+
+using geometry::Vec3;
+using robot::RobotModel;
+
+const std::string kDefault = std::string(SWEEP_SOURCE_DIR) + "/config/robots/quadruped_gen3.urdf";
+
+const RobotModel& Robot() {
+  static const RobotModel m = RobotModel::FromUrdfFile(kDefault);
+  return m;
+}
+
+Eigen::VectorXd Home(const RobotModel& m) {
+  Eigen::VectorXd q = Eigen::VectorXd::Zero(m.num_joints());
+  q.tail(6) << 0.0, 0.6, 2.2, 0.0, 1.0, 0.0;
+  return q;
+}
+
+double BruteDistance(const std::vector<Vec3>& pts, const Vec3& p) {
+  double d = 1e300;
+  for (const Vec3& s : pts) d = std::min(d, (s - p).norm());
+  return d;
+}
+
+/// A floor patch, a wall and a pipe axis: points on surfaces, as a scan gives them.
+std::vector<Vec3> SceneCloud(std::mt19937& rng, int n) {
+  std::uniform_real_distribution<double> u(0, 1);
+  std::vector<Vec3> pts;
+  for (int i = 0; i < n; ++i) {
+    const double a = u(rng), b = u(rng);
+    switch (i % 3) {
+      case 0: pts.emplace_back(-1 + 3 * a, -1.5 + 3 * b, 0.0); break;          // floor
+      case 1: pts.emplace_back(1.5, -1.5 + 3 * a, 1.5 * b); break;             // wall
+      default: {                                                               // pipe r 0.1
+        const double t = 2 * M_PI * a;
+        pts.emplace_back(0.9 + 0.1 * std::cos(t), -1.5 + 3 * b, 1.0 + 0.1 * std::sin(t));
+      }
+    }
+  }
+  return pts;
+}
+
+TEST(DistanceField, MatchesBruteForceNearTheSceneAndNeverOverstatesFarAway) {
+  std::mt19937 rng(3);
+  const auto pts = SceneCloud(rng, 30000);
+  DistanceFieldConfig cfg;
+  cfg.voxel_m = 0.03;
+  cfg.max_distance_m = 0.6;
+  const DistanceField f = DistanceField::FromPoints(pts, cfg);
+  ASSERT_FALSE(f.empty());
+  std::uniform_real_distribution<double> ux(-1.2, 1.8), uy(-1.6, 1.6), uz(-0.2, 1.8);
+  int near = 0;
+  for (int i = 0; i < 3000; ++i) {
+    const Vec3 p(ux(rng), uy(rng), uz(rng));
+    const double truth = std::min(BruteDistance(pts, p), cfg.max_distance_m);
+    const double d = f.Distance(p);
+    // Interpolating a 1-Lipschitz function between nodes: within a node diagonal of the truth;
+    // and never more than the truth by more than the interpolation error.
+    EXPECT_NEAR(d, truth, std::sqrt(3.0) * f.voxel()) << p.transpose();
+    EXPECT_LE(d, truth + 0.5 * f.voxel()) << p.transpose();
+    if (truth < 2 * f.voxel()) {
+      ++near;
+      EXPECT_NEAR(d, truth, 0.6 * f.voxel()) << "close to the scene the nodes are exact";
+    }
+  }
+  EXPECT_GT(near, 50);
+  // Outside the grid: the cap.
+  EXPECT_DOUBLE_EQ(f.Distance(Vec3(50, 0, 0)), cfg.max_distance_m);
+}
+
+TEST(DistanceField, GradientMatchesFiniteDifferences) {
+  std::mt19937 rng(5);
+  const auto pts = SceneCloud(rng, 20000);
+  const DistanceField f = DistanceField::FromPoints(pts, {});
+  std::uniform_real_distribution<double> ux(-0.8, 1.4), uy(-1.2, 1.2), uz(0.05, 1.4);
+  int checked = 0;
+  for (int i = 0; i < 500; ++i) {
+    const Vec3 p(ux(rng), uy(rng), uz(rng));
+    Vec3 g;
+    f.Distance(p, &g);
+    // Trilinear: exact derivative inside a cell; stay inside by a step far below the voxel.
+    const double e = 1e-6;
+    Vec3 fd;
+    for (int k = 0; k < 3; ++k) {
+      Vec3 a = p, b = p;
+      a[k] += e;
+      b[k] -= e;
+      fd[k] = (f.Distance(a) - f.Distance(b)) / (2 * e);
+    }
+    if ((fd - g).norm() > 1e-3) continue;  // a cell face: one-sided derivatives differ
+    ++checked;
+    EXPECT_NEAR((fd - g).norm(), 0.0, 1e-4);
+  }
+  EXPECT_GT(checked, 480);
+}
+
+TEST(DistanceField, BadInputIsWellDefined) {
+  EXPECT_TRUE(DistanceField::FromPoints({}).empty());
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  const DistanceField f = DistanceField::FromPoints({Vec3(nan, 0, 0), Vec3(0, 0, 0)});
+  EXPECT_EQ(f.invalid_points(), 1u);
+  EXPECT_EQ(f.points().size(), 1u);
+  EXPECT_NEAR(f.Distance(Vec3(0.02, 0, 0)), 0.02, 1e-6);  // exact near the scene
+  EXPECT_LE(f.Distance(Vec3(0.1, 0, 0)), 0.1);             // a lower bound further out
+  EXPECT_GE(f.Distance(Vec3(0.1, 0, 0)), 0.1 - std::sqrt(3.0) * f.voxel());
+  const DistanceField all_nan = DistanceField::FromPoints({Vec3(nan, nan, nan)});
+  EXPECT_TRUE(all_nan.empty());
+  EXPECT_DOUBLE_EQ(all_nan.Distance(Vec3::Zero()), all_nan.max_distance());
+  DistanceFieldConfig bad;
+  bad.voxel_m = -1;
+  EXPECT_THROW(DistanceField::FromPoints({Vec3::Zero()}, bad), Error);
+}
+
+TEST(Clearance, AgreesWithThePointSphereCheckerAndExceptsTheToolAndFeet) {
+  const RobotModel& m = Robot();
+  std::mt19937 rng(9);
+  const auto pts = SceneCloud(rng, 20000);
+  const DistanceField f = DistanceField::FromPoints(pts, {});
+  const SceneClearance c(m, f);
+  // The legs stand on the floor: excepted; the probe is the tool: excepted; the trunk is checked.
+  const auto& ex = c.excepted_links();
+  EXPECT_NE(std::find(ex.begin(), ex.end(), "leg_lf"), ex.end());
+  EXPECT_NE(std::find(ex.begin(), ex.end(), "probe_tip"), ex.end());
+  EXPECT_EQ(std::find(ex.begin(), ex.end(), "body"), ex.end());
+  robot::KinematicsWorkspace ws(m);
+  std::uniform_real_distribution<double> ux(-0.5, 1.2), uy(-1, 1), uyaw(-3, 3);
+  int hit = 0, free = 0;
+  for (int i = 0; i < 200; ++i) {
+    Eigen::VectorXd q = Home(m);
+    q[0] = ux(rng);
+    q[1] = uy(rng);
+    q[2] = uyaw(rng);
+    const ClearanceResult r = c.Evaluate(q.data(), ws);
+    // Brute force over the checked spheres.
+    double brute = 1e300;
+    for (int s : c.checked_spheres()) {
+      const auto& sp = m.collision_spheres()[static_cast<std::size_t>(s)];
+      brute = std::min(brute, BruteDistance(pts, robot::SphereCenter(m, ws, sp)) - sp.radius);
+    }
+    const double truth = std::min(brute, f.max_distance());
+    EXPECT_NEAR(r.clearance, truth, std::sqrt(3.0) * f.voxel());
+    EXPECT_LE(r.clearance, truth + 0.5 * f.voxel());
+    // The independent checker agrees on which poses touch the scene (away from the boundary).
+    Trajectory tr;
+    tr.joints = m.joint_names();
+    TrajectoryPoint p;
+    p.q.assign(q.data(), q.data() + q.size());
+    tr.points.push_back(p);
+    CollisionCheckConfig cc;
+    cc.ignore_links = c.excepted_links();
+    const bool touches = !CheckCollisions(m, tr, pts, cc).empty();
+    if (r.clearance < -f.voxel()) {
+      EXPECT_TRUE(touches) << r.clearance;
+      ++hit;
+    } else if (r.clearance > f.voxel()) {
+      EXPECT_FALSE(touches) << r.clearance;
+      ++free;
+    }
+  }
+  EXPECT_GT(hit, 10);
+  EXPECT_GT(free, 10);
+}
+
+TEST(Clearance, PushDirectionIsTheGradientOfThePenalty) {
+  const RobotModel& m = Robot();
+  std::mt19937 rng(2);
+  const auto pts = SceneCloud(rng, 20000);
+  const DistanceField f = DistanceField::FromPoints(pts, {});
+  const SceneClearance c(m, f);
+  robot::KinematicsWorkspace ws(m);
+  Eigen::VectorXd q = Home(m);
+  q[0] = 0.45;  // the arm near the pipe
+  robot::ForwardKinematics(m, q.data(), ws);
+  const double margin = 0.3;
+  std::vector<double> g(static_cast<std::size_t>(m.num_joints()));
+  ASSERT_GT(c.PushDirection(ws, margin, g.data()), 0);
+  // penalty = sum (margin - d)^2, so -dpenalty/dq / 2 = sum (margin - d) J^T grad d = g.
+  for (int j = 0; j < m.num_joints(); ++j) {
+    Eigen::VectorXd a = q, b = q;
+    const double e = 1e-6;
+    a[j] += e;
+    b[j] -= e;
+    robot::ForwardKinematics(m, a.data(), ws);
+    const double pa = c.Penalty(ws, margin);
+    robot::ForwardKinematics(m, b.data(), ws);
+    const double pb = c.Penalty(ws, margin);
+    EXPECT_NEAR(-(pa - pb) / (2 * e) / 2, g[static_cast<std::size_t>(j)], 1e-3 + 1e-3 * std::abs(g[static_cast<std::size_t>(j)])) << j;
+  }
+}
+
+TEST(Clearance, IkKeepsTheArmOffAnObstacleTheTaskLeavesRoomFor) {
+  const RobotModel& m = Robot();
+  // A target in front of the robot and a column of points beside the straight elbow path.
+  IkConfig cfg;
+  IkSolver ik(m, cfg);
+  Eigen::VectorXd q = Home(m);
+  robot::KinematicsWorkspace ws(m);
+  robot::ForwardKinematics(m, q.data(), ws);
+  ToolTarget t;
+  t.p_W = ws.X_WE.translation() + Vec3(0.05, 0.0, -0.1);
+  t.axis_W = Vec3(1, 0, 0);
+  Eigen::VectorXd q_free = q;
+  const IkResult free = ik.Solve(t, q_free.data(), AllJoints(m.num_joints()) & ~7u, q.data());
+  ASSERT_TRUE(free.reached);
+  // Put scene points right at the elbow of the unconstrained solution.
+  robot::ForwardKinematics(m, q_free.data(), ws);
+  std::vector<Vec3> pts;
+  const Vec3 elbow = ws.X_WJ[5].translation();
+  for (int i = 0; i < 200; ++i) pts.push_back(elbow + Vec3(0, 0.06 + 0.001 * i, 0));
+  const DistanceField f = DistanceField::FromPoints(pts, {});
+  const SceneClearance c(m, f);
+  ik.SetClearance(&c, 0.03);
+  Eigen::VectorXd q_c = q;
+  const IkResult res = ik.Solve(t, q_c.data(), AllJoints(m.num_joints()) & ~7u, q.data());
+  EXPECT_TRUE(res.reached);
+  EXPECT_GE(res.clearance, 0.0);
+  const ClearanceResult before = c.Evaluate(q_free.data(), ws);
+  EXPECT_GT(res.clearance, before.clearance) << "the push must have moved the arm away";
+}
+
+TEST(Transit, GoesAroundAWallThatBlocksTheStraightLine) {
+  const RobotModel& m = Robot();
+  // A wall across the straight base path, 1.2 m wide and high, with room around it.
+  std::vector<Vec3> pts;
+  for (double y = -0.6; y <= 0.6; y += 0.01)
+    for (double z = 0; z <= 1.2; z += 0.01) pts.emplace_back(1.0, y, z);
+  const DistanceField f = DistanceField::FromPoints(pts, {});
+  ClearanceConfig cc;
+  cc.auto_ground_contact = true;
+  const SceneClearance c(m, f, cc);
+  Eigen::VectorXd qa = Home(m), qb = Home(m);
+  qb[0] = 2.0;
+  CollisionFreeTransitConfig cfg;
+  cfg.clearance_m = 0.02;
+  ASSERT_FALSE(StraightLineFree(c, qa, qb, cfg.clearance_m, cfg.resolution));
+  const CollisionFreeTransit tr = PlanCollisionFreeTransit(c, qa, qb, cfg);
+  ASSERT_TRUE(tr.solved) << tr.failure;
+  EXPECT_FALSE(tr.straight);
+  EXPECT_EQ(tr.planner, "rrtconnect");
+  ASSERT_GE(tr.vertices.size(), 3u);
+  EXPECT_TRUE(tr.vertices.front().isApprox(qa));
+  EXPECT_TRUE(tr.vertices.back().isApprox(qb));
+  // Independent check: every state along the pieces, every sphere, against the raw points.
+  CollisionCheckConfig check;
+  check.ignore_links = c.excepted_links();
+  Trajectory t;
+  t.joints = m.joint_names();
+  for (std::size_t i = 1; i < tr.vertices.size(); ++i)
+    for (int s = 0; s <= 100; ++s) {
+      const Eigen::VectorXd q = tr.vertices[i - 1] + (s / 100.0) * (tr.vertices[i] - tr.vertices[i - 1]);
+      TrajectoryPoint p;
+      p.q.assign(q.data(), q.data() + q.size());
+      t.points.push_back(p);
+    }
+  EXPECT_TRUE(CheckCollisions(m, t, pts, check).empty());
+  // Deterministic: the same inputs plan the same path.
+  const CollisionFreeTransit again = PlanCollisionFreeTransit(c, qa, qb, cfg);
+  ASSERT_EQ(again.vertices.size(), tr.vertices.size());
+  for (std::size_t i = 0; i < tr.vertices.size(); ++i) EXPECT_TRUE(again.vertices[i].isApprox(tr.vertices[i]));
+}
+
+TEST(Transit, AStartInCollisionIsNamed) {
+  const RobotModel& m = Robot();
+  const DistanceField f = DistanceField::FromPoints({Vec3(0, 0, 0.5)}, {});  // inside the trunk
+  const SceneClearance c(m, f);
+  const Eigen::VectorXd q = Home(m);
+  Eigen::VectorXd qb = q;
+  qb[0] = 1;
+  const CollisionFreeTransit tr = PlanCollisionFreeTransit(c, q, qb, {});
+  EXPECT_FALSE(tr.solved);
+  EXPECT_NE(tr.failure.find("start configuration is in collision"), std::string::npos) << tr.failure;
+  EXPECT_NE(tr.failure.find("link 'body'"), std::string::npos) << tr.failure;
+}
+
+}  // namespace
+}  // namespace sweep::motion
