@@ -27,6 +27,12 @@ struct Args {
   double pos_tol = 1e-4;
   double ang_tol = 1.7453292519943295e-3;
   double time_limit = 0.0;
+  std::string scene;
+  double clearance_margin = 0.03;
+  double voxel = 0.02;
+  std::string transit_planner = "rrtconnect";
+  double transit_budget = 2.0;
+  std::vector<std::string> contact_links;
 };
 
 const bool kRegistered = sweep::cli::Register(50, [](CLI::App& root, const sweep::cli::GlobalOptions& g) {
@@ -38,8 +44,11 @@ const bool kRegistered = sweep::cli::Register(50, [](CLI::App& root, const sweep
       "onestep: a warm-started damped least-squares IK per waypoint, the base kept still while the arm "
       "reaches and re-placed behind the next stretch of path otherwise; trajopt: the one-step result "
       "refined over all steps at once (smoothness, base-motion penalty, position and velocity limits). "
+      "With --scene the robot keeps clear of everything in the scene (CONTRACTS.md section 8): every "
+      "point carries its clearance, transfers are collision-free paths (OMPL), and a waypoint that "
+      "could only be reached inside the scene is held at the last free configuration and reported. "
       "Prints sweep.trajectory.v1 JSON; exit 3 when a waypoint cannot be reached (the JSON still "
-      "lists it with reached=false).");
+      "lists it with reached=false) or the start configuration is in collision.");
   sub->add_option("--robot", args->robot, "robot URDF file")->required();
   sub->add_option("--ee", args->ee, "end-effector link (default: probe_tip, else the deepest leaf)");
   sub->add_option("--path", args->paths, "sweep.path.v1 JSON file; repeat for several surfaces, in order")
@@ -62,6 +71,22 @@ const bool kRegistered = sweep::cli::Register(50, [](CLI::App& root, const sweep
   sub->add_option("--ang-tol", args->ang_tol, "and the axis error within this, rad")->capture_default_str();
   sub->add_option("--time-limit", args->time_limit, "seconds (0: none); exit 4 when exceeded")
       ->capture_default_str();
+  sub->add_option("--scene", args->scene,
+                  "what the robot must not touch, in the world frame: a point cloud (.pcd, .ply) or a "
+                  "mesh (.obj, .ply, .stl); the target surfaces may be part of it");
+  sub->add_option("--clearance-margin", args->clearance_margin,
+                  "with --scene: IK keeps the robot this far from the scene where the task leaves room, m")
+      ->capture_default_str();
+  sub->add_option("--scene-voxel", args->voxel, "with --scene: node spacing of its distance field, m")
+      ->capture_default_str();
+  sub->add_option("--transit-planner", args->transit_planner, "with --scene: OMPL planner for transfers")
+      ->check(CLI::IsMember({"rrtconnect", "rrtstar", "bitstar", "prm"}))
+      ->capture_default_str();
+  sub->add_option("--transit-budget", args->transit_budget, "with --scene: seconds per transfer")
+      ->capture_default_str();
+  sub->add_option("--contact-link", args->contact_links,
+                  "with --scene: a link allowed to touch the scene (feet, wheels); repeat. Default: "
+                  "the links within 5 cm of the floor at the robot's mid configuration");
   return sweep::cli::Registered{sub, [args, &g]() -> int {
     (void)g;
     const sweep::robot::RobotModel model =
@@ -85,6 +110,16 @@ const bool kRegistered = sweep::cli::Register(50, [](CLI::App& root, const sweep
     o.q_start = args->start;
     o.position_tolerance_m = args->pos_tol;
     o.angle_tolerance_rad = args->ang_tol;
+    if (!args->scene.empty()) {
+      sweep::motion::DistanceFieldConfig fc;
+      SWEEP_THROW_UNLESS(args->voxel > 0, "--scene-voxel must be > 0, got {}", args->voxel);
+      fc.voxel_m = args->voxel;
+      o.scene = sweep::planner::LoadScene(args->scene, fc);
+      o.clearance_margin_m = args->clearance_margin;
+      o.transit.planner = args->transit_planner;
+      o.transit.time_budget_s = args->transit_budget;
+      o.clearance.contact_links = args->contact_links;
+    }
     SWEEP_THROW_UNLESS(args->time_limit >= 0, "--time-limit must be >= 0, got {}", args->time_limit);
     sweep::StopCondition stop;
     if (args->time_limit > 0) stop.deadline = sweep::Deadline::In(args->time_limit);

@@ -79,8 +79,20 @@ TrajectoryMetrics ComputeMetrics(const Trajectory& traj, const robot::RobotModel
   if (P.empty()) return m;
   m.duration_s = P.back().t - P.front().t;
   double se_p = 0, se_a = 0;
-  for (const auto& pt : P) {
+  for (std::size_t k = 0; k < P.size(); ++k) {
+    const auto& pt = P[k];
     m.max_limit_violation = std::max(m.max_limit_violation, pt.limit_violation);
+    if (std::isfinite(pt.clearance)) {
+      if (!(pt.clearance >= m.min_clearance)) m.min_clearance = pt.clearance;
+      if (pt.clearance < 0) ++m.negative_clearance_points;
+    }
+    if (k > 0 && pt.waypoint < 0) m.transfer_s += pt.t - P[k - 1].t;
+    if (k > 0 && pt.waypoint >= 0 && P[k - 1].waypoint == pt.waypoint - 1 && P[k - 1].surface == pt.surface &&
+        pt.q.size() == P[k - 1].q.size()) {
+      const std::size_t b = model.has_planar_base() ? 3 : 0;
+      for (std::size_t i = b; i < pt.q.size(); ++i)
+        m.max_sweep_joint_step = std::max(m.max_sweep_joint_step, std::abs(pt.q[i] - P[k - 1].q[i]));
+    }
     if (pt.waypoint < 0) continue;
     ++m.waypoints;
     if (!pt.reached) ++m.unreached;

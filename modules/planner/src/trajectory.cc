@@ -1,11 +1,15 @@
 #include "sweep/planner/trajectory.h"
 
+#include <algorithm>
 #include <chrono>
+#include <filesystem>
 #include <cmath>
 #include <optional>
 
 #include "sweep/core/check.h"
 #include "sweep/core/log.h"
+#include "sweep/geometry/cloud_io.h"
+#include "sweep/geometry/mesh_io.h"
 #include "sweep/motion/ik.h"
 #include "sweep/motion/onestep.h"
 #include "sweep/motion/trajopt.h"
@@ -29,6 +33,10 @@ std::vector<std::string> TrajectoryOptions::Validate() const {
   if (!(angle_tolerance_rad > 0))
     p.push_back(fmt::format("angle_tolerance_rad must be > 0, got {}", angle_tolerance_rad));
   if (!(max_joint_step > 0)) p.push_back(fmt::format("max_joint_step must be > 0, got {}", max_joint_step));
+  if (!(clearance_margin_m >= 0) || !std::isfinite(clearance_margin_m))
+    p.push_back(fmt::format("clearance_margin_m must be >= 0, got {}", clearance_margin_m));
+  if (!(transit_budget_s > 0)) p.push_back(fmt::format("transit_budget_s must be > 0, got {}", transit_budget_s));
+  for (const auto& e : transit.Validate()) p.push_back("transit." + e);
   return p;
 }
 
@@ -38,6 +46,7 @@ struct Planned {
   TrajectoryPoint point;
   std::optional<motion::ToolTarget> target;  ///< pulled on by trajopt (reached waypoints)
   std::optional<motion::ToolTarget> goal;    ///< the waypoint's target, for the errors
+  std::string blocked;                       ///< why the robot holds instead (scene)
 };
 
 std::vector<motion::ToolTarget> Targets(const PathInput& path, std::size_t index) {
@@ -66,23 +75,36 @@ double StepTime(const robot::RobotModel& model, const Eigen::VectorXd& a, const 
   return dt;
 }
 
-void AppendTransit(const robot::RobotModel& model, const Eigen::VectorXd& qa,
-                   const Eigen::VectorXd& qb, const std::string& surface, std::vector<Planned>& out,
-                   double& t) {
+// Appends the transfer through `vertices` (straight joint-space pieces, each time-scaled from
+// rest to rest); the last vertex is left for the caller, which adds it as the waypoint point.
+void AppendTransit(const robot::RobotModel& model, const std::vector<Eigen::VectorXd>& vertices,
+                   const std::string& surface, std::vector<Planned>& out, double& t) {
   // Transfers sampled every 0.25 s: dense enough for the bridge's interpolation, and each
   // sample is a block of the trajectory optimisation.
   motion::TransitConfig tc;
   tc.sample_dt_s = 0.25;
-  const auto pts = motion::JointTransit(model, qa, qb, tc);
-  // The last transit point is qb itself, which the caller adds as the waypoint point.
-  for (std::size_t i = 0; i + 1 < pts.size(); ++i) {
-    Planned p;
-    p.point.t = t + pts[i].first;
-    p.point.q.assign(pts[i].second.data(), pts[i].second.data() + pts[i].second.size());
-    p.point.surface = surface;
-    out.push_back(std::move(p));
+  for (std::size_t v = 1; v < vertices.size(); ++v) {
+    const auto pts = motion::JointTransit(model, vertices[v - 1], vertices[v], tc);
+    const bool last_piece = v + 1 == vertices.size();
+    for (std::size_t i = 0; i < pts.size(); ++i) {
+      if (last_piece && i + 1 == pts.size()) break;
+      Planned p;
+      p.point.t = t + pts[i].first;
+      p.point.q.assign(pts[i].second.data(), pts[i].second.data() + pts[i].second.size());
+      p.point.surface = surface;
+      out.push_back(std::move(p));
+    }
+    t += pts.empty() ? 0.0 : pts.back().first;
   }
-  t += pts.empty() ? 0.0 : pts.back().first;
+}
+
+std::string DescribeCollision(const motion::SceneClearance& clr, const Eigen::VectorXd& q) {
+  robot::KinematicsWorkspace ws(clr.model());
+  const motion::ClearanceResult c = clr.Evaluate(q.data(), ws);
+  const int near = clr.field().NearestPoint(c.at);
+  const Vec3 o = near >= 0 ? clr.field().points()[static_cast<std::size_t>(near)] : c.at;
+  return fmt::format("in collision: {} has clearance {:.3f} m, scene point ({:.3f}, {:.3f}, {:.3f})",
+                     clr.Describe(c.sphere), c.clearance, o.x(), o.y(), o.z());
 }
 
 }  // namespace
@@ -128,6 +150,43 @@ Expected<Trajectory> PlanTrajectory(const robot::RobotModel& model,
   cfg.ik.angle_tolerance_rad = options.angle_tolerance_rad;
   cfg.ignore_last_joint = options.ignore_last_joint;
   motion::OneStepPlanner onestep(model, cfg);
+  std::unique_ptr<motion::SceneClearance> clr;
+  if (options.scene && !options.scene->empty()) {
+    clr = std::make_unique<motion::SceneClearance>(model, *options.scene, options.clearance);
+    onestep.ik().SetClearance(clr.get(), options.clearance_margin_m);
+    if (explicit_start) {
+      robot::KinematicsWorkspace ws(model);
+      if (clr->Evaluate(q.data(), ws).clearance < 0)
+        return Expected<Trajectory>(Status::kInfeasible,
+                                    fmt::format("the start configuration is {}", DescribeCollision(*clr, q)));
+    }
+  } else if (options.scene) {
+    log::Warn("the scene has no points: clearance is not checked");
+  }
+  std::vector<motion::TransitRecord> transits;
+  double transit_spent = 0;
+  // A transfer from qa to qb: collision-free through OMPL with a scene, a joint-space line
+  // without one. Returns the vertices, empty when no free path was found (recorded).
+  auto transfer = [&](const Eigen::VectorXd& qa, const Eigen::VectorXd& qb,
+                      std::size_t arrives_at) -> std::vector<Eigen::VectorXd> {
+    if (!clr) return {qa, qb};
+    motion::CollisionFreeTransitConfig tc = options.transit;
+    tc.time_budget_s = std::max(1e-3, std::min(tc.time_budget_s, options.transit_budget_s - transit_spent));
+    const motion::CollisionFreeTransit tr = motion::PlanCollisionFreeTransit(*clr, qa, qb, tc, stop);
+    transit_spent += tr.seconds;
+    motion::TransitRecord rec;
+    rec.point = static_cast<int>(arrives_at);
+    rec.planner = tr.planner;
+    rec.solved = tr.solved;
+    rec.seconds = tr.seconds;
+    rec.length = tr.length;
+    rec.base_length_m = tr.base_length_m;
+    rec.vertices = static_cast<int>(tr.vertices.size());
+    rec.failure = tr.failure;
+    transits.push_back(rec);
+    if (!tr.solved) log::Debug("transfer to point {} not planned: {}", arrives_at, tr.failure);
+    return tr.solved ? tr.vertices : std::vector<Eigen::VectorXd>{};
+  };
   const double onestep_share = options.mode == "trajopt" ? 0.7 : 1.0;
   std::size_t total = 0, done = 0;
   for (const auto& t : targets) total += t.size();
@@ -145,19 +204,33 @@ Expected<Trajectory> PlanTrajectory(const robot::RobotModel& model,
     const auto sol = onestep.Plan(targets[s], q, stop);
     if (sol.size() < targets[s].size()) return stopped();
     for (std::size_t k = 0; k < sol.size(); ++k) {
-      const Eigen::VectorXd& qk = sol[k].q;
-      if (have_prev) {
+      Eigen::VectorXd qk = sol[k].q;
+      std::string blocked;
+      if (clr && !(sol[k].ik.clearance >= 0) && have_prev) {
+        // Never commanded inside the scene: hold the last free configuration.
+        blocked = DescribeCollision(*clr, qk);
+        qk = q_prev;
+      }
+      if (have_prev && blocked.empty()) {
         const bool first = k == 0;
-        const bool jump = sol[k].base_moved || (qk - q_prev).cwiseAbs().maxCoeff() > options.max_joint_step;
+        bool jump = sol[k].base_moved || (qk - q_prev).cwiseAbs().maxCoeff() > options.max_joint_step;
+        if (!jump && !first && clr) jump = !motion::StraightLineFree(*clr, q_prev, qk, 0.0, options.transit.resolution);
         if (first || jump) {
-          AppendTransit(model, q_prev, qk, first ? std::string() : paths[s].surface, plan, t);
+          const auto vertices = transfer(q_prev, qk, plan.size());
+          if (vertices.empty()) {
+            blocked = fmt::format("no collision-free transfer: {}", transits.back().failure);
+            qk = q_prev;
+          } else {
+            AppendTransit(model, vertices, first ? std::string() : paths[s].surface, plan, t);
+          }
         } else {
           const double spacing = (targets[s][k].p_W - targets[s][k - 1].p_W).norm();
           t += StepTime(model, q_prev, qk, options.dt > 0 ? options.dt : spacing / options.tool_speed);
         }
-        // A transfer that found nothing to move still needs time to pass.
-        if (!plan.empty() && !(t > plan.back().point.t)) t = plan.back().point.t + 1e-3;
       }
+      if (have_prev && !blocked.empty()) t += std::max(options.dt, 1e-2);
+      // A transfer that found nothing to move still needs time to pass.
+      if (have_prev && !plan.empty() && !(t > plan.back().point.t)) t = plan.back().point.t + 1e-3;
       Planned p;
       p.point.t = t;
       p.point.q.assign(qk.data(), qk.data() + n);
@@ -165,11 +238,12 @@ Expected<Trajectory> PlanTrajectory(const robot::RobotModel& model,
       p.point.surface = paths[s].surface;
       p.target = targets[s][k];
       p.goal = targets[s][k];
-      if (!sol[k].ik.reached) p.target.reset();  // not pulled on by trajopt; still reported
+      p.blocked = blocked;
+      if (!sol[k].ik.ok() || !blocked.empty()) p.target.reset();  // not pulled on by trajopt; still reported
       plan.push_back(std::move(p));
       q_prev = qk;
       have_prev = true;
-      if (sol[k].ik.reached) q = qk;
+      if (sol[k].ik.ok() && blocked.empty()) q = qk;
     }
     // Continue from the last reached configuration.
     done += targets[s].size();
@@ -202,6 +276,7 @@ Expected<Trajectory> PlanTrajectory(const robot::RobotModel& model,
   traj.ee = model.ee_link();
   traj.joints = model.joint_names();
   motion::IkSolver eval(model, cfg.ik);
+  robot::KinematicsWorkspace cws(model);
   for (std::size_t k = 0; k < plan.size(); ++k) {
     TrajectoryPoint& p = plan[k].point;
     if (plan[k].goal) {
@@ -217,8 +292,11 @@ Expected<Trajectory> PlanTrajectory(const robot::RobotModel& model,
         if (e.ang_err > options.angle_tolerance_rad)
           miss.push_back(fmt::format("axis error {:.4g} rad > tolerance {:.4g} rad", e.ang_err,
                                      options.angle_tolerance_rad));
-        p.why = fmt::format("{}{}", fmt::join(miss, ", "),
-                            plan[k].target ? "" : " (no IK solution within the joint limits)");
+        if (!plan[k].blocked.empty())
+          p.why = fmt::format("{}: the robot holds, {}", fmt::join(miss, ", "), plan[k].blocked);
+        else
+          p.why = fmt::format("{}{}", fmt::join(miss, ", "),
+                              plan[k].target ? "" : " (no IK solution within the joint limits)");
       }
     }
     double v = std::max(0.0, motion::PositionLimitViolation(model, p.q));
@@ -230,11 +308,63 @@ Expected<Trajectory> PlanTrajectory(const robot::RobotModel& model,
                             model.joint(j).velocity);
     }
     p.limit_violation = v;
+    if (clr) p.clearance = clr->Evaluate(p.q.data(), cws).clearance;
     traj.points.push_back(p);  // a copy: the next point still reads this one
   }
+  traj.transits = std::move(transits);
   traj.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
   if (progress) progress(1.0);
   return traj;
+}
+
+std::vector<Vec3> SampleMeshSurface(const geometry::TriangleMesh& mesh, double spacing) {
+  SWEEP_THROW_UNLESS(spacing > 0 && std::isfinite(spacing), "mesh sampling spacing must be > 0, got {}", spacing);
+  std::vector<Vec3> out(mesh.vertices.begin(), mesh.vertices.end());
+  for (const auto& f : mesh.faces) {
+    const Vec3& a = mesh.vertices[static_cast<std::size_t>(f[0])];
+    const Vec3& b = mesh.vertices[static_cast<std::size_t>(f[1])];
+    const Vec3& c = mesh.vertices[static_cast<std::size_t>(f[2])];
+    const double longest = std::max({(b - a).norm(), (c - b).norm(), (a - c).norm()});
+    const int k = static_cast<int>(std::ceil(longest / spacing));
+    if (k <= 1) continue;
+    SWEEP_THROW_UNLESS(k <= 100000, "a mesh triangle of {:.4g} m is too large to sample every {:.4g} m "
+                       "(is the mesh in millimetres?)", longest, spacing);
+    for (int i = 0; i <= k; ++i)
+      for (int j = 0; i + j <= k; ++j) {
+        if ((i == 0 && j == 0) || (i == k) || (j == k)) continue;  // corners are vertices
+        const double u = static_cast<double>(i) / k, v = static_cast<double>(j) / k;
+        out.push_back(a + u * (b - a) + v * (c - a));
+      }
+  }
+  return out;
+}
+
+std::shared_ptr<const motion::DistanceField> SceneFromPoints(const std::vector<Vec3>& points,
+                                                             const motion::DistanceFieldConfig& config) {
+  auto f = std::make_shared<motion::DistanceField>(motion::DistanceField::FromPoints(points, config));
+  if (f->invalid_points() > 0) log::Warn("scene: {} points with NaN or infinity dropped", f->invalid_points());
+  return f;
+}
+
+std::shared_ptr<const motion::DistanceField> LoadScene(const std::string& path,
+                                                       const motion::DistanceFieldConfig& config) {
+  std::string ext = std::filesystem::path(path).extension().string();
+  for (auto& ch : ext) ch = static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
+  SWEEP_THROW_UNLESS(ext == ".pcd" || ext == ".ply" || ext == ".obj" || ext == ".stl",
+                     "scene '{}': expected a .pcd or .ply point cloud or an .obj, .ply or .stl mesh", path);
+  SWEEP_THROW_UNLESS(std::filesystem::is_regular_file(path), "scene '{}': no such file", path);
+  std::vector<Vec3> pts;
+  if (ext == ".obj" || ext == ".stl" || (ext == ".ply" && geometry::PlyHasFaces(path))) {
+    pts = SampleMeshSurface(geometry::LoadMesh(path), 0.5 * config.voxel_m);
+  } else {
+    std::size_t invalid = 0;
+    geometry::CloudLoadOptions o;
+    o.invalid_points = &invalid;
+    pts = geometry::LoadCloud(path, o).points;
+    if (invalid > 0) log::Warn("scene '{}': {} points with NaN or infinity dropped", path, invalid);
+  }
+  SWEEP_THROW_UNLESS(pts.size() <= 50'000'000, "scene '{}' has {} points; at most 50 million", path, pts.size());
+  return SceneFromPoints(pts, config);
 }
 
 robot::RobotModel LoadRobot(const std::string& urdf_path, const std::string& ee, bool planar_base) {
@@ -282,10 +412,26 @@ Json ToJson(const Trajectory& tr) {
                       {"limit_violation", p.limit_violation},
                       {"reached", p.reached}});
     if (!p.why.empty()) points.back()["why"] = p.why;
+    if (std::isfinite(p.clearance)) points.back()["clearance"] = p.clearance;
   }
-  return Json{{"format", "sweep.trajectory.v1"}, {"robot", tr.robot},   {"mode", tr.mode},
-              {"ee", tr.ee},                     {"joints", tr.joints}, {"seconds", tr.seconds},
-              {"points", std::move(points)}};
+  Json out{{"format", "sweep.trajectory.v1"}, {"robot", tr.robot},   {"mode", tr.mode},
+           {"ee", tr.ee},                     {"joints", tr.joints}, {"seconds", tr.seconds},
+           {"points", std::move(points)}};
+  if (!tr.transits.empty()) {
+    Json t = Json::array();
+    for (const auto& r : tr.transits) {
+      t.push_back({{"point", r.point},
+                   {"planner", r.planner},
+                   {"solved", r.solved},
+                   {"seconds", r.seconds},
+                   {"length", r.length},
+                   {"base_length_m", r.base_length_m},
+                   {"vertices", r.vertices}});
+      if (!r.failure.empty()) t.back()["failure"] = r.failure;
+    }
+    out["transits"] = std::move(t);
+  }
+  return out;
 }
 
 Trajectory TrajectoryFromJson(const Json& j) {
@@ -319,11 +465,33 @@ Trajectory TrajectoryFromJson(const Json& j) {
     p.ang_err = NumberField(pj, "ang_err", where, 0.0);
     p.limit_violation = NumberField(pj, "limit_violation", where, 0.0);
     if (pj.contains("why")) p.why = StringField(pj, "why", where);
+    if (pj.contains("clearance")) p.clearance = NumberField(pj, "clearance", where);
     if (pj.contains("reached")) {
       SWEEP_THROW_UNLESS(pj["reached"].is_boolean(), "{}.reached must be true or false", where);
       p.reached = pj["reached"].get<bool>();
     }
     tr.points.push_back(std::move(p));
+  }
+  if (j.contains("transits")) {
+    SWEEP_THROW_UNLESS(j["transits"].is_array(), "trajectory.transits must be an array");
+    for (std::size_t k = 0; k < j["transits"].size(); ++k) {
+      const Json& tj = j["transits"][k];
+      const std::string where = fmt::format("trajectory.transits[{}]", k);
+      SWEEP_THROW_UNLESS(tj.is_object(), "{} must be an object", where);
+      motion::TransitRecord r;
+      r.point = static_cast<int>(NumberField(tj, "point", where));
+      r.planner = StringField(tj, "planner", where);
+      if (tj.contains("solved")) {
+        SWEEP_THROW_UNLESS(tj["solved"].is_boolean(), "{}.solved must be true or false", where);
+        r.solved = tj["solved"].get<bool>();
+      }
+      r.seconds = NumberField(tj, "seconds", where, 0.0);
+      r.length = NumberField(tj, "length", where, 0.0);
+      r.base_length_m = NumberField(tj, "base_length_m", where, 0.0);
+      r.vertices = static_cast<int>(NumberField(tj, "vertices", where, 2));
+      if (tj.contains("failure")) r.failure = StringField(tj, "failure", where);
+      tr.transits.push_back(std::move(r));
+    }
   }
   return tr;
 }

@@ -2,6 +2,7 @@
 // The whole-body trajectory: the domain type shared by the planner, the bridge and the daemon
 // (its JSON form is sweep.trajectory.v1, CONTRACTS.md section 6).
 
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -18,6 +19,19 @@ struct TrajectoryPoint {
   double pos_err = 0, ang_err = 0, limit_violation = 0;  ///< m, rad, rad or m
   bool reached = false;         ///< pos_err and ang_err within the configured tolerances
   std::string why;              ///< for an unreached waypoint: what was missed and by how much
+  /// Smallest distance (m) of the robot's checked collision geometry to the scene
+  /// (CONTRACTS.md section 8); NaN when planned without a scene.
+  double clearance = std::numeric_limits<double>::quiet_NaN();
+};
+
+/// One transfer between configurations, as planned (CONTRACTS.md section 8).
+struct TransitRecord {
+  int point = 0;                ///< index of the trajectory point the transfer arrives at
+  std::string planner;          ///< "straight", "rrtconnect", ... or "joint-line" without a scene
+  bool solved = true;           ///< false: no collision-free path; the robot holds instead
+  double seconds = 0, length = 0, base_length_m = 0;
+  int vertices = 2;
+  std::string failure;
 };
 
 struct Trajectory {
@@ -25,6 +39,7 @@ struct Trajectory {
   std::vector<std::string> joints;
   double seconds = 0;           ///< planning time
   std::vector<TrajectoryPoint> points;
+  std::vector<TransitRecord> transits;  ///< empty unless planned with a scene
 };
 
 /// Checks t strictly increasing, no NaN, q size == joints size, positions within limits and
@@ -45,6 +60,14 @@ struct TrajectoryMetrics {
   double max_joint_step = 0;    ///< largest |q_{k+1} - q_k| over arm joints (rad)
   double base_travel_m = 0;     ///< sum of base x-y steps (planar base only)
   int base_moves = 0;           ///< steps in which the base moved by more than 1 mm
+  /// Smallest clearance over all points (NaN without a scene) and points below zero.
+  double min_clearance = std::numeric_limits<double>::quiet_NaN();
+  int negative_clearance_points = 0;
+  /// Time spent arriving at transfer points (waypoint -1), s.
+  double transfer_s = 0;
+  /// Largest arm-joint step (rad) between consecutive waypoints of one surface (no transfer
+  /// between them): the "no reconfiguration in the middle of a sweep" figure.
+  double max_sweep_joint_step = 0;
 };
 TrajectoryMetrics ComputeMetrics(const Trajectory& traj, const robot::RobotModel& model);
 

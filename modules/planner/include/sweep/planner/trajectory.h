@@ -5,13 +5,17 @@
 // (CONTRACTS.md section 6).
 
 #include <functional>
+#include <memory>
 #include <string>
 #include <vector>
 
 #include "sweep/core/cancel.h"
 #include "sweep/core/expected.h"
 #include "sweep/geometry/types.h"
+#include "sweep/motion/clearance.h"
+#include "sweep/motion/distance_field.h"
 #include "sweep/motion/trajectory.h"
+#include "sweep/motion/transit.h"
 #include "sweep/planner/json_util.h"
 #include "sweep/robot/robot_model.h"
 
@@ -32,6 +36,15 @@ struct TrajectoryOptions {
   /// A step between consecutive waypoints larger than this in any joint (rad, m), or a base
   /// re-placement, becomes a smooth transfer (waypoint -1).
   double max_joint_step = 0.3;
+  /// The scene the robot must not touch (CONTRACTS.md section 8). With one, every point
+  /// carries its clearance, IK keeps clearance_margin_m where the task leaves room, no point
+  /// is commanded inside the scene (such a waypoint is held at the last free configuration
+  /// and reported unreached), and transfers are collision-free (OMPL). Null: no scene.
+  std::shared_ptr<const motion::DistanceField> scene;
+  double clearance_margin_m = 0.03;
+  motion::ClearanceConfig clearance;          ///< which links may touch the scene
+  motion::CollisionFreeTransitConfig transit; ///< planner and budget per transfer
+  double transit_budget_s = 30;               ///< all transfers of one call together
   /// Every problem at once; empty when valid.
   std::vector<std::string> Validate() const;
 };
@@ -58,6 +71,19 @@ Expected<motion::Trajectory> PlanTrajectory(const robot::RobotModel& model,
 /// Reads a URDF; `ee` empty picks the default (probe_tip, else the deepest leaf). With
 /// `planar_base` the base joints are added unless the URDF already has them.
 robot::RobotModel LoadRobot(const std::string& urdf_path, const std::string& ee, bool planar_base);
+
+/// Points every `spacing` (m) or closer over the triangles of `mesh` (vertices included).
+std::vector<geometry::Vec3> SampleMeshSurface(const geometry::TriangleMesh& mesh, double spacing);
+
+/// The scene the robot must not touch, from a file (CONTRACTS.md section 8): a point cloud
+/// (`.pcd`, `.ply` without faces; NaN points dropped) or a mesh (`.obj`, `.stl`, `.ply` with
+/// faces; sampled at half the field's voxel), as a distance field. Throws sweep::Error
+/// (kInvalidArgument) naming the file.
+std::shared_ptr<const motion::DistanceField> LoadScene(const std::string& path,
+                                                       const motion::DistanceFieldConfig& config = {});
+/// The same from points already in memory (a stored scan's cloud).
+std::shared_ptr<const motion::DistanceField> SceneFromPoints(const std::vector<geometry::Vec3>& points,
+                                                             const motion::DistanceFieldConfig& config = {});
 
 /// sweep.trajectory.v1 (CONTRACTS.md section 6).
 Json ToJson(const motion::Trajectory& trajectory);
