@@ -7,7 +7,9 @@
 #include <fstream>
 #include <cmath>
 #include <memory>
+#include <mutex>
 #include <optional>
+#include <set>
 #include <thread>
 
 #include "daemon.h"
@@ -102,6 +104,9 @@ struct Pipeline {
   std::shared_ptr<robot::RobotModel> robot;
   std::string robot_problem;
   std::unique_ptr<transport::JointStateMonitor> joints;
+  std::mutex scene_mutex_;  // the distance field of the last plan's scene, reused
+  std::string scene_key_;
+  std::shared_ptr<const motion::DistanceField> scene_field_;
 
   explicit Pipeline(Daemon& daemon) : d(daemon) {
     if (d.participant) joints = std::make_unique<transport::JointStateMonitor>(*d.participant, d.config.robot);
@@ -337,6 +342,41 @@ struct Pipeline {
     return js->position;
   }
 
+  /// The scene a plan's robot must not touch (CONTRACTS.md section 8): the stored clouds of
+  /// the scans its surfaces were selected from, as a distance field (kept for the next call).
+  /// Null when no surface names a stored scene (a plan from an uploaded instance).
+  std::shared_ptr<const motion::DistanceField> PlanScene(const planner::MissionInstance& inst) {
+    std::set<std::string> scenes;
+    for (const auto& s : inst.surfaces) {
+      const auto item = d.store->Get("surface", s.id);
+      if (!item) continue;
+      const Json j = planner::ParseJson(item->doc, "surface " + s.id);
+      if (j.contains("scene") && j["scene"].is_string() && d.store->Get("scene", j["scene"].get<std::string>()))
+        scenes.insert(j["scene"].get<std::string>());
+    }
+    if (scenes.empty()) {
+      log::Info("the plan's surfaces name no stored scan: the trajectory is planned without a scene");
+      return nullptr;
+    }
+    const std::string key = fmt::format("{}", fmt::join(scenes, "+"));
+    {
+      std::lock_guard<std::mutex> lock(scene_mutex_);
+      if (scene_key_ == key) return scene_field_;
+    }
+    std::vector<geometry::Vec3> pts;
+    for (const auto& id : scenes) {
+      const auto sc = planner::DeserializeScene(ReadBlob(d, "scene", id), "scene " + id);
+      pts.insert(pts.end(), sc.cloud.points.begin(), sc.cloud.points.end());
+    }
+    auto field = planner::SceneFromPoints(pts);
+    log::Info("scene of {}: {} points, distance field of {} nodes at {:.3f} m", key, pts.size(),
+              field->num_nodes(), field->voxel());
+    std::lock_guard<std::mutex> lock(scene_mutex_);
+    scene_key_ = key;
+    scene_field_ = field;
+    return field;
+  }
+
   // ---- Trajectory of a plan --------------------------------------------------------------
   transport::Document Trajectory(const transport::TrajectoryArgs& a, transport::CallContext& ctx) {
     const auto plan = Need(d, "plan", a.plan);
@@ -371,6 +411,7 @@ struct Pipeline {
       paths.push_back(std::move(in));
     }
     planner::TrajectoryOptions o;
+    o.scene = PlanScene(inst);
     o.q_start = CurrentJoints(model);
     o.mode = a.mode.empty() ? "onestep" : a.mode;
     o.dt = a.dt > 0 ? a.dt : 0;

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <chrono>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <cmath>
 #include <optional>
 
@@ -10,6 +12,7 @@
 #include "sweep/core/log.h"
 #include "sweep/geometry/cloud_io.h"
 #include "sweep/geometry/mesh_io.h"
+#include "sweep/planner/perception.h"
 #include "sweep/motion/ik.h"
 #include "sweep/motion/onestep.h"
 #include "sweep/motion/trajopt.h"
@@ -350,11 +353,22 @@ std::shared_ptr<const motion::DistanceField> LoadScene(const std::string& path,
                                                        const motion::DistanceFieldConfig& config) {
   std::string ext = std::filesystem::path(path).extension().string();
   for (auto& ch : ext) ch = static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
-  SWEEP_THROW_UNLESS(ext == ".pcd" || ext == ".ply" || ext == ".obj" || ext == ".stl",
-                     "scene '{}': expected a .pcd or .ply point cloud or an .obj, .ply or .stl mesh", path);
   SWEEP_THROW_UNLESS(std::filesystem::is_regular_file(path), "scene '{}': no such file", path);
   std::vector<Vec3> pts;
-  if (ext == ".obj" || ext == ".stl" || (ext == ".ply" && geometry::PlyHasFaces(path))) {
+  if (ext != ".pcd" && ext != ".ply" && ext != ".obj" && ext != ".stl") {
+    // A scene saved by `reconstruct --save-scene`: its cloud, exactly as sweepd stores it.
+    std::ifstream in(path, std::ios::binary);
+    const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    Scene scene;
+    try {
+      scene = DeserializeScene(bytes, path);
+    } catch (const Error& e) {
+      SWEEP_THROW(Status::kInvalidArgument,
+                  "scene '{}': expected a .pcd or .ply point cloud, an .obj, .ply or .stl mesh, or a "
+                  "scene saved by `sweep-plan reconstruct --save-scene` ({})", path, e.what());
+    }
+    pts = std::move(scene.cloud.points);
+  } else if (ext == ".obj" || ext == ".stl" || (ext == ".ply" && geometry::PlyHasFaces(path))) {
     pts = SampleMeshSurface(geometry::LoadMesh(path), 0.5 * config.voxel_m);
   } else {
     std::size_t invalid = 0;

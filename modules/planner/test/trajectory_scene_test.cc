@@ -1,0 +1,181 @@
+// The trajectory stage with a scene (CONTRACTS.md section 8): two wall panels with a column
+// between them. Without the scene the base drives through the column (the independent
+// point-sphere checker of collision.h sees it); with it every point keeps its clearance, the
+// transfer goes around, and the documents carry clearance and transfer records.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+
+#include "sweep/core/check.h"
+#include "sweep/geometry/mesh_io.h"
+#include "sweep/motion/collision.h"
+#include "sweep/planner/trajectory.h"
+
+namespace sweep::planner {
+namespace {
+
+using geometry::Vec3;
+
+const std::string kDefault = std::string(SWEEP_SOURCE_DIR) + "/config/robots/quadruped_gen3.urdf";
+
+const robot::RobotModel& Robot() {
+  static const robot::RobotModel m = LoadRobot(kDefault, "", false);
+  return m;
+}
+
+/// Lanes over a vertical panel x = x0 (normal -x), y in [y0, y1], z in [z0, z1].
+PathInput Panel(const std::string& id, double x0, double y0, double y1, double z0, double z1) {
+  PathInput p;
+  p.surface = id;
+  int lane = 0;
+  for (double z = z1; z >= z0 - 1e-9; z -= 0.1, ++lane)
+    for (int i = 0; i <= static_cast<int>(std::round((y1 - y0) / 0.05)); ++i) {
+      p.p.push_back(Vec3(x0, lane % 2 ? y1 - i * 0.05 : y0 + i * 0.05, z));
+      p.n.push_back(Vec3(-1, 0, 0));
+    }
+  return p;
+}
+
+/// The panels' points, a column of radius 0.12 m at (0.35, 0) and the floor, 1 cm apart.
+std::vector<Vec3> Scene() {
+  std::vector<Vec3> pts;
+  for (double y : {-1.0, 1.0})
+    for (double dy = -0.35; dy <= 0.35 + 1e-9; dy += 0.01)
+      for (double z = 0.5; z <= 1.1 + 1e-9; z += 0.01) pts.emplace_back(1.0, y + dy, z);
+  for (double z = 0; z <= 1.6; z += 0.01)
+    for (int a = 0; a < 76; ++a)
+      pts.emplace_back(0.35 + 0.12 * std::cos(a * 2 * M_PI / 76), 0.12 * std::sin(a * 2 * M_PI / 76), z);
+  for (double x = -1; x <= 1.5; x += 0.02)
+    for (double y = -1.8; y <= 1.8; y += 0.02) pts.emplace_back(x, y, 0.0);
+  return pts;
+}
+
+std::vector<PathInput> Panels() {
+  return {Panel("left", 1.0, -1.25, -0.75, 0.6, 1.0), Panel("right", 1.0, 0.75, 1.25, 0.6, 1.0)};
+}
+
+/// The deepest penetration of any checked sphere into the raw scene points, by brute force
+/// (collision.h), over every point and along the straight pieces between them.
+double DeepestPenetration(const robot::RobotModel& m, const motion::Trajectory& tr,
+                          const std::vector<Vec3>& pts, const std::vector<std::string>& excepted) {
+  motion::Trajectory dense;
+  dense.joints = tr.joints;
+  for (std::size_t k = 0; k < tr.points.size(); ++k) {
+    for (int s = 0; s < 4; ++s) {
+      if (k == 0 && s > 0) break;
+      motion::TrajectoryPoint p = tr.points[k];
+      if (k > 0)
+        for (std::size_t j = 0; j < p.q.size(); ++j)
+          p.q[j] = tr.points[k - 1].q[j] + (s + 1) / 4.0 * (tr.points[k].q[j] - tr.points[k - 1].q[j]);
+      dense.points.push_back(p);
+    }
+  }
+  motion::CollisionCheckConfig cc;
+  cc.ignore_links = excepted;
+  double deepest = 0;
+  for (const auto& h : motion::CheckCollisions(m, dense, pts, cc)) deepest = std::max(deepest, h.depth_m);
+  return deepest;
+}
+
+TEST(TrajectoryScene, WithoutTheSceneTheBaseDrivesThroughTheColumn) {
+  const auto& m = Robot();
+  const auto pts = Scene();
+  const motion::DistanceField f = motion::DistanceField::FromPoints(pts);
+  const motion::SceneClearance c(m, f);
+  TrajectoryOptions o;
+  const auto tr = PlanTrajectory(m, Panels(), o, {});
+  ASSERT_TRUE(tr.ok()) << tr.message();
+  EXPECT_TRUE(tr->transits.empty());
+  EXPECT_TRUE(std::isnan(tr->points[0].clearance));
+  EXPECT_GT(DeepestPenetration(m, *tr, pts, c.excepted_links()), 0.05)
+      << "the test scene must block the straight transfer, or the next test proves nothing";
+}
+
+TEST(TrajectoryScene, WithTheSceneEveryPointKeepsClearAndTheTransferGoesAround) {
+  const auto& m = Robot();
+  const auto pts = Scene();
+  TrajectoryOptions o;
+  o.scene = SceneFromPoints(pts);
+  const auto tr = PlanTrajectory(m, Panels(), o, {});
+  ASSERT_TRUE(tr.ok()) << tr.message();
+  EXPECT_EQ(CountUnreached(*tr), 0) << DescribeUnreached(*tr);
+  const motion::SceneClearance c(m, *o.scene);
+  for (const auto& p : tr->points) {
+    ASSERT_TRUE(std::isfinite(p.clearance));
+    EXPECT_GE(p.clearance, 0.0) << "t " << p.t;
+  }
+  // Independently: no sphere deeper in the raw points than the field's interpolation error.
+  EXPECT_LE(DeepestPenetration(m, *tr, pts, c.excepted_links()), 0.5 * o.scene->voxel());
+  int planned = 0;
+  for (const auto& t : tr->transits) {
+    EXPECT_TRUE(t.solved) << t.failure;
+    planned += t.planner == "rrtconnect";
+  }
+  EXPECT_GE(planned, 1) << "the transfer between the panels needs the planner";
+  const auto metrics = motion::ComputeMetrics(*tr, m);
+  EXPECT_EQ(metrics.negative_clearance_points, 0);
+  EXPECT_GE(metrics.min_clearance, 0.0);
+
+  // The document carries clearance and transfers, and reads back.
+  const Json j = ToJson(*tr);
+  ASSERT_TRUE(j.contains("transits"));
+  EXPECT_TRUE(j["points"][0].contains("clearance"));
+  const motion::Trajectory back = TrajectoryFromJson(j);
+  ASSERT_EQ(back.transits.size(), tr->transits.size());
+  EXPECT_EQ(back.transits[0].planner, tr->transits[0].planner);
+  EXPECT_DOUBLE_EQ(back.points[3].clearance, tr->points[3].clearance);
+}
+
+TEST(TrajectoryScene, AStartInsideTheSceneIsInfeasibleAndNamesTheLinkAndThePoint) {
+  const auto& m = Robot();
+  TrajectoryOptions o;
+  o.scene = SceneFromPoints(Scene());
+  Eigen::VectorXd q = m.MidConfiguration();
+  q.head<3>() << 0.35, 0.0, 0.0;  // the trunk around the column
+  o.q_start.assign(q.data(), q.data() + q.size());
+  const auto tr = PlanTrajectory(m, Panels(), o, {});
+  ASSERT_FALSE(tr.ok());
+  EXPECT_EQ(tr.status(), Status::kInfeasible);
+  EXPECT_NE(tr.message().find("start configuration is in collision"), std::string::npos) << tr.message();
+  EXPECT_NE(tr.message().find("link '"), std::string::npos) << tr.message();
+  EXPECT_NE(tr.message().find("scene point ("), std::string::npos) << tr.message();
+}
+
+TEST(TrajectoryScene, SceneFilesCloudsMeshesAndBadOnes) {
+  const auto dir = std::filesystem::temp_directory_path() / ("sweep_scene_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  // A mesh: one 1 m square, sampled every half voxel.
+  geometry::TriangleMesh sq;
+  sq.vertices = {Vec3(0, 0, 0), Vec3(1, 0, 0), Vec3(1, 1, 0), Vec3(0, 1, 0)};
+  sq.faces = {{0, 1, 2}, {0, 2, 3}};
+  geometry::SaveMeshPly((dir / "square.ply").string(), sq);
+  const auto f = LoadScene((dir / "square.ply").string());
+  EXPECT_GT(f->points().size(), 2000u);
+  EXPECT_NEAR(f->Distance(Vec3(0.5, 0.5, 0.03)), 0.03, 1e-3);
+  // A cloud with NaN points: they are dropped.
+  geometry::PointCloud cl;
+  cl.points = {Vec3(0, 0, 0), Vec3(std::nan(""), 0, 0), Vec3(0.1, 0, 0)};
+  geometry::SavePointsPly((dir / "cloud.ply").string(), cl);
+  EXPECT_EQ(LoadScene((dir / "cloud.ply").string())->points().size(), 2u);
+  EXPECT_THROW(LoadScene((dir / "missing.ply").string()), Error);
+  std::ofstream((dir / "junk.scene")) << "not a scene";
+  try {
+    LoadScene((dir / "junk.scene").string());
+    ADD_FAILURE() << "junk accepted";
+  } catch (const Error& e) {
+    EXPECT_EQ(e.status(), Status::kInvalidArgument);
+    EXPECT_NE(std::string(e.what()).find("junk.scene"), std::string::npos);
+  }
+  // An empty scene plans as without one (no clearance reported).
+  TrajectoryOptions o;
+  o.scene = SceneFromPoints({});
+  const auto tr = PlanTrajectory(Robot(), {Panels()[0]}, o, {});
+  ASSERT_TRUE(tr.ok());
+  EXPECT_TRUE(std::isnan(tr->points[0].clearance));
+  std::filesystem::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace sweep::planner
