@@ -135,7 +135,24 @@ TEST_F(PipelineTest, ScanToTrajectoryThroughTheDaemon) {
   for (const auto& p : traj["points"]) {
     EXPECT_GT(p["t"].get<double>(), t_prev);
     t_prev = p["t"];
+    // Planned against the stored scan's cloud (CONTRACTS.md section 8): never inside it.
+    ASSERT_TRUE(p.contains("clearance")) << p.dump();
+    EXPECT_GE(p["clearance"].get<double>(), 0.0) << p.dump();
   }
+  // Every transfer is collision-free, or there is none: the robot holds where it is.
+  ASSERT_TRUE(traj.contains("transits"));
+  int solved = 0;
+  for (const auto& t : traj["transits"]) {
+    if (t["solved"].get<bool>()) {
+      ++solved;
+      continue;
+    }
+    const std::size_t k = t["point"].get<std::size_t>();
+    ASSERT_GT(k, 0u);
+    EXPECT_EQ(traj["points"][k]["q"], traj["points"][k - 1]["q"]) << t.dump();
+    EXPECT_FALSE(traj["points"][k]["reached"].get<bool>());
+  }
+  EXPECT_GT(solved, 0);
 
   // Everything acknowledged is still there after a hard kill.
   daemon_.Kill();

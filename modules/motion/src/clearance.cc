@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <limits>
+#include <map>
 #include <set>
 
 #include "sweep/core/log.h"
@@ -38,6 +39,34 @@ SceneClearance::SceneClearance(const robot::RobotModel& model, const DistanceFie
     if (!excepted.count(spheres[i].link) && !tool.count(spheres[i].link)) checked_.push_back(static_cast<int>(i));
   excepted.insert(tool.begin(), tool.end());
   excepted_.assign(excepted.begin(), excepted.end());
+  // Per body: the checked spheres and a sphere around them (centroid, farthest reach).
+  std::map<int, std::vector<int>> by_body;
+  for (int i : checked_) by_body[spheres[static_cast<std::size_t>(i)].body].push_back(i);
+  for (auto& [body, ids] : by_body) {
+    BodyBound b{body, Vec3::Zero(), 0.0, ids};
+    for (int i : ids) b.center += spheres[static_cast<std::size_t>(i)].center;
+    b.center /= static_cast<double>(ids.size());
+    for (int i : ids) {
+      const auto& s = spheres[static_cast<std::size_t>(i)];
+      b.radius = std::max(b.radius, (s.center - b.center).norm() + s.radius);
+    }
+    bounds_.push_back(std::move(b));
+  }
+}
+
+bool SceneClearance::AtLeast(const double* q, robot::KinematicsWorkspace& ws, double threshold) const {
+  robot::ForwardKinematics(model_, q, ws);
+  const auto& spheres = model_.collision_spheres();
+  const double slack = field_.voxel();
+  for (const auto& b : bounds_) {
+    const Vec3 c = b.body < 0 ? b.center : ws.X_WJ[static_cast<std::size_t>(b.body)] * b.center;
+    if (field_.Distance(c) - b.radius - slack >= threshold) continue;
+    for (int i : b.spheres) {
+      const auto& s = spheres[static_cast<std::size_t>(i)];
+      if (field_.Distance(robot::SphereCenter(model_, ws, s)) - s.radius < threshold) return false;
+    }
+  }
+  return true;
 }
 
 ClearanceResult SceneClearance::Evaluate(const robot::KinematicsWorkspace& ws) const {

@@ -45,7 +45,7 @@ bool StraightLineFree(const SceneClearance& clearance, const Eigen::VectorXd& qa
   for (int s = 0; s <= steps; ++s) {
     q = qa + (static_cast<double>(s) / steps) * (qb - qa);
     if (checks) ++*checks;
-    if (clearance.Evaluate(q.data(), ws).clearance < clearance_m) return false;
+    if (!clearance.AtLeast(q.data(), ws, clearance_m)) return false;
   }
   return true;
 }
@@ -147,7 +147,7 @@ CollisionFreeTransit PlanCollisionFreeTransit(const SceneClearance& clearance,
   ss.setStateValidityChecker([&](const ob::State* st) {
     const double* v = st->as<ob::RealVectorStateSpace::StateType>()->values;
     ++checks;
-    return clearance.Evaluate(v, ws).clearance >= config.clearance_m;
+    return clearance.AtLeast(v, ws, config.clearance_m);
   });
   si->setStateValidityCheckingResolution(
       std::min(0.5, config.resolution / std::max(space->getMaximumExtent(), 1e-9)));

@@ -80,6 +80,10 @@ bool OneStepPlanner::PlaceBase(const std::vector<ToolTarget>& targets, std::size
                                   config_.restart_budget_s, posture_.data(), config_.arm_restarts);
       }
       if (!r.ok()) continue;
+      // With a scene, a base pose is only taken with the margin around the body: the arm's
+      // null-space push cannot move the trunk away later, and a trunk wedged against the scene
+      // leaves no room for transfers.
+      if (ik_.clearance() && r.clearance < ik_.clearance_margin()) continue;
       // Score: how many consecutive waypoints of the stretch the arm then reaches alone.
       Eigen::VectorXd probe = trial;
       int score = 1;
@@ -117,6 +121,17 @@ std::vector<OneStepPoint> OneStepPlanner::Plan(const std::vector<ToolTarget>& ta
   out.reserve(targets.size());
   for (std::size_t i = 0; i < targets.size(); ++i) {
     if (stop.should_stop()) break;
+    out.push_back(Step(targets, i, q));
+  }
+  return out;
+}
+
+OneStepPoint OneStepPlanner::Step(const std::vector<ToolTarget>& targets, std::size_t i, Eigen::VectorXd& q) {
+  const int n = model_.num_joints();
+  SWEEP_THROW_UNLESS(q.size() == n && i < targets.size(), "bad one-step call: {} values, waypoint {} of {}",
+                     q.size(), i, targets.size());
+  if (posture_.size() != n) posture_ = q;
+  {
     const ToolTarget& t = targets[i];
     OneStepPoint pt;
     // 1. The base stays still: the arm alone, warm-started.
@@ -159,9 +174,8 @@ std::vector<OneStepPoint> OneStepPlanner::Plan(const std::vector<ToolTarget>& ta
     pt.q = trial;
     pt.ik = r;
     if (ok) q = trial;  // warm start and base lock from the last reached solution only
-    out.push_back(std::move(pt));
+    return pt;
   }
-  return out;
 }
 
 }  // namespace sweep::motion

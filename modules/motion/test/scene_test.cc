@@ -177,6 +177,31 @@ TEST(Clearance, AgreesWithThePointSphereCheckerAndExceptsTheToolAndFeet) {
   EXPECT_GT(free, 10);
 }
 
+TEST(Clearance, AtLeastGivesTheVerdictOfEvaluate) {
+  const RobotModel& m = Robot();
+  std::mt19937 rng(4);
+  const auto pts = SceneCloud(rng, 20000);
+  const DistanceField f = DistanceField::FromPoints(pts, {});
+  const SceneClearance c(m, f);
+  robot::KinematicsWorkspace ws(m);
+  std::uniform_real_distribution<double> ux(-0.5, 1.2), uy(-1, 1), uyaw(-3, 3), ut(-0.05, 0.2);
+  int both = 0;
+  for (int i = 0; i < 2000; ++i) {
+    Eigen::VectorXd q = Home(m);
+    q[0] = ux(rng);
+    q[1] = uy(rng);
+    q[2] = uyaw(rng);
+    for (int j = 3; j < m.num_joints(); ++j) q[j] += 0.5 * ut(rng);
+    const double t = ut(rng);
+    const double e = c.Evaluate(q.data(), ws).clearance;
+    const bool ok = c.AtLeast(q.data(), ws, t);
+    EXPECT_EQ(ok, e >= t) << "clearance " << e << " threshold " << t;
+    both += ok;
+  }
+  EXPECT_GT(both, 200);
+  EXPECT_LT(both, 1800);
+}
+
 TEST(Clearance, PushDirectionIsTheGradientOfThePenalty) {
   const RobotModel& m = Robot();
   std::mt19937 rng(2);

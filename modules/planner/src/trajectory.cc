@@ -167,16 +167,62 @@ Expected<Trajectory> PlanTrajectory(const robot::RobotModel& model,
     log::Warn("the scene has no points: clearance is not checked");
   }
   std::vector<motion::TransitRecord> transits;
-  double transit_spent = 0;
+  double transit_spent = 0, backoff = 1.0, ik_seconds = 0, transfer_seconds = 0;
   // A transfer from qa to qb: collision-free through OMPL with a scene, a joint-space line
   // without one. Returns the vertices, empty when no free path was found (recorded).
-  auto transfer = [&](const Eigen::VectorXd& qa, const Eigen::VectorXd& qb,
+  // Lift-off: the configuration with the tool backed off its target along the approach axis
+  // (10 cm, else 5 cm), reached by the arm alone on a free straight line; q itself when none.
+  std::unique_ptr<motion::IkSolver> lift;
+  if (clr) {
+    lift = std::make_unique<motion::IkSolver>(model, cfg.ik);
+    lift->SetClearance(clr.get(), options.clearance_margin_m);
+  }
+  const motion::JointMask arm_only =
+      motion::AllJoints(n) & (model.has_planar_base() ? ~7u : ~0u) & (options.ignore_last_joint ? ~(1u << (n - 1)) : ~0u);
+  auto lift_off = [&](const Eigen::VectorXd& q, const std::optional<motion::ToolTarget>& t) {
+    if (!t) return q;
+    robot::KinematicsWorkspace ws(model);
+    const double c0 = clr->Evaluate(q.data(), ws).clearance;
+    for (double d : {0.10, 0.05}) {
+      motion::ToolTarget back{t->p_W - d * t->axis_W, t->axis_W};
+      Eigen::VectorXd qr = q;
+      const motion::IkResult r = lift->Solve(back, qr.data(), arm_only, q.data());
+      if (r.pos_err < 0.01 && r.clearance > c0 && motion::StraightLineFree(*clr, q, qr, 0.0, options.transit.resolution))
+        return qr;
+    }
+    return q;
+  };
+  // A transfer from qa (serving target ta, if any) to qb (serving tb): collision-free through
+  // OMPL with a scene, a joint-space line without one. With a scene the straight line is tried
+  // first, then the tool lifts off at both ends and OMPL plans between the lifted
+  // configurations. Returns the vertices, empty when no free path was found (recorded).
+  auto transfer = [&](const Eigen::VectorXd& qa, const std::optional<motion::ToolTarget>& ta,
+                      const Eigen::VectorXd& qb, const std::optional<motion::ToolTarget>& tb,
                       std::size_t arrives_at) -> std::vector<Eigen::VectorXd> {
     if (!clr) return {qa, qb};
     motion::CollisionFreeTransitConfig tc = options.transit;
-    tc.time_budget_s = std::max(1e-3, std::min(tc.time_budget_s, options.transit_budget_s - transit_spent));
-    const motion::CollisionFreeTransit tr = motion::PlanCollisionFreeTransit(*clr, qa, qb, tc, stop);
+    // Failures in a row halve the next attempt's budget (down to 1/64): the waypoints after an
+    // unreachable one usually are unreachable from the same held configuration too.
+    tc.time_budget_s = std::max(1e-3, std::min(tc.time_budget_s * backoff, options.transit_budget_s - transit_spent));
+    motion::CollisionFreeTransit tr;
+    std::vector<Eigen::VectorXd> vertices;
+    if (motion::StraightLineFree(*clr, qa, qb, tc.clearance_m, tc.resolution, &tr.checks)) {
+      tr.solved = tr.straight = true;
+      tr.planner = "straight";
+      vertices = {qa, qb};
+      tr.length = (qb - qa).norm();
+      if (model.has_planar_base()) tr.base_length_m = (qb.head<2>() - qa.head<2>()).norm();
+    } else {
+      const Eigen::VectorXd la = lift_off(qa, ta), lb = lift_off(qb, tb);
+      tr = motion::PlanCollisionFreeTransit(*clr, la, lb, tc, stop);
+      if (tr.solved) {
+        if (!la.isApprox(qa)) vertices.push_back(qa);
+        vertices.insert(vertices.end(), tr.vertices.begin(), tr.vertices.end());
+        if (!lb.isApprox(qb)) vertices.push_back(qb);
+      }
+    }
     transit_spent += tr.seconds;
+    backoff = tr.solved ? 1.0 : std::max(backoff * 0.5, 1.0 / 64);
     motion::TransitRecord rec;
     rec.point = static_cast<int>(arrives_at);
     rec.planner = tr.planner;
@@ -184,11 +230,13 @@ Expected<Trajectory> PlanTrajectory(const robot::RobotModel& model,
     rec.seconds = tr.seconds;
     rec.length = tr.length;
     rec.base_length_m = tr.base_length_m;
-    rec.vertices = static_cast<int>(tr.vertices.size());
+    rec.vertices = static_cast<int>(vertices.size());
     rec.failure = tr.failure;
     transits.push_back(rec);
-    if (!tr.solved) log::Debug("transfer to point {} not planned: {}", arrives_at, tr.failure);
-    return tr.solved ? tr.vertices : std::vector<Eigen::VectorXd>{};
+    if (!tr.solved)
+      log::Debug("transfer to point {} not planned: {}; from [{}] to [{}]", arrives_at, tr.failure,
+                 fmt::join(qa.data(), qa.data() + qa.size(), ", "), fmt::join(qb.data(), qb.data() + qb.size(), ", "));
+    return vertices;
   };
   const double onestep_share = options.mode == "trajopt" ? 0.7 : 1.0;
   std::size_t total = 0, done = 0;
@@ -204,22 +252,32 @@ Expected<Trajectory> PlanTrajectory(const robot::RobotModel& model,
     plan.push_back(std::move(p));
   }
   for (std::size_t s = 0; s < paths.size(); ++s) {
-    const auto sol = onestep.Plan(targets[s], q, stop);
-    if (sol.size() < targets[s].size()) return stopped();
-    for (std::size_t k = 0; k < sol.size(); ++k) {
-      Eigen::VectorXd qk = sol[k].q;
+    // The IK of each waypoint warm-starts from where the robot really is: after a waypoint
+    // it had to hold at, from the held configuration (not from a solution it never reached).
+    Eigen::VectorXd qw = q;
+    model.Clamp(qw.data());
+    for (std::size_t k = 0; k < targets[s].size(); ++k) {
+      if (stop.should_stop()) return stopped();
+      const auto t_ik = std::chrono::steady_clock::now();
+      const motion::OneStepPoint sk = onestep.Step(targets[s], k, qw);
+      ik_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t_ik).count();
+      Eigen::VectorXd qk = sk.q;
       std::string blocked;
-      if (clr && !(sol[k].ik.clearance >= 0) && have_prev) {
+      if (clr && !(sk.ik.clearance >= 0) && have_prev) {
         // Never commanded inside the scene: hold the last free configuration.
         blocked = DescribeCollision(*clr, qk);
         qk = q_prev;
       }
       if (have_prev && blocked.empty()) {
         const bool first = k == 0;
-        bool jump = sol[k].base_moved || (qk - q_prev).cwiseAbs().maxCoeff() > options.max_joint_step;
+        bool jump = sk.base_moved || (qk - q_prev).cwiseAbs().maxCoeff() > options.max_joint_step;
         if (!jump && !first && clr) jump = !motion::StraightLineFree(*clr, q_prev, qk, 0.0, options.transit.resolution);
         if (first || jump) {
-          const auto vertices = transfer(q_prev, qk, plan.size());
+          std::optional<motion::ToolTarget> from;
+          if (!plan.empty() && plan.back().target) from = plan.back().target;
+          const auto t_tr = std::chrono::steady_clock::now();
+          const auto vertices = transfer(q_prev, from, qk, sk.ik.ok() ? std::optional(targets[s][k]) : std::nullopt, plan.size());
+          transfer_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t_tr).count();
           if (vertices.empty()) {
             blocked = fmt::format("no collision-free transfer: {}", transits.back().failure);
             qk = q_prev;
@@ -242,11 +300,12 @@ Expected<Trajectory> PlanTrajectory(const robot::RobotModel& model,
       p.target = targets[s][k];
       p.goal = targets[s][k];
       p.blocked = blocked;
-      if (!sol[k].ik.ok() || !blocked.empty()) p.target.reset();  // not pulled on by trajopt; still reported
+      if (!sk.ik.ok() || !blocked.empty()) p.target.reset();  // not pulled on by trajopt; still reported
       plan.push_back(std::move(p));
       q_prev = qk;
       have_prev = true;
-      if (sol[k].ik.ok() && blocked.empty()) q = qk;
+      if (sk.ik.ok() && blocked.empty()) q = qk;
+      if (!blocked.empty()) qw = qk;  // the held configuration
     }
     // Continue from the last reached configuration.
     done += targets[s].size();
@@ -315,6 +374,8 @@ Expected<Trajectory> PlanTrajectory(const robot::RobotModel& model,
     traj.points.push_back(p);  // a copy: the next point still reads this one
   }
   traj.transits = std::move(transits);
+  log::Debug("trajectory: IK {:.2f} s, transfers {:.2f} s (planners {:.2f} s), {} transfers", ik_seconds,
+             transfer_seconds, transit_spent, traj.transits.size());
   traj.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
   if (progress) progress(1.0);
   return traj;

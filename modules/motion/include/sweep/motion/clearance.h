@@ -38,6 +38,11 @@ class SceneClearance {
   ClearanceResult Evaluate(const robot::KinematicsWorkspace& ws) const;
   /// Convenience: forward kinematics of q into ws, then Evaluate.
   ClearanceResult Evaluate(const double* q, robot::KinematicsWorkspace& ws) const;
+  /// True when the clearance is at least `threshold` (the same verdict as Evaluate, up to the
+  /// field's interpolation error on the safe side): a body whose bounding sphere is clear by a
+  /// voxel more than the threshold is passed without looking at its spheres. For validity checks.
+  bool AtLeast(const double* q, robot::KinematicsWorkspace& ws, double threshold) const;
+
   /// The joint-space direction that increases the clearance of every checked sphere closer
   /// than `margin`: g = sum over them of (margin - d_s) J_s^T grad d_s (size n, zeros when all
   /// are farther). After ForwardKinematics(ws). Returns the deficit sum of (margin - d_s).
@@ -59,6 +64,13 @@ class SceneClearance {
   const robot::RobotModel& model_;
   const DistanceField& field_;
   std::vector<int> checked_;
+  struct BodyBound {
+    int body;
+    geometry::Vec3 center;          ///< in the body frame
+    double radius;                  ///< encloses the body's checked spheres
+    std::vector<int> spheres;
+  };
+  std::vector<BodyBound> bounds_;
   std::vector<std::string> excepted_;
 };
 

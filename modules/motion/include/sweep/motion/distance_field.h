@@ -16,7 +16,7 @@ namespace sweep::motion {
 
 struct DistanceFieldConfig {
   double voxel_m = 0.02;            ///< node spacing (enlarged until the grid fits max_nodes)
-  double max_distance_m = 1.0;      ///< distances are capped here; the grid is padded by it
+  double max_distance_m = 0.5;      ///< distances are capped here; the grid is padded by it
   std::size_t max_nodes = 20'000'000;  ///< about 80 MB of float nodes
   /// Every problem at once; empty when valid.
   std::vector<std::string> Validate() const;

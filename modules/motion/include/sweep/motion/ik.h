@@ -84,6 +84,7 @@ class IkSolver {
   /// `clearance` must outlive the solver's use of it.
   void SetClearance(const SceneClearance* clearance, double margin);
   const SceneClearance* clearance() const { return clearance_; }
+  double clearance_margin() const { return margin_; }
 
   const IkConfig& config() const { return config_; }
   const robot::RobotModel& model() const { return model_; }

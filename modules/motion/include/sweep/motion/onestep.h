@@ -52,6 +52,11 @@ class OneStepPlanner {
   std::vector<OneStepPoint> Plan(const std::vector<ToolTarget>& targets,
                                  const Eigen::VectorXd& q_start, const StopCondition& stop = {});
 
+  /// One waypoint: solves targets[i] warm-started from q (the robot's configuration before it;
+  /// the rest of `targets` is the lookahead of a base re-placement). On success q becomes the
+  /// solution; otherwise q is left as it was, so the caller decides where the robot stands.
+  OneStepPoint Step(const std::vector<ToolTarget>& targets, std::size_t i, Eigen::VectorXd& q);
+
   /// The posture reference: the start configuration's arm with the base wherever it is.
   const Eigen::VectorXd& posture() const { return posture_; }
   IkSolver& ik() { return ik_; }
