@@ -399,6 +399,25 @@ TEST(Transit, RespectsVelocityLimitsAndEndsExactly) {
     tprev = t;
   }
   EXPECT_TRUE(JointTransit(m, qa, qa).empty());
+  // At the acceleration limits too (second differences of the samples), and not slower than
+  // the slowest joint's own time-optimal move by more than the speed fraction's share.
+  TransitConfig fine;
+  fine.sample_dt_s = 0.01;
+  const auto f = JointTransit(m, qa, qb, fine);
+  double t_opt = 0;
+  for (int j = 0; j < m.num_joints(); ++j) {
+    const double d = std::abs(qb[j] - qa[j]), v = m.joint(j).velocity, a = m.joint(j).acceleration;
+    t_opt = std::max(t_opt, d * a >= v * v ? d / v + v / a : 2 * std::sqrt(d / a));
+  }
+  EXPECT_LE(f.back().first, t_opt / fine.speed_fraction + 1e-9);
+  EXPECT_GE(f.back().first, t_opt);
+  for (std::size_t k = 2; k < f.size(); ++k) {
+    const double h = f[k].first - f[k - 1].first;
+    for (int j = 0; j < m.num_joints(); ++j) {
+      const double acc = (f[k].second[j] - 2 * f[k - 1].second[j] + f[k - 2].second[j]) / (h * h);
+      EXPECT_LE(std::abs(acc), m.joint(j).acceleration * 1.001) << k << " " << j;
+    }
+  }
 }
 
 TEST(Collision, ReportsSpheresTouchingTheScene) {

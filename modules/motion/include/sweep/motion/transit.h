@@ -1,7 +1,7 @@
 #pragma once
 // Transfers between configurations (between surfaces, or around a base re-placement):
-// straight lines in joint space with a quintic time scaling (zero velocity and acceleration at
-// both ends), slow enough for every joint's velocity limit.
+// straight lines in joint space, time-scaled by a trapezoidal speed profile at the joints'
+// velocity and acceleration limits (at rest at both ends).
 
 #include <string>
 #include <utility>
@@ -13,7 +13,7 @@
 namespace sweep::motion {
 
 struct TransitConfig {
-  double speed_fraction = 0.9;   ///< peak joint speed as a fraction of its limit
+  double speed_fraction = 0.9;   ///< peak joint speed and acceleration as fractions of the limits
   double sample_dt_s = 0.1;      ///< spacing of the returned points (s)
   double min_duration_s = 0.2;   ///< shortest transfer (s)
   std::vector<std::string> Validate() const;
