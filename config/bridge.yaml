@@ -17,6 +17,8 @@ settle_s: 1.0               # ... within this long after it, else the execution 
 time_scale: 1               # sim only: run K times faster than real time (tests, demos)
 robot_urdf: ""              # "" = the default robot (config/robots/quadruped_gen3.urdf)
 robot_ee: ""                # "" = the model's default end effector (probe_tip)
+robot_body_dofs: false      # the robot moves its body (base_z, base_pitch, base_roll): as in sweepd.yaml
+robot_body_pivot_height: 0.5
 sim_time_constant_s: 0.02   # sim: per-joint first-order tracking lag
 sim_position_noise: 0.0     # sim: Gaussian noise on measured positions (rad or m)
 # Limits: position and velocity come from the URDF (velocity_limits may only lower them);

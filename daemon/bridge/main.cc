@@ -39,6 +39,8 @@ namespace {
 
 struct BridgeConfig {
   std::string robot = "robot1", backend = "sim", log_level = "info", dds_config, robot_urdf, robot_ee, state_dir;
+  bool robot_body_dofs = false;
+  double robot_body_pivot_height = 0.5;
   int domain = 0;
   double time_scale = 1.0, status_period_s = 1.0, joint_state_rate_hz = 100;
   double heartbeat_timeout_s = 0.25;  ///< no heartbeat of sweepd this long -> controlled stop
@@ -95,6 +97,8 @@ std::vector<std::string> ReadConfig(const std::string& file, BridgeConfig& c) {
   r.Read("time_scale", c.time_scale);
   r.Read("robot_urdf", c.robot_urdf);
   r.Read("robot_ee", c.robot_ee);
+  r.Read("robot_body_dofs", c.robot_body_dofs);
+  r.Read("robot_body_pivot_height", c.robot_body_pivot_height);
   r.Read("sim_time_constant_s", c.sim.time_constant_s);
   r.Read("sim_position_noise", c.sim.position_noise);
   r.Read("default_acceleration", c.limits.default_acceleration);
@@ -218,7 +222,10 @@ int Run(int argc, char** argv) {
       problems.push_back("no robot_urdf configured and no default robot installed");
     } else {
       try {
-        model = std::make_unique<robot::RobotModel>(planner::LoadRobot(urdf, c.robot_ee, false));
+        robot::BodyDofConfig body;
+        body.pivot_height_m = c.robot_body_pivot_height;
+        model = std::make_unique<robot::RobotModel>(
+            planner::LoadRobot(urdf, c.robot_ee, false, c.robot_body_dofs ? &body : nullptr));
       } catch (const Error& e) {
         problems.push_back(std::string("robot model: ") + e.what());
       }

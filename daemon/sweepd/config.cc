@@ -26,6 +26,8 @@ void Apply(const YAML::Node& n, const std::string& where, SweepdConfig& c,
   r.Read("mission_time_limit_s", c.mission_time_limit_s);
   r.Read("robot_urdf", c.robot_urdf);
   r.Read("robot_ee", c.robot_ee);
+  r.Read("robot_body_dofs", c.robot_body_dofs);
+  r.Read("robot_body_pivot_height", c.robot_body_pivot_height);
   r.Finish();
   for (auto& p : r.problems()) problems.push_back(std::move(p));
 }
@@ -89,6 +91,8 @@ std::string ToYaml(const SweepdConfig& c) {
   e << YAML::Key << "mission_time_limit_s" << YAML::Value << c.mission_time_limit_s;
   e << YAML::Key << "robot_urdf" << YAML::Value << c.robot_urdf;
   e << YAML::Key << "robot_ee" << YAML::Value << c.robot_ee;
+  e << YAML::Key << "robot_body_dofs" << YAML::Value << c.robot_body_dofs;
+  e << YAML::Key << "robot_body_pivot_height" << YAML::Value << c.robot_body_pivot_height;
   e << YAML::EndMap;
   return e.c_str();
 }

@@ -22,6 +22,8 @@ struct SweepdConfig {
   double mission_time_limit_s = 10.0;   ///< default for mission requests that give none
   std::string robot_urdf;               ///< whole-body model; "" = the default robot
   std::string robot_ee;                 ///< end-effector link of robot_urdf; "" = the model's default (probe_tip)
+  bool robot_body_dofs = false;         ///< a legged base that moves its body (base_z, pitch, roll); the bridge must agree
+  double robot_body_pivot_height = 0.5; ///< the body's pivot (trunk centre) above the floor, m
 
   /// Every problem at once, one line each; empty when valid.
   std::vector<std::string> Validate() const;

@@ -113,7 +113,10 @@ struct Pipeline {
     std::string urdf = d.config.robot_urdf.empty() ? DefaultRobotUrdf() : d.config.robot_urdf;
     try {
       SWEEP_THROW_UNLESS(!urdf.empty(), "no robot_urdf configured and no default robot installed");
-      robot = std::make_shared<robot::RobotModel>(planner::LoadRobot(urdf, d.config.robot_ee, false));
+      robot::BodyDofConfig body;
+      body.pivot_height_m = d.config.robot_body_pivot_height;
+      robot = std::make_shared<robot::RobotModel>(
+          planner::LoadRobot(urdf, d.config.robot_ee, false, d.config.robot_body_dofs ? &body : nullptr));
       log::Info("robot model {} from {}: {} joints, end effector {}", robot->name(), urdf,
                 robot->num_joints(), robot->ee_link());
     } catch (const std::exception& e) {

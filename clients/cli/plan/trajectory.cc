@@ -33,6 +33,8 @@ struct Args {
   std::string transit_planner = "rrtconnect";
   double transit_budget = 2.0;
   std::vector<std::string> contact_links;
+  bool body_dofs = false;
+  double body_pivot = 0.5;
 };
 
 const bool kRegistered = sweep::cli::Register(50, [](CLI::App& root, const sweep::cli::GlobalOptions& g) {
@@ -62,6 +64,12 @@ const bool kRegistered = sweep::cli::Register(50, [](CLI::App& root, const sweep
       ->capture_default_str();
   sub->add_flag("--planar-base", args->planar_base,
                 "add base_x, base_y, base_yaw in front of a fixed-base arm URDF");
+  sub->add_flag("--body-dofs", args->body_dofs,
+                "a legged base: add base_z, base_pitch, base_roll after the planar base (CONTRACTS.md "
+                "section 6; limits +-0.12 m, +-20 deg pitch, +-11 deg roll)");
+  sub->add_option("--body-pivot-height", args->body_pivot,
+                  "with --body-dofs: height of the body's pivot (trunk centre) above the floor, m")
+      ->capture_default_str();
   sub->add_flag("--ignore-last-joint", args->ignore_last_joint,
                 "keep the last joint (wrist roll about the tool axis) fixed, as the paper's 5-DoF arm");
   sub->add_option("--start", args->start, "start configuration, one value per joint in URDF order")
@@ -89,8 +97,10 @@ const bool kRegistered = sweep::cli::Register(50, [](CLI::App& root, const sweep
                   "the links within 5 cm of the floor at the robot's mid configuration");
   return sweep::cli::Registered{sub, [args, &g]() -> int {
     (void)g;
+    sweep::robot::BodyDofConfig body;
+    body.pivot_height_m = args->body_pivot;
     const sweep::robot::RobotModel model =
-        sweep::planner::LoadRobot(args->robot, args->ee, args->planar_base);
+        sweep::planner::LoadRobot(args->robot, args->ee, args->planar_base, args->body_dofs ? &body : nullptr);
     std::vector<sweep::planner::PathInput> paths;
     for (const auto& file : args->paths) {
       try {

@@ -45,6 +45,13 @@ Twist2 TrackBase(const Pose2& measured, const Pose2& desired, const Twist2& desi
   out.vx = Step(vx, previous.vx, dv);
   out.vy = Step(vy, previous.vy, dv);
   out.wz = Step(w, previous.wz, dw);
+  // The per-axis acceleration step can lengthen a vector that turns at the speed cap (from
+  // (v, 0) towards (v, v) / sqrt 2 it gives (v - dv, dv)): the speed limit wins.
+  const double out_speed = std::hypot(out.vx, out.vy);
+  if (out_speed > limits.linear_velocity) {
+    out.vx *= limits.linear_velocity / out_speed;
+    out.vy *= limits.linear_velocity / out_speed;
+  }
   return out;
 }
 

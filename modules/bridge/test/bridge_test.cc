@@ -670,6 +670,18 @@ TEST(BaseTracking, FeedForwardPlusFeedbackInTheBodyFrameWithinLimits) {
   EXPECT_NEAR(p.x, 0, 1e-4);
   EXPECT_NEAR(p.y, 0, 1e-4);
   EXPECT_NEAR(p.yaw, 0, 1e-4);
+  // Turning at the speed cap: the per-axis acceleration step must not lengthen the vector
+  // (found by the ros2 safety test once transfers ran at the limits: |v| 0.50003 > 0.5).
+  lim = BaseLimits{};
+  lim.linear_velocity = 0.5;
+  lim.linear_acceleration = 1.0;
+  prev = Twist2{0.5, 0.0, 0.0};
+  const Pose2 o{0, 0, 0};
+  for (int k = 0; k < 500; ++k) {
+    const double a = 0.01 * k;  // the desired direction turns
+    prev = TrackBase(o, o, Twist2{0.5 * std::cos(a), 0.5 * std::sin(a), 0}, g, lim, prev, 0.002);
+    ASSERT_LE(std::hypot(prev.vx, prev.vy), 0.5 + 1e-12) << k;
+  }
 }
 
 }  // namespace

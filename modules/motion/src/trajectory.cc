@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
 
 namespace sweep::motion {
@@ -19,6 +20,10 @@ double PositionLimitViolation(const robot::RobotModel& model, const std::vector<
 std::vector<std::string> ValidateTrajectory(const Trajectory& traj, const robot::RobotModel& model) {
   std::vector<std::string> p;
   const std::size_t n = static_cast<std::size_t>(model.num_joints());
+  const bool moves_body = std::find(traj.joints.begin(), traj.joints.end(), "base_z") != traj.joints.end();
+  if (moves_body && !model.has_body_dofs())
+    p.push_back(fmt::format("the trajectory moves the body (base_z, base_pitch, base_roll) but robot '{}' has no "
+                            "body degrees of freedom (robot_body_dofs in its config)", model.name()));
   if (traj.joints.size() != n)
     p.push_back(fmt::format("trajectory has {} joints, robot '{}' has {}", traj.joints.size(),
                             model.name(), n));
@@ -89,7 +94,7 @@ TrajectoryMetrics ComputeMetrics(const Trajectory& traj, const robot::RobotModel
     if (k > 0 && pt.waypoint < 0) m.transfer_s += pt.t - P[k - 1].t;
     if (k > 0 && pt.waypoint >= 0 && P[k - 1].waypoint == pt.waypoint - 1 && P[k - 1].surface == pt.surface &&
         pt.q.size() == P[k - 1].q.size()) {
-      const std::size_t b = model.has_planar_base() ? 3 : 0;
+      const std::size_t b = static_cast<std::size_t>(model.base_joints());
       for (std::size_t i = b; i < pt.q.size(); ++i)
         m.max_sweep_joint_step = std::max(m.max_sweep_joint_step, std::abs(pt.q[i] - P[k - 1].q[i]));
     }
@@ -106,7 +111,7 @@ TrajectoryMetrics ComputeMetrics(const Trajectory& traj, const robot::RobotModel
     m.rms_ang_err = std::sqrt(se_a / m.waypoints);
   }
   const std::size_t n = static_cast<std::size_t>(model.num_joints());
-  const int base = model.has_planar_base() ? 3 : 0;
+  const int base = model.base_joints();
   // Velocities at step midpoints, accelerations and jerks from their differences.
   std::vector<std::vector<double>> v;
   std::vector<double> tv;

@@ -282,7 +282,12 @@ Expected<Trajectory> PlanTrajectory(const robot::RobotModel& model,
             blocked = fmt::format("no collision-free transfer: {}", transits.back().failure);
             qk = q_prev;
           } else {
+            const std::size_t before = plan.size();
             AppendTransit(model, vertices, first ? std::string() : paths[s].surface, plan, t);
+            // Between two waypoints of one surface with the base still: the arm reconfigures
+            // (CONTRACTS.md section 8), the tool having left the surface first when it could.
+            if (!first && !sk.base_moved)
+              for (std::size_t i = before; i < plan.size(); ++i) plan[i].point.why = "reconfigure";
           }
         } else {
           const double spacing = (targets[s][k].p_W - targets[s][k - 1].p_W).norm();
@@ -440,6 +445,17 @@ std::shared_ptr<const motion::DistanceField> LoadScene(const std::string& path,
   }
   SWEEP_THROW_UNLESS(pts.size() <= 50'000'000, "scene '{}' has {} points; at most 50 million", path, pts.size());
   return SceneFromPoints(pts, config);
+}
+
+robot::RobotModel LoadRobot(const std::string& urdf_path, const std::string& ee, bool planar_base,
+                            const robot::BodyDofConfig* body_dofs) {
+  robot::RobotModel m = LoadRobot(urdf_path, ee, planar_base);
+  if (body_dofs) {
+    SWEEP_THROW_UNLESS(m.has_planar_base(), "{}: body degrees of freedom need a planar base (named in the URDF "
+                       "or added with --planar-base)", urdf_path);
+    m.AddBodyDofs(*body_dofs);
+  }
+  return m;
 }
 
 robot::RobotModel LoadRobot(const std::string& urdf_path, const std::string& ee, bool planar_base) {

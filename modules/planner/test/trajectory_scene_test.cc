@@ -177,5 +177,41 @@ TEST(TrajectoryScene, SceneFilesCloudsMeshesAndBadOnes) {
   std::filesystem::remove_all(dir);
 }
 
+TEST(TrajectoryBody, ALeggedBodyReachesTheLowAndHighLanesThePlanarBaseCannot) {
+  // A tall panel from 0.1 m to 1.8 m: the planar model misses the lanes near the floor and at
+  // the top (issue 11's demo finding); crouching, rising and pitching reach more of them.
+  const auto planar = Robot();
+  robot::BodyDofConfig body;
+  const robot::RobotModel legged = LoadRobot(kDefault, "", false, &body);
+  ASSERT_EQ(legged.num_joints(), 12);
+  const PathInput tall = Panel("tall", 1.0, -0.3, 0.3, 0.1, 1.8);
+  TrajectoryOptions o;
+  const auto a = PlanTrajectory(planar, {tall}, o, {});
+  const auto b = PlanTrajectory(legged, {tall}, o, {});
+  ASSERT_TRUE(a.ok() && b.ok());
+  const int ua = CountUnreached(*a), ub = CountUnreached(*b);
+  EXPECT_GT(ua, 0) << "the planar base must miss some lanes, or this test proves nothing";
+  EXPECT_LT(ub, ua) << "planar " << ua << " unreached, legged " << ub;
+  EXPECT_TRUE(motion::ValidateTrajectory(*b, legged).empty());
+  EXPECT_EQ(b->joints[3], "base_z");
+  // Within the body limits, and the body did move.
+  double moved = 0;
+  for (const auto& p : b->points)
+    for (int j = 3; j < 6; ++j) {
+      EXPECT_GE(p.q[static_cast<std::size_t>(j)], legged.joint(j).lower - 1e-12);
+      EXPECT_LE(p.q[static_cast<std::size_t>(j)], legged.joint(j).upper + 1e-12);
+      moved = std::max(moved, std::abs(p.q[static_cast<std::size_t>(j)]));
+    }
+  EXPECT_GT(moved, 0.01);
+  // A bridge whose robot has no body refuses the trajectory and says why.
+  const auto problems = motion::ValidateTrajectory(*b, planar);
+  ASSERT_FALSE(problems.empty());
+  EXPECT_NE(problems[0].find("moves the body"), std::string::npos) << problems[0];
+  robot::RobotModelConfig arm_only;
+  arm_only.root_link = "arm_base_link";  // the arm without its base
+  robot::RobotModel arm = robot::RobotModel::FromUrdfFile(kDefault, arm_only);
+  EXPECT_THROW(arm.AddBodyDofs(body), Error);
+}
+
 }  // namespace
 }  // namespace sweep::planner

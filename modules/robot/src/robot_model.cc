@@ -4,6 +4,8 @@
 #include <urdf_parser/urdf_parser.h>
 
 #include <algorithm>
+#include <array>
+#include <cmath>
 #include <fstream>
 #include <functional>
 #include <map>
@@ -296,6 +298,74 @@ void RobotModel::AddPlanarBase(double velocity_xy, double velocity_yaw, double r
   // Spheres shift by three bodies; root-attached ones (-1) now ride on base_yaw (index 2).
   for (auto& s : spheres_) s.body += 3;
   planar_base_ = true;
+}
+
+std::vector<std::string> BodyDofConfig::Validate() const {
+  std::vector<std::string> p;
+  auto range = [&](const char* what, double lo, double hi) {
+    if (!(std::isfinite(lo) && std::isfinite(hi) && lo <= 0 && 0 <= hi))
+      p.push_back(fmt::format("{} range must be finite and contain 0, got [{}, {}]", what, lo, hi));
+  };
+  range("base_z", z_min_m, z_max_m);
+  range("base_pitch", pitch_min_rad, pitch_max_rad);
+  range("base_roll", roll_min_rad, roll_max_rad);
+  if (!(std::abs(pitch_min_rad) < M_PI / 2 && std::abs(pitch_max_rad) < M_PI / 2))
+    p.push_back(fmt::format("base_pitch limits must be within +-90 degrees, got [{}, {}]", pitch_min_rad, pitch_max_rad));
+  if (!(pivot_height_m >= 0) || !std::isfinite(pivot_height_m))
+    p.push_back(fmt::format("pivot_height_m must be >= 0, got {}", pivot_height_m));
+  if (!(velocity_z > 0)) p.push_back(fmt::format("velocity_z must be > 0, got {}", velocity_z));
+  if (!(velocity_angular > 0)) p.push_back(fmt::format("velocity_angular must be > 0, got {}", velocity_angular));
+  return p;
+}
+
+void RobotModel::AddBodyDofs(const BodyDofConfig& config) {
+  const auto problems = config.Validate();
+  SWEEP_THROW_UNLESS(problems.empty(), "bad body degrees of freedom: {}", fmt::join(problems, "; "));
+  SWEEP_THROW_UNLESS(planar_base_, "robot '{}': body degrees of freedom need a planar base", name_);
+  SWEEP_THROW_UNLESS(!body_dofs_, "robot '{}' already has body degrees of freedom", name_);
+  SWEEP_THROW_UNLESS(num_joints() + 3 <= kMaxDof, "robot '{}': {} joints and 3 body joints exceed {}", name_,
+                     num_joints(), kMaxDof);
+  // Which links stand on the floor: a sphere reaching within ground_height_m of z = 0 with
+  // every joint at zero (their spheres hang off base_yaw, body 2).
+  std::set<std::string> feet;
+  for (const auto& s : spheres_)
+    if (s.body == 2 && s.center.z() - s.radius <= config.ground_height_m) feet.insert(s.link);
+  const double h = config.pivot_height_m;
+  std::array<Joint, 3> body;
+  body[0].name = "base_z";
+  body[0].type = JointType::kPrismatic;
+  body[0].axis = Vec3::UnitZ();
+  body[0].X_PJ = Iso3(Eigen::Translation3d(0, 0, h));
+  body[0].lower = config.z_min_m;
+  body[0].upper = config.z_max_m;
+  body[0].velocity = config.velocity_z;
+  body[1].name = "base_pitch";
+  body[1].axis = Vec3::UnitY();
+  body[1].lower = config.pitch_min_rad;
+  body[1].upper = config.pitch_max_rad;
+  body[1].velocity = config.velocity_angular;
+  body[2].name = "base_roll";
+  body[2].axis = Vec3::UnitX();
+  body[2].lower = config.roll_min_rad;
+  body[2].upper = config.roll_max_rad;
+  body[2].velocity = config.velocity_angular;
+  for (auto& b : body) b.acceleration = joints_[0].acceleration;
+  const Iso3 down(Eigen::Translation3d(0, 0, -h));
+  if (num_joints() > 3) {
+    joints_[3].X_PJ = down * joints_[3].X_PJ;
+  } else {
+    X_LE_ = down * X_LE_;
+  }
+  joints_.insert(joints_.begin() + 3, body.begin(), body.end());
+  for (auto& s : spheres_) {
+    if (s.body >= 3) {
+      s.body += 3;
+    } else if (s.body == 2 && !feet.count(s.link)) {
+      s.body = 5;  // the trunk and what is fixed to it ride on the body
+      s.center = down * s.center;
+    }
+  }
+  body_dofs_ = true;
 }
 
 void RobotModel::AddCollisionSphere(const CollisionSphere& s) {

@@ -333,6 +333,60 @@ TEST(RobotModel, AddPlanarBase) {
   EXPECT_THROW(m.AddPlanarBase(), Error);
 }
 
+TEST(DefaultRobot, BodyDofsComposeAsTheContractSays) {
+  // CONTRACTS.md section 6: body frame Trans(x, y, h + z) Rz(yaw) Ry(pitch) Rx(roll); at zero
+  // body joints the kinematics are those of the planar model.
+  const RobotModel planar = RobotModel::FromUrdfFile(kDefault);
+  RobotModel m = planar;
+  BodyDofConfig cfg;
+  m.AddBodyDofs(cfg);
+  ASSERT_EQ(m.num_joints(), 12);
+  EXPECT_TRUE(m.has_body_dofs());
+  EXPECT_EQ(m.base_joints(), 6);
+  const std::vector<std::string> head = {"base_x", "base_y", "base_yaw", "base_z", "base_pitch", "base_roll"};
+  for (int i = 0; i < 6; ++i) EXPECT_EQ(m.joint_names()[static_cast<std::size_t>(i)], head[static_cast<std::size_t>(i)]);
+  EXPECT_DOUBLE_EQ(m.joint(3).lower, cfg.z_min_m);
+  EXPECT_DOUBLE_EQ(m.joint(4).upper, cfg.pitch_max_rad);
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> u(-1, 1);
+  for (int trial = 0; trial < 100; ++trial) {
+    const Eigen::VectorXd qp = RandomQ(planar, rng);
+    Eigen::VectorXd q(12);
+    const double z = 0.1 * u(rng), pitch = 0.3 * u(rng), roll = 0.2 * u(rng);
+    q << qp.head<3>(), z, pitch, roll, qp.tail(6);
+    // Independently: the planar model's tool pose in its base frame, re-based on the body.
+    Eigen::VectorXd q0 = qp;
+    q0.head<3>().setZero();
+    const Iso3 X_BT = EndEffectorPose(planar, q0);  // in the footprint frame at the origin
+    const double h = cfg.pivot_height_m;
+    const Iso3 X_WBody = Eigen::Translation3d(qp[0], qp[1], h + z) * Eigen::AngleAxisd(qp[2], Vec3::UnitZ()) *
+                         Eigen::AngleAxisd(pitch, Vec3::UnitY()) * Eigen::AngleAxisd(roll, Vec3::UnitX());
+    const Iso3 X_ref = X_WBody * Eigen::Translation3d(0, 0, -h) * X_BT;
+    ASSERT_LT((EndEffectorPose(m, q).matrix() - X_ref.matrix()).cwiseAbs().maxCoeff(), 1e-9) << trial;
+    Eigen::VectorXd qz = q;
+    qz.segment<3>(3).setZero();
+    ASSERT_LT((EndEffectorPose(m, qz).matrix() - EndEffectorPose(planar, qp).matrix()).cwiseAbs().maxCoeff(), 1e-9);
+  }
+  EXPECT_TRUE(JacobianMatchesFd(m, Eigen::VectorXd::Constant(12, 0.1)));
+  // The trunk rides on the body, the legs stay on the floor.
+  for (const auto& s : m.collision_spheres()) {
+    if (s.link == "body") {
+      EXPECT_EQ(s.body, 5);
+    }
+    if (s.link == "leg_lf") {
+      EXPECT_EQ(s.body, 2);
+    }
+  }
+  EXPECT_THROW(m.AddBodyDofs(cfg), Error);
+  BodyDofConfig bad;
+  bad.z_min_m = 0.1;
+  RobotModel again = planar;
+  EXPECT_THROW(again.AddBodyDofs(bad), Error);
+  SKIP_WITHOUT_VENDOR();
+  RobotModel arm = RobotModel::FromUrdfFile(kVendor);
+  EXPECT_THROW(arm.AddBodyDofs(cfg), Error) << "no planar base";
+}
+
 TEST(RobotModel, BadInputErrorsNameTheProblem) {
   auto message = [](auto&& f) {
     try {

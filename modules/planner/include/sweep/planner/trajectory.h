@@ -33,9 +33,10 @@ struct TrajectoryOptions {
   std::vector<double> q_start;
   double position_tolerance_m = 1e-4;                   ///< reached: pos_err <= this
   double angle_tolerance_rad = 1.7453292519943295e-3;   ///< and ang_err <= this (0.1 deg)
-  /// A step between consecutive waypoints larger than this in any joint (rad, m), or a base
-  /// re-placement, becomes a smooth transfer (waypoint -1).
-  double max_joint_step = 0.3;
+  /// A step between consecutive waypoints larger than this in any joint (rad, m; 10 degrees,
+  /// CONTRACTS.md section 8), or a base re-placement, becomes a smooth transfer (waypoint -1;
+  /// marked `why: reconfigure` when the base stays).
+  double max_joint_step = 0.17453292519943295;
   /// The scene the robot must not touch (CONTRACTS.md section 8). With one, every point
   /// carries its clearance, IK keeps clearance_margin_m where the task leaves room, no point
   /// is commanded inside the scene (such a waypoint is held at the last free configuration
@@ -71,6 +72,10 @@ Expected<motion::Trajectory> PlanTrajectory(const robot::RobotModel& model,
 /// Reads a URDF; `ee` empty picks the default (probe_tip, else the deepest leaf). With
 /// `planar_base` the base joints are added unless the URDF already has them.
 robot::RobotModel LoadRobot(const std::string& urdf_path, const std::string& ee, bool planar_base);
+/// The same, and with `body_dofs` the body's height, pitch and roll are added after the planar
+/// base (CONTRACTS.md section 6); throws when the robot has no planar base.
+robot::RobotModel LoadRobot(const std::string& urdf_path, const std::string& ee, bool planar_base,
+                            const robot::BodyDofConfig* body_dofs);
 
 /// Points every `spacing` (m) or closer over the triangles of `mesh` (vertices included).
 std::vector<geometry::Vec3> SampleMeshSurface(const geometry::TriangleMesh& mesh, double spacing);

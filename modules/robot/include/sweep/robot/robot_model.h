@@ -52,6 +52,22 @@ struct RobotModelConfig {
   std::vector<std::string> Validate() const;
 };
 
+/// The body of a legged base moving on its legs (CONTRACTS.md section 6): height, pitch and roll
+/// as three more base joints after base_yaw. The body frame is Trans(x, y, h + z) Rz(yaw)
+/// Ry(pitch) Rx(roll), h the pivot height above the floor (the trunk's centre at the nominal
+/// stance); links standing on the floor (feet, legs) stay with the yaw frame.
+struct BodyDofConfig {
+  double pivot_height_m = 0.5;       ///< h: the default robot's trunk centre
+  double z_min_m = -0.12, z_max_m = 0.12;          ///< base_z: offset from the nominal height
+  double pitch_min_rad = -0.35, pitch_max_rad = 0.35;
+  double roll_min_rad = -0.2, roll_max_rad = 0.2;
+  double velocity_z = 0.2;           ///< m/s
+  double velocity_angular = 0.5;     ///< rad/s, pitch and roll
+  double ground_height_m = 0.05;     ///< links with a sphere this close to z = 0 stand on the floor
+  /// Every problem at once; empty when valid.
+  std::vector<std::string> Validate() const;
+};
+
 /// A serial chain from a root link to an end-effector link (URDF frames; the end effector's +z
 /// is the tool's approach axis, CONTRACTS.md section 6).
 class RobotModel {
@@ -71,6 +87,15 @@ class RobotModel {
   /// already has a planar base or would exceed kMaxDof joints.
   void AddPlanarBase(double velocity_xy = 0.5, double velocity_yaw = 1.0,
                      double range_xy_m = 100.0);
+
+  /// Inserts base_z, base_pitch, base_roll after the planar base (BodyDofConfig). Throws when
+  /// the model has no planar base, already has body joints, the config is invalid or the
+  /// model would exceed kMaxDof joints. At zero body joints the kinematics are unchanged.
+  void AddBodyDofs(const BodyDofConfig& config = {});
+  /// True when joints 3..5 are base_z, base_pitch, base_roll (added by AddBodyDofs).
+  bool has_body_dofs() const { return body_dofs_; }
+  /// Number of base joints before the arm: 0, 3 (planar) or 6 (planar with body).
+  int base_joints() const { return planar_base_ ? (body_dofs_ ? 6 : 3) : 0; }
 
   /// Appends a collision sphere (from config rather than the URDF).
   void AddCollisionSphere(const CollisionSphere& s);
@@ -104,6 +129,7 @@ class RobotModel {
   geometry::Iso3 X_LE_ = geometry::Iso3::Identity();
   std::vector<CollisionSphere> spheres_;
   bool planar_base_ = false;
+  bool body_dofs_ = false;
   int skipped_meshes_ = 0;
   void DetectPlanarBase();
 };
