@@ -156,6 +156,16 @@ Expected<Trajectory> PlanTrajectory(const robot::RobotModel& model,
   std::unique_ptr<motion::SceneClearance> clr;
   if (options.scene && !options.scene->empty()) {
     clr = std::make_unique<motion::SceneClearance>(model, *options.scene, options.clearance);
+    if (clr->checked_spheres().empty()) {
+      // Nothing to check (a URDF whose collision elements are all meshes): say so rather than
+      // report a clearance that measured nothing.
+      log::Warn("robot '{}' has no collision geometry to check against the scene ({} mesh collision elements "
+                "are not converted to spheres yet): clearance is not checked",
+                model.name(), model.skipped_collision_meshes());
+      clr.reset();
+    }
+  }
+  if (clr) {
     onestep.ik().SetClearance(clr.get(), options.clearance_margin_m);
     if (explicit_start) {
       robot::KinematicsWorkspace ws(model);
@@ -163,7 +173,7 @@ Expected<Trajectory> PlanTrajectory(const robot::RobotModel& model,
         return Expected<Trajectory>(Status::kInfeasible,
                                     fmt::format("the start configuration is {}", DescribeCollision(*clr, q)));
     }
-  } else if (options.scene) {
+  } else if (options.scene && options.scene->empty()) {
     log::Warn("the scene has no points: clearance is not checked");
   }
   std::vector<motion::TransitRecord> transits;
