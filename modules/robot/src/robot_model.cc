@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <functional>
 #include <map>
@@ -14,6 +15,7 @@
 
 #include "sweep/core/check.h"
 #include "sweep/core/log.h"
+#include "sweep/geometry/mesh_io.h"
 
 namespace sweep::robot {
 
@@ -41,9 +43,56 @@ Iso3 ToIso(const urdf::Pose& pose) {
   return X;
 }
 
+/// A URDF mesh filename as a file: package://PKG/REL is looked up as a folder PKG beside the
+/// URDF or in one of its ancestors (or an ancestor named PKG), file:// and relative paths as
+/// they are. "" when there is no such file.
+std::string ResolveMeshPath(const std::string& name, const std::string& urdf_path) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  const fs::path base = fs::path(urdf_path).parent_path();
+  if (name.rfind("package://", 0) == 0) {
+    const std::string rest = name.substr(10);
+    const auto slash = rest.find('/');
+    if (slash == std::string::npos) return "";
+    const std::string pkg = rest.substr(0, slash), rel = rest.substr(slash + 1);
+    for (fs::path d = fs::absolute(base, ec); !d.empty(); d = d.parent_path()) {
+      if (d.filename() == pkg && fs::is_regular_file(d / rel, ec)) return (d / rel).string();
+      if (fs::is_regular_file(d / pkg / rel, ec)) return (d / pkg / rel).string();
+      if (d == d.parent_path()) break;
+    }
+    return "";
+  }
+  fs::path p = name.rfind("file://", 0) == 0 ? fs::path(name.substr(7)) : fs::path(name);
+  if (p.is_relative()) p = base / p;
+  return fs::is_regular_file(p, ec) ? p.string() : "";
+}
+
+/// Spheres covering a mesh's surface: the occupied cells of a grid (side 2 rmax / sqrt 3, so
+/// each cell's circumscribed sphere has radius rmax) over points sampled on every triangle.
+void CoverMesh(const geometry::TriangleMesh& mesh, double rmax, std::vector<std::pair<Vec3, double>>& out) {
+  const double cell = 2 * rmax / std::sqrt(3.0);
+  const double step = cell / 4;
+  std::set<std::array<long, 3>> cells;
+  auto add = [&](const Vec3& p) {
+    cells.insert({static_cast<long>(std::floor(p.x() / cell)), static_cast<long>(std::floor(p.y() / cell)),
+                  static_cast<long>(std::floor(p.z() / cell))});
+  };
+  for (const auto& f : mesh.faces) {
+    const Vec3& a = mesh.vertices[static_cast<std::size_t>(f[0])];
+    const Vec3& b = mesh.vertices[static_cast<std::size_t>(f[1])];
+    const Vec3& c = mesh.vertices[static_cast<std::size_t>(f[2])];
+    const int k = std::min(2000, std::max(1, static_cast<int>(std::ceil(std::max({(b - a).norm(), (c - a).norm(), (c - b).norm()}) / step))));
+    for (int i = 0; i <= k; ++i)
+      for (int j = 0; i + j <= k; ++j) add(a + (b - a) * (static_cast<double>(i) / k) + (c - a) * (static_cast<double>(j) / k));
+    if (cells.size() > 5000) break;  // a huge mesh in the wrong unit: enough to be conservative
+  }
+  for (const auto& c : cells)
+    out.push_back({Vec3((c[0] + 0.5) * cell, (c[1] + 0.5) * cell, (c[2] + 0.5) * cell), rmax});
+}
+
 /// Spheres covering a URDF collision geometry, in the collision frame C.
 void CoverGeometry(const urdf::Geometry& g, double rmax, std::vector<std::pair<Vec3, double>>& out,
-                   bool& skipped) {
+                   bool& skipped, const std::string& urdf_path) {
   switch (g.type) {
     case urdf::Geometry::SPHERE:
       out.push_back({Vec3::Zero(), static_cast<const urdf::Sphere&>(g).radius});
@@ -87,9 +136,25 @@ void CoverGeometry(const urdf::Geometry& g, double rmax, std::vector<std::pair<V
                            r});
       return;
     }
-    case urdf::Geometry::MESH:
-      skipped = true;
+    case urdf::Geometry::MESH: {
+      const auto& m = static_cast<const urdf::Mesh&>(g);
+      const std::string file = ResolveMeshPath(m.filename, urdf_path);
+      if (file.empty()) {
+        log::Debug("{}: collision mesh '{}' not found", urdf_path, m.filename);
+        skipped = true;
+        return;
+      }
+      try {
+        geometry::TriangleMesh mesh = geometry::LoadMesh(file);
+        const Vec3 scale(m.scale.x, m.scale.y, m.scale.z);
+        for (auto& v : mesh.vertices) v = v.cwiseProduct(scale);
+        CoverMesh(mesh, rmax, out);
+      } catch (const std::exception& e) {
+        log::Debug("{}: collision mesh '{}' not used: {}", urdf_path, file, e.what());
+        skipped = true;
+      }
       return;
+    }
   }
 }
 
@@ -174,7 +239,7 @@ class RobotModelBuilder {
             if (!c || !c->geometry) continue;
             std::vector<std::pair<Vec3, double>> sph;
             bool skipped = false;
-            CoverGeometry(*c->geometry, config.max_sphere_radius_m, sph, skipped);
+            CoverGeometry(*c->geometry, config.max_sphere_radius_m, sph, skipped, what);
             if (skipped) ++m.skipped_meshes_;
             const Iso3 X_BC = X_BL * ToIso(c->origin);
             for (const auto& [p, r] : sph) m.spheres_.push_back({body, X_BC * p, r, link.name});
@@ -194,6 +259,29 @@ class RobotModelBuilder {
     visit(*urdf.getLink(m.root_link_), -1, Iso3::Identity());
     if (m.skipped_meshes_ > 0)
       log::Debug("{}: {} mesh collision elements not converted to spheres", what, m.skipped_meshes_);
+    // A moving body without usable collision geometry (no <collision>, or meshes that are not
+    // there) gets a capsule along the chain from its joint to the next one (or to the end
+    // effector), so that clearance is never measured on nothing.
+    if (config.fallback_link_radius_m > 0) {
+      std::vector<std::string> covered;
+      const double r = config.fallback_link_radius_m;
+      for (int b = 0; b < m.num_joints(); ++b) {
+        bool has = false;
+        for (const auto& sp : m.spheres_) has |= sp.body == b;
+        if (has) continue;
+        const Vec3 end = b + 1 < m.num_joints() ? m.joints_[static_cast<std::size_t>(b + 1)].X_PJ.translation()
+                                                : m.X_LE_.translation();
+        const double len = end.norm();
+        if (len < 1e-6) continue;
+        const int k = std::max(1, static_cast<int>(std::ceil(len / r)));
+        for (int i = 0; i <= k; ++i)
+          m.spheres_.push_back({b, end * (static_cast<double>(i) / k), r, "segment:" + m.joints_[static_cast<std::size_t>(b)].name});
+        covered.push_back(m.joints_[static_cast<std::size_t>(b)].name);
+      }
+      if (!covered.empty())
+        log::Warn("{}: the links moved by {} have no usable collision geometry; approximated by capsules of "
+                  "radius {:.3f} m along the chain", what, fmt::join(covered, ", "), r);
+    }
     m.DetectPlanarBase();
     return m;
   }

@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "sweep/core/check.h"
+#include "sweep/geometry/mesh_io.h"
 #include "sweep/robot/kinematics.h"
 #include "sweep/robot/robot_model.h"
 
@@ -385,6 +386,66 @@ TEST(DefaultRobot, BodyDofsComposeAsTheContractSays) {
   SKIP_WITHOUT_VENDOR();
   RobotModel arm = RobotModel::FromUrdfFile(kVendor);
   EXPECT_THROW(arm.AddBodyDofs(cfg), Error) << "no planar base";
+}
+
+TEST(RobotModel, LinksWithoutCollisionGeometryGetCapsulesAlongTheChain) {
+  // Two revolute joints 0.4 m apart, no <collision> anywhere, and one mesh that is not there.
+  const std::string xml = R"(<robot name="bare">
+    <link name="base"/><link name="upper"><collision><geometry><mesh filename="package://nowhere/x.stl"/></geometry></collision></link>
+    <link name="lower"/><link name="tip"/>
+    <joint name="j1" type="revolute"><parent link="base"/><child link="upper"/><axis xyz="0 0 1"/>
+      <limit lower="-3" upper="3" effort="1" velocity="1"/></joint>
+    <joint name="j2" type="revolute"><parent link="upper"/><child link="lower"/><origin xyz="0 0 0.4"/><axis xyz="0 1 0"/>
+      <limit lower="-3" upper="3" effort="1" velocity="1"/></joint>
+    <joint name="t" type="fixed"><parent link="lower"/><child link="tip"/><origin xyz="0.3 0 0"/></joint>
+  </robot>)";
+  const RobotModel m = RobotModel::FromUrdfString(xml);
+  EXPECT_EQ(m.skipped_collision_meshes(), 1);
+  int on_j1 = 0, on_j2 = 0;
+  for (const auto& s : m.collision_spheres()) {
+    EXPECT_DOUBLE_EQ(s.radius, 0.05);
+    if (s.body == 0) {
+      ++on_j1;
+      EXPECT_NEAR(s.center.head<2>().norm(), 0.0, 1e-12);  // along the segment j1 -> j2
+      EXPECT_GE(s.center.z(), -1e-12);
+      EXPECT_LE(s.center.z(), 0.4 + 1e-12);
+    }
+    if (s.body == 1) ++on_j2;
+  }
+  EXPECT_GE(on_j1, 8);  // 0.4 m at 0.05 m spacing
+  EXPECT_GE(on_j2, 6);  // 0.3 m to the tip
+  RobotModelConfig none;
+  none.fallback_link_radius_m = 0;
+  EXPECT_TRUE(RobotModel::FromUrdfString(xml, none).collision_spheres().empty());
+}
+
+TEST(RobotModel, CollisionMeshesAreCoveredBySpheres) {
+  // A 0.2 x 0.1 x 0.3 m box mesh beside the URDF, referenced relatively and scaled by 2 in x.
+  const auto dir = std::filesystem::temp_directory_path() / ("sweep_mesh_urdf_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  geometry::TriangleMesh box;
+  for (int i = 0; i < 8; ++i) box.vertices.emplace_back(i & 1 ? 0.1 : 0.0, i & 2 ? 0.1 : 0.0, i & 4 ? 0.3 : 0.0);
+  box.faces = {{0, 2, 1}, {1, 2, 3}, {4, 5, 6}, {5, 7, 6}, {0, 1, 4}, {1, 5, 4},
+               {2, 6, 3}, {3, 6, 7}, {0, 4, 2}, {2, 4, 6}, {1, 3, 5}, {3, 7, 5}};
+  geometry::SaveMeshPly((dir / "box.ply").string(), box);
+  std::ofstream((dir / "r.urdf")) << R"(<robot name="m"><link name="base"/>
+    <link name="arm"><collision><geometry><mesh filename="box.ply" scale="2 1 1"/></geometry></collision></link>
+    <joint name="j" type="revolute"><parent link="base"/><child link="arm"/><axis xyz="0 0 1"/>
+      <limit lower="-1" upper="1" effort="1" velocity="1"/></joint></robot>)";
+  const RobotModel m = RobotModel::FromUrdfFile((dir / "r.urdf").string());
+  EXPECT_EQ(m.skipped_collision_meshes(), 0);
+  ASSERT_FALSE(m.collision_spheres().empty());
+  // Every point of the scaled box's surface lies inside a sphere.
+  std::mt19937 rng(1);
+  std::uniform_real_distribution<double> u(0, 1);
+  for (int i = 0; i < 2000; ++i) {
+    Vec3 p(0.2 * u(rng), 0.1 * u(rng), 0.3 * u(rng));
+    p[i % 3] = (i / 3) % 2 ? (i % 3 == 0 ? 0.2 : i % 3 == 1 ? 0.1 : 0.3) : 0.0;  // onto a face
+    bool inside = false;
+    for (const auto& s : m.collision_spheres()) inside |= (s.center - p).norm() <= s.radius + 1e-12;
+    ASSERT_TRUE(inside) << p.transpose();
+  }
+  std::filesystem::remove_all(dir);
 }
 
 TEST(RobotModel, BadInputErrorsNameTheProblem) {

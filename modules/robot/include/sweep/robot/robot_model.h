@@ -47,7 +47,10 @@ struct RobotModelConfig {
   std::string ee_link;               ///< empty: "probe_tip" if present, else the unique deepest leaf
   double default_velocity = 1.0;     ///< used where the URDF gives velocity 0 or none (rad/s, m/s)
   double default_acceleration = 5.0; ///< the URDF has no acceleration limits (rad/s^2, m/s^2)
-  double max_sphere_radius_m = 0.08; ///< boxes and cylinders are covered by spheres of at most this
+  double max_sphere_radius_m = 0.08; ///< boxes, cylinders and meshes are covered by spheres of at most this
+  /// A moving body without usable collision geometry gets a capsule of this radius along the
+  /// chain to the next joint (0: none).
+  double fallback_link_radius_m = 0.05;
   /// Every problem at once; empty when valid.
   std::vector<std::string> Validate() const;
 };
