@@ -253,6 +253,17 @@ Scan LoadRgbdScan(const std::string& dir) {
                        where, t.size());
     double v[7];
     for (int k = 0; k < 7; ++k) v[k] = ParseNumber(t[k + 2], where);
+    // Image names stay inside the scan directory: relative, no '..' (an uploaded scan must not
+    // make sweepd read files of its host, issue 13).
+    for (int k = 0; k < 2; ++k) {
+      if (k == 1 && t[1] == "-") continue;
+      const fs::path name(t[static_cast<std::size_t>(k)]);
+      bool up = false;
+      for (const auto& part : name) up |= part == "..";
+      SWEEP_THROW_UNLESS(name.is_relative() && !up && !name.empty(),
+                         "{}: image path '{}' must be relative to the scan directory, without '..'", where,
+                         name.string());
+    }
     ScanFrame f;
     f.depth_path = (fs::path(dir) / t[0]).string();
     SWEEP_THROW_UNLESS(fs::exists(f.depth_path), "{}: depth image '{}' does not exist", where, f.depth_path);

@@ -415,6 +415,11 @@ TEST_F(BadScan, NanAndNonUnitPoses) {
   EXPECT_TRUE(ThrowsWith([&] { LoadRgbdScan(dir_); }, {"frames.txt:2", "quaternion"}));
   Write("frames.txt", "depth/000.png - 0 0 1 0 0 0\n");
   EXPECT_TRUE(ThrowsWith([&] { LoadRgbdScan(dir_); }, {"frames.txt:1"}));
+  // Image names stay inside the scan directory (issue 13: no host file through an upload).
+  Write("frames.txt", "/etc/hostname - 0 0 1 0 0 0 1\n");
+  EXPECT_TRUE(ThrowsWith([&] { LoadRgbdScan(dir_); }, {"frames.txt:1", "/etc/hostname", "must be relative"}));
+  Write("frames.txt", "depth/000.png ../../color.png 0 0 1 0 0 0 1\n");
+  EXPECT_TRUE(ThrowsWith([&] { LoadRgbdScan(dir_); }, {"frames.txt:1", "without '..'"}));
   Write("frames.txt", "depth/missing.png - 0 0 1 0 0 0 1\n");
   EXPECT_TRUE(ThrowsWith([&] { LoadRgbdScan(dir_); }, {"missing.png"}));
   Write("frames.txt", "# nothing\n");

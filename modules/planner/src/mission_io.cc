@@ -130,6 +130,12 @@ MissionInstance MissionInstanceFromJson(const Json& j, const std::string& base_d
       m.is_mesh = true;
       if (s["mesh"].is_string()) {
         const std::string file = s["mesh"].get<std::string>();
+        // Without a base directory (a request from the network) no file is read: a request
+        // must not make the daemon open files of its host (issue 13).
+        SWEEP_THROW_UNLESS(!base_dir.empty(),
+                           "{}.mesh: a file name ('{}') is not accepted here: no file named by a request is read; "
+                           "give the mesh inline {{\"vertices\", \"faces\"}} (sweepctl mission does) or use stored surfaces",
+                           where, file);
         std::filesystem::path p(file);
         if (p.is_relative() && !base_dir.empty()) p = std::filesystem::path(base_dir) / p;
         SWEEP_THROW_UNLESS(std::filesystem::exists(p), "{}.mesh: file '{}' does not exist", where, p.string());

@@ -307,6 +307,9 @@ TEST(MissionInput, BadInstancesNameTheField) {
                            "weights[1]"));
   EXPECT_TRUE(ThrowsNaming(R"({"start": [0,0,0], "surfaces": [{"id": "a", "mesh": "no_such_file.obj"}]})",
                            "no_such_file.obj"));
+  // A request (no base directory) names no host file, even one that exists (issue 13).
+  EXPECT_TRUE(ThrowsNaming(R"({"start": [0,0,0], "surfaces": [{"id": "a", "mesh": "/etc/hostname"}]})",
+                           "is not accepted here"));
   EXPECT_TRUE(ThrowsNaming(R"({"start": [0,0,0], "surfaces": [{"id": "a"}]})", "surfaces[0]"));
   EXPECT_TRUE(ThrowsNaming(R"([1, 2])", "object"));
   EXPECT_THROW((void)ParseJson("{not json", "test"), Error);

@@ -73,7 +73,8 @@ struct MissionResult {
   double milp_objective = 0; ///< paper-milp: the linearised objective value
 };
 
-/// Parses a sweep.mission.v1 document; mesh file names are relative to `base_dir`. Accepts
+/// Parses a sweep.mission.v1 document; mesh file names are relative to `base_dir`, and refused
+/// when `base_dir` is empty (a request from the network names no host files). Accepts
 /// inline meshes {"id", "mesh": {"vertices": [[x,y,z]...], "faces": [[i,j,k]...]}} too.
 /// Throws sweep::Error naming the field (missing start, NaN, polygon < 3 vertices or not planar,
 /// duplicate ids, empty surfaces, unknown format/objective, weights <= 0, missing mesh file).
