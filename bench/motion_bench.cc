@@ -15,27 +15,18 @@
 #include "sweep/motion/trajectory.h"
 #include "sweep/planner/trajectory.h"
 #include "sweep/robot/kinematics.h"
+#include "motion_bench_util.h"
 
 namespace {
 
-using Clock = std::chrono::steady_clock;
+using sweep::bench::Clock;
+using sweep::bench::Home;
+using sweep::bench::Percentile;
+using sweep::bench::Since;
+
 using sweep::geometry::Vec3;
 namespace motion = sweep::motion;
 namespace robot = sweep::robot;
-
-double Since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
-
-double Percentile(std::vector<double> v, double p) {
-  if (v.empty()) return 0;
-  std::sort(v.begin(), v.end());
-  return v[std::min(v.size() - 1, static_cast<std::size_t>(p * static_cast<double>(v.size() - 1) + 0.5))];
-}
-
-Eigen::VectorXd Home(const robot::RobotModel& m) {
-  Eigen::VectorXd q = Eigen::VectorXd::Zero(m.num_joints());
-  q.tail(6) << 0.0, 0.6, 2.2, 0.0, 1.0, 0.0;
-  return q;
-}
 
 Eigen::VectorXd RandomArmQ(const robot::RobotModel& m, std::mt19937& rng) {
   Eigen::VectorXd q = Eigen::VectorXd::Zero(m.num_joints());

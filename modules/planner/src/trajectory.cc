@@ -178,8 +178,6 @@ Expected<Trajectory> PlanTrajectory(const robot::RobotModel& model,
   }
   std::vector<motion::TransitRecord> transits;
   double transit_spent = 0, backoff = 1.0, ik_seconds = 0, transfer_seconds = 0;
-  // A transfer from qa to qb: collision-free through OMPL with a scene, a joint-space line
-  // without one. Returns the vertices, empty when no free path was found (recorded).
   // Lift-off: the configuration with the tool backed off its target along the approach axis
   // (10 cm, else 5 cm), reached by the arm alone on a free straight line; q itself when none.
   std::unique_ptr<motion::IkSolver> lift;
