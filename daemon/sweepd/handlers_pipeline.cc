@@ -107,6 +107,8 @@ struct Pipeline {
   std::mutex scene_mutex_;  // the distance field of the last plan's scene, reused
   std::string scene_key_;
   std::shared_ptr<const motion::DistanceField> scene_field_;
+  std::mutex reach_mutex_;  // the robot arm's reachability map, built on first use
+  std::shared_ptr<const motion::ReachabilityMap> reach_;
 
   explicit Pipeline(Daemon& daemon) : d(daemon) {
     if (d.participant) joints = std::make_unique<transport::JointStateMonitor>(*d.participant, d.config.robot);
@@ -380,6 +382,20 @@ struct Pipeline {
     return field;
   }
 
+  /// The arm's reachability map for base placement: built once (about a second) and cached in
+  /// the store's folder beside the database, so a restarted daemon reads it back.
+  std::shared_ptr<const motion::ReachabilityMap> ReachMap(const robot::RobotModel& model, const StopCondition& stop) {
+    if (!model.has_planar_base()) return nullptr;
+    std::lock_guard<std::mutex> lock(reach_mutex_);
+    if (reach_) return reach_;
+    auto m = std::make_shared<const motion::ReachabilityMap>(motion::ReachabilityMap::LoadOrBuild(
+        model, motion::ReachabilityConfig{}, d.config.store_dir + "/cache", stop));
+    log::Info("reachability map of {}: {} bins from {} samples, reach radius {:.2f} m", model.name(),
+              m->marked_bins(), m->samples(), m->reach_radius_m());
+    if (m->samples() >= motion::ReachabilityConfig{}.samples) reach_ = m;  // not one cut short by a stop
+    return m;
+  }
+
   // ---- Trajectory of a plan --------------------------------------------------------------
   transport::Document Trajectory(const transport::TrajectoryArgs& a, transport::CallContext& ctx) {
     const auto plan = Need(d, "plan", a.plan);
@@ -415,6 +431,7 @@ struct Pipeline {
     }
     planner::TrajectoryOptions o;
     o.scene = PlanScene(inst);
+    o.reachability = ReachMap(model, ctx.stop);
     o.q_start = CurrentJoints(model);
     o.mode = a.mode.empty() ? "onestep" : a.mode;
     o.dt = a.dt > 0 ? a.dt : 0;

@@ -35,6 +35,9 @@ struct Args {
   std::vector<std::string> contact_links;
   bool body_dofs = false;
   double body_pivot = 0.5;
+  bool no_reach_map = false;
+  double normal_smoothing = 0.03;
+  std::string reach_cache = sweep::motion::ReachabilityMap::DefaultCacheDir();
 };
 
 const bool kRegistered = sweep::cli::Register(50, [](CLI::App& root, const sweep::cli::GlobalOptions& g) {
@@ -95,6 +98,15 @@ const bool kRegistered = sweep::cli::Register(50, [](CLI::App& root, const sweep
   sub->add_option("--contact-link", args->contact_links,
                   "with --scene: a link allowed to touch the scene (feet, wheels); repeat. Default: "
                   "the links within 5 cm of the floor at the robot's mid configuration");
+  sub->add_option("--normal-smoothing", args->normal_smoothing,
+                  "the tool axis follows the path's normals averaged over this much path on either side, m "
+                  "(scanned surfaces have noisy normals; 0: the raw normals)")
+      ->capture_default_str();
+  sub->add_flag("--no-reach-map", args->no_reach_map,
+                "re-place the base by the facing heuristic alone, without the arm's reachability map");
+  sub->add_option("--reach-cache", args->reach_cache,
+                  "folder where the arm's reachability map is cached per robot (\"\": build it every time)")
+      ->capture_default_str();
   return sweep::cli::Registered{sub, [args, &g]() -> int {
     (void)g;
     sweep::robot::BodyDofConfig body;
@@ -120,6 +132,9 @@ const bool kRegistered = sweep::cli::Register(50, [](CLI::App& root, const sweep
     o.q_start = args->start;
     o.position_tolerance_m = args->pos_tol;
     o.angle_tolerance_rad = args->ang_tol;
+    o.reach_map = !args->no_reach_map;
+    o.normal_smoothing_m = args->normal_smoothing;
+    o.reach_cache_dir = args->reach_cache;
     if (!args->scene.empty()) {
       sweep::motion::DistanceFieldConfig fc;
       SWEEP_THROW_UNLESS(args->voxel > 0, "--scene-voxel must be > 0, got {}", args->voxel);

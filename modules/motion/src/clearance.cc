@@ -111,6 +111,18 @@ double SceneClearance::PushDirection(const robot::KinematicsWorkspace& ws, doubl
   return deficit;
 }
 
+double SceneClearance::BaseClearance(const robot::KinematicsWorkspace& ws) const {
+  const auto& spheres = model_.collision_spheres();
+  const int base = model_.base_joints();
+  double c = field_.max_distance();
+  for (int i : checked_) {
+    const auto& s = spheres[static_cast<std::size_t>(i)];
+    if (s.body >= base) continue;
+    c = std::min(c, field_.Distance(robot::SphereCenter(model_, ws, s)) - s.radius);
+  }
+  return c;
+}
+
 double SceneClearance::Penalty(const robot::KinematicsWorkspace& ws, double margin) const {
   const auto& spheres = model_.collision_spheres();
   double pen = 0;

@@ -105,11 +105,14 @@ IkResult IkSolver::Solve(const ToolTarget& target, double* q, JointMask active,
   double lambda = config_.damping;
   Eigen::Matrix<double, 6, 1> r;
   double cost = Residual(target, r);
-  // With a scene the step is judged on the task cost plus the squared clearance deficit, and
-  // the null space is also used to push the spheres closer than the margin away (gain per m^2).
+  // With a scene the step is judged on the task cost plus the squared penetration into the
+  // scene, and the null space is also used to push the spheres closer than the margin away
+  // (gain per m^2). The margin itself is not in the merit: it is kept where the task leaves
+  // room, and must not stop the tool from reaching a waypoint close to the scene.
   constexpr double kClearanceGain = 5.0;
-  auto penalty = [&]() { return clearance_ ? clearance_->Penalty(ws_, margin_) : 0.0; };
-  double pen = penalty();
+  auto penalty = [&]() { return clearance_ ? clearance_->Penalty(ws_, 0.0) : 0.0; };
+  auto deficit = [&]() { return clearance_ && margin_ > 0 ? clearance_->Penalty(ws_, margin_) : 0.0; };
+  double pen = penalty(), def = deficit();
   double gc[kMaxDof];
   Jr J(6, m);
   Mat H(m, m);
@@ -118,8 +121,10 @@ IkResult IkSolver::Solve(const ToolTarget& target, double* q, JointMask active,
   bool blocked[kMaxDof];
   int it = 0;
   for (; it < max_iterations; ++it) {
-    if (res.pos_err <= pos_goal && res.ang_err <= ang_goal && pen <= 0) break;
-    const bool push = pen > 0;
+    // Converged: the task met and nothing inside the scene; a deficit within the margin gets a
+    // few more iterations of null-space push.
+    if (res.pos_err <= pos_goal && res.ang_err <= ang_goal && pen <= 0 && (def <= 0 || it >= 10)) break;
+    const bool push = def > 0;
     if (push) clearance_->PushDirection(ws_, margin_, gc);
     robot::ComputeJacobian(model_, ws_);
     const Vec3 z = ws_.X_WE.linear().col(2);
@@ -131,6 +136,9 @@ IkResult IkSolver::Solve(const ToolTarget& target, double* q, JointMask active,
       blocked[c] = false;
     }
     bool accepted = false;
+    // The null-space terms ride on the first attempt only: with the damping raised, the
+    // projection no longer keeps them out of the task, and they would stop the solver short.
+    bool null_space = true;
     for (int attempt = 0; attempt < 8 && !accepted; ++attempt) {
       // Projected damped least squares: joints at a limit that the step pushes outwards are
       // frozen and the step recomputed (a small active-set loop).
@@ -148,7 +156,7 @@ IkResult IkSolver::Solve(const ToolTarget& target, double* q, JointMask active,
         }
         Eigen::LLT<Mat> llt(H);
         dq = -llt.solve(g);
-        if ((q_posture && config_.posture_gain > 0) || push) {
+        if (null_space && ((q_posture && config_.posture_gain > 0) || push)) {
           // Null-space posture and clearance: dn = (I - H^-1 J^T J) (k (q_ref - q) + k_c g).
           for (int c = 0; c < m; ++c) {
             double v = q_posture ? config_.posture_gain * (q_posture[idx[c]] - q[idx[c]]) : 0.0;
@@ -180,17 +188,24 @@ IkResult IkSolver::Solve(const ToolTarget& target, double* q, JointMask active,
       robot::ForwardKinematics(model_, qn, ws_);
       Eigen::Matrix<double, 6, 1> rn;
       const double cn = Residual(target, rn);
-      const double pn = penalty();
+      const double pn = penalty(), dfn = deficit();
       const double merit = cost + pen, mn = cn + pn;
-      if (mn < merit || (mn <= merit * (1 + 1e-12) && q_posture)) {
+      // A push step is also taken when it keeps the task met and the penetration no worse.
+      const bool kept = push && dfn < def && pn <= pen &&
+                        (ws_.X_WE.translation() - target.p_W).norm() <= pos_goal &&
+                        std::acos(std::clamp(ws_.X_WE.linear().col(2).dot(target.axis_W), -1.0, 1.0)) <= ang_goal;
+      if (mn < merit || (mn <= merit * (1 + 1e-12) && q_posture) || kept) {
         accepted = true;
         for (int i = 0; i < n; ++i) q[i] = qn[i];
         cost = cn;
         pen = pn;
+        def = dfn;
         r = rn;
         lambda = std::max(lambda * 0.1, 1e-9);
         res.pos_err = (ws_.X_WE.translation() - target.p_W).norm();
         res.ang_err = std::acos(std::clamp(ws_.X_WE.linear().col(2).dot(target.axis_W), -1.0, 1.0));
+      } else if (null_space && ((q_posture && config_.posture_gain > 0) || push)) {
+        null_space = false;  // the task step alone, at the same damping
       } else {
         lambda *= 10;
       }

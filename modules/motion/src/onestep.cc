@@ -2,9 +2,12 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "sweep/core/check.h"
+#include "sweep/motion/clearance.h"
+#include "sweep/motion/reachability.h"
 
 namespace sweep::motion {
 
@@ -21,6 +24,12 @@ std::vector<std::string> OneStepConfig::Validate() const {
   for (double d : base_distances_m)
     if (!(d >= 0)) p.push_back(fmt::format("base_distances_m must be >= 0, got {}", d));
   if (!(restart_budget_s >= 0)) p.push_back(fmt::format("restart_budget_s must be >= 0, got {}", restart_budget_s));
+  if (!(map_grid_m >= 0.01)) p.push_back(fmt::format("map_grid_m must be >= 0.01, got {}", map_grid_m));
+  if (map_yaws < 1 || map_yaws > 360) p.push_back(fmt::format("map_yaws must be in [1, 360], got {}", map_yaws));
+  if (map_lookahead_max < 1) p.push_back(fmt::format("map_lookahead_max must be >= 1, got {}", map_lookahead_max));
+  if (placement_seeds < 0) p.push_back(fmt::format("placement_seeds must be >= 0, got {}", placement_seeds));
+  if (keep_arm_stretch < 1) p.push_back(fmt::format("keep_arm_stretch must be >= 1, got {}", keep_arm_stretch));
+  if (map_candidates < 1) p.push_back(fmt::format("map_candidates must be >= 1, got {}", map_candidates));
   return p;
 }
 
@@ -33,6 +42,172 @@ OneStepPlanner::OneStepPlanner(const robot::RobotModel& model, const OneStepConf
   if (config.ignore_last_joint && n > 0) all_mask_ &= ~(1u << (n - 1));
   arm_mask_ = all_mask_;
   if (model.has_planar_base()) arm_mask_ &= ~7u;
+}
+
+IkResult OneStepPlanner::Follow(const ToolTarget& t, Eigen::VectorXd& q) {
+  // The arm alone, warm-started, its null space held at the configuration it comes from
+  // (least joint motion: a pull towards a distant posture reference would slide the redundant
+  // joints along the path, tens of degrees per waypoint). The body's height, pitch and roll
+  // drift back towards the middle of their ranges, so that the redundancy they give is there
+  // when the arm needs it.
+  Eigen::VectorXd ref = q;
+  for (int j = 3; j < model_.base_joints(); ++j) ref[j] = 0.5 * (model_.joint(j).lower + model_.joint(j).upper);
+  return ik_.Solve(t, q.data(), arm_mask_, ref.data());
+}
+
+int OneStepPlanner::Probe(const std::vector<ToolTarget>& targets, std::size_t i, std::size_t end,
+                          const Eigen::VectorXd& trial) {
+  Eigen::VectorXd probe = trial;
+  int score = 1;
+  for (std::size_t k = i + 1; k < end; ++k) {
+    const IkResult rk = Follow(targets[k], probe);
+    if (!rk.ok() || rk.cost > config_.base_lock_cost) break;
+    ++score;
+  }
+  return score;
+}
+
+int OneStepPlanner::BestStart(const std::vector<ToolTarget>& targets, std::size_t i, std::size_t end,
+                              const Eigen::VectorXd& from, int seeds, bool need_margin, Eigen::VectorXd& q_out,
+                              IkResult& r_out) {
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  int best = 0;
+  for (int s = 0; s <= seeds; ++s) {
+    Eigen::VectorXd trial = from;
+    if (s == 0) {
+      for (int j = 3; j < model_.num_joints(); ++j) trial[j] = posture_[j];
+    } else {
+      for (int j = 3; j < model_.num_joints(); ++j) {
+        if (!(arm_mask_ & (1u << j))) continue;
+        const auto& jt = model_.joint(j);
+        trial[j] = jt.bounded() ? jt.lower + u(rng_) * (jt.upper - jt.lower) : from[j] - M_PI + 2 * M_PI * u(rng_);
+      }
+    }
+    model_.Clamp(trial.data());
+    const IkResult r = ik_.Solve(targets[i], trial.data(), arm_mask_, posture_.data());
+    if (!r.ok() || (need_margin && ik_.clearance() && r.clearance < ik_.clearance_margin())) continue;
+    const int score = Probe(targets, i, end, trial);
+    if (score > best) {
+      best = score;
+      q_out = trial;
+      r_out = r;
+    }
+    if (best >= static_cast<int>(end - i)) break;
+  }
+  return best;
+}
+
+bool OneStepPlanner::PlaceBaseFromMap(const std::vector<ToolTarget>& targets, std::size_t i,
+                                      Eigen::VectorXd& q, IkResult& res) {
+  const std::size_t end = std::min(targets.size(), i + static_cast<std::size_t>(config_.map_lookahead_max));
+  return PlaceFromMap(targets, i, end, q, res);
+}
+
+bool OneStepPlanner::PlaceFromMap(const std::vector<ToolTarget>& targets, std::size_t i, std::size_t end,
+                                  Eigen::VectorXd& q, IkResult& res) {
+  const ReachabilityMap& map = *map_;
+  const int yaws = config_.map_yaws;
+  // Per heading: the stretch's targets rotated into the base frame (the base's own position is
+  // subtracted per candidate) and their axes' direction bins.
+  std::vector<Vec3> rotated(static_cast<std::size_t>(yaws) * (end - i));
+  std::vector<int> bins(rotated.size());
+  std::vector<double> yaw_of(static_cast<std::size_t>(yaws));
+  for (int h = 0; h < yaws; ++h) {
+    const double yaw = q[2] + 2 * M_PI * h / yaws;  // headings relative to the current one: no full turns
+    yaw_of[static_cast<std::size_t>(h)] = h <= yaws / 2 ? yaw : yaw - 2 * M_PI;
+    const double c = std::cos(yaw), sn = std::sin(yaw);
+    for (std::size_t k = i; k < end; ++k) {
+      const Vec3& p = targets[k].p_W;
+      const Vec3& a = targets[k].axis_W;
+      const std::size_t at = static_cast<std::size_t>(h) * (end - i) + (k - i);
+      rotated[at] = Vec3(c * p.x() + sn * p.y(), -sn * p.x() + c * p.y(), p.z());
+      bins[at] = ReachabilityMap::DirectionBin(Vec3(c * a.x() + sn * a.y(), -sn * a.x() + c * a.y(), a.z()));
+    }
+  }
+  struct Candidate {
+    double x, y, yaw;
+    int score;
+    double travel;
+  };
+  std::vector<Candidate> cands;
+  const Vec3& p0 = targets[i].p_W;
+  const double R = map.reach_radius_m(), g = config_.map_grid_m;
+  const int steps = static_cast<int>(std::ceil(R / g));
+  for (int gx = -steps; gx <= steps; ++gx)
+    for (int gy = -steps; gy <= steps; ++gy) {
+      if (std::hypot(gx * g, gy * g) > R) continue;
+      const double x = p0.x() + gx * g, y = p0.y() + gy * g;
+      for (int h = 0; h < yaws; ++h) {
+        const double c = std::cos(yaw_of[static_cast<std::size_t>(h)]), sn = std::sin(yaw_of[static_cast<std::size_t>(h)]);
+        const Vec3 b(c * x + sn * y, -sn * x + c * y, 0.0);  // the base origin in the rotated frame
+        const std::size_t row = static_cast<std::size_t>(h) * (end - i);
+        int score = 0;
+        for (std::size_t k = 0; k < end - i; ++k) {
+          if (!map.Reachable(rotated[row + k] - b, bins[row + k])) break;
+          ++score;
+        }
+        if (score == 0) continue;
+        const double travel = std::hypot(x - q[0], y - q[1]) + 0.3 * std::abs(yaw_of[static_cast<std::size_t>(h)] - q[2]);
+        cands.push_back({x, y, yaw_of[static_cast<std::size_t>(h)], score, travel});
+      }
+    }
+  if (cands.empty()) {
+    why_ = fmt::format("no base pose within {:.2f} m reaches it (reachability map)", R);
+    return false;
+  }
+  std::sort(cands.begin(), cands.end(), [](const Candidate& a, const Candidate& b) {
+    return a.score != b.score ? a.score > b.score : a.travel < b.travel;
+  });
+  // The best candidates whose trunk is clear of the scene, a grid cell and a heading apart.
+  robot::KinematicsWorkspace ws(model_);
+  const SceneClearance* clr = ik_.clearance();
+  std::vector<const Candidate*> chosen;
+  for (const auto& cd : cands) {
+    if (static_cast<int>(chosen.size()) >= config_.map_candidates) break;
+    bool near = false;
+    for (const Candidate* o : chosen)
+      near |= std::hypot(o->x - cd.x, o->y - cd.y) < 1.5 * g && std::abs(o->yaw - cd.yaw) < 3.0 * M_PI / yaws;
+    if (near) continue;
+    if (clr) {
+      Eigen::VectorXd probe = posture_;
+      probe[0] = cd.x;
+      probe[1] = cd.y;
+      probe[2] = cd.yaw;
+      robot::ForwardKinematics(model_, probe.data(), ws);
+      if (clr->BaseClearance(ws) < ik_.clearance_margin()) continue;
+    }
+    chosen.push_back(&cd);
+  }
+  int best_score = 0;
+  Eigen::VectorXd best_q;
+  IkResult best_res;
+  for (const Candidate* cd : chosen) {
+    if (best_score >= cd->score) break;  // sorted: no later candidate is predicted to do better
+    Eigen::VectorXd base = q;
+    base[0] = cd->x;
+    base[1] = cd->y;
+    base[2] = cd->yaw;
+    Eigen::VectorXd trial;
+    IkResult r;
+    const int score = BestStart(targets, i, i + static_cast<std::size_t>(cd->score), base,
+                                config_.placement_seeds, true, trial, r);
+    if (score > best_score) {
+      best_score = score;
+      best_q = trial;
+      best_res = r;
+    }
+  }
+  if (best_score == 0) {
+    why_ = chosen.empty()
+               ? fmt::format("every base pose that reaches it ({} on the map) puts the trunk within {:.3f} m of the scene",
+                             cands.size(), ik_.clearance_margin())
+               : fmt::format("no IK solution clear of the scene from the {} best base poses of the reachability map",
+                             chosen.size());
+    return false;
+  }
+  q = best_q;
+  res = best_res;
+  return true;
 }
 
 bool OneStepPlanner::PlaceBase(const std::vector<ToolTarget>& targets, std::size_t i,
@@ -85,13 +260,7 @@ bool OneStepPlanner::PlaceBase(const std::vector<ToolTarget>& targets, std::size
       // leaves no room for transfers.
       if (ik_.clearance() && r.clearance < ik_.clearance_margin()) continue;
       // Score: how many consecutive waypoints of the stretch the arm then reaches alone.
-      Eigen::VectorXd probe = trial;
-      int score = 1;
-      for (std::size_t k = i + 1; k < end; ++k) {
-        const IkResult rk = ik_.Solve(targets[k], probe.data(), arm_mask_, posture_.data());
-        if (!rk.ok() || rk.cost > config_.base_lock_cost) break;
-        ++score;
-      }
+      const int score = Probe(targets, i, end, trial);
       if (score > best_score) {
         best_score = score;
         best_q = trial;
@@ -134,15 +303,42 @@ OneStepPoint OneStepPlanner::Step(const std::vector<ToolTarget>& targets, std::s
   {
     const ToolTarget& t = targets[i];
     OneStepPoint pt;
-    // 1. The base stays still: the arm alone, warm-started.
+    // 1. The base stays still: the arm follows from where it is.
     Eigen::VectorXd trial = q;
-    IkResult r = ik_.Solve(t, trial.data(), arm_mask_, posture_.data());
+    IkResult r = Follow(t, trial);
     bool ok = r.ok() && r.cost <= config_.base_lock_cost;
+    int arm_score = 0;
     if (!ok && model_.has_planar_base() && config_.arm_restarts > 0) {
-      trial = q;
-      r = ik_.SolveWithRestarts(t, trial.data(), arm_mask_, rng_, config_.restart_budget_s,
-                                posture_.data(), config_.arm_restarts);
-      ok = r.ok() && r.cost <= config_.base_lock_cost;
+      // The arm must reconfigure, or the base move: first the arm's best new start from here
+      // (the one that then follows the path longest), ...
+      const std::size_t end = std::min(targets.size(), i + static_cast<std::size_t>(config_.map_lookahead_max));
+      Eigen::VectorXd qa;
+      IkResult ra;
+      arm_score = BestStart(targets, i, end, q, config_.arm_restarts, false, qa, ra);
+      // ... kept unless it gives out soon and a base pose does better.
+      if (arm_score >= static_cast<int>(end - i) || arm_score >= config_.keep_arm_stretch || !map_) {
+        if (arm_score > 0) {
+          trial = qa;
+          r = ra;
+          ok = true;
+        }
+      } else {
+        Eigen::VectorXd placed = q;
+        IkResult rp;
+        why_.clear();
+        if (PlaceFromMap(targets, i, end, placed, rp) && Probe(targets, i, end, placed) > 2 * arm_score) {
+          ++map_placements_;
+          ++placements_;
+          trial = placed;
+          r = rp;
+          ok = true;
+          pt.base_moved = true;
+        } else if (arm_score > 0) {
+          trial = qa;
+          r = ra;
+          ok = true;
+        }
+      }
     }
     if (!ok && !model_.has_planar_base()) {
       // A fixed-base arm: random restarts are all there is.
@@ -154,7 +350,16 @@ OneStepPoint OneStepPlanner::Step(const std::vector<ToolTarget>& targets, std::s
       // 2. Re-place the base behind the next stretch, facing it.
       Eigen::VectorXd placed = q;
       IkResult rp;
-      if (PlaceBase(targets, i, placed, rp)) {
+      bool placed_ok = false;
+      if (map_ && arm_score == 0 && config_.arm_restarts == 0) {
+        why_.clear();
+        placed_ok = PlaceBaseFromMap(targets, i, placed, rp);
+        if (placed_ok) ++map_placements_;
+        else placed = q;
+      }
+      if (!placed_ok) placed_ok = PlaceBase(targets, i, placed, rp);
+      if (placed_ok) {
+        ++placements_;
         trial = placed;
         r = rp;
         ok = true;
@@ -169,6 +374,7 @@ OneStepPoint OneStepPlanner::Step(const std::vector<ToolTarget>& targets, std::s
                                     posture_.data());
         ok = r.ok();
         pt.base_moved = ok && (trial.head<3>() - q.head<3>()).norm() > 1e-9;
+        if (!ok) pt.why = why_;
       }
     }
     pt.q = trial;

@@ -38,8 +38,11 @@ std::vector<std::string> TrajectoryOptions::Validate() const {
   if (!(max_joint_step > 0)) p.push_back(fmt::format("max_joint_step must be > 0, got {}", max_joint_step));
   if (!(clearance_margin_m >= 0) || !std::isfinite(clearance_margin_m))
     p.push_back(fmt::format("clearance_margin_m must be >= 0, got {}", clearance_margin_m));
+  if (!(normal_smoothing_m >= 0 && normal_smoothing_m <= 1))
+    p.push_back(fmt::format("normal_smoothing_m must be in [0, 1], got {}", normal_smoothing_m));
   if (!(transit_budget_s > 0)) p.push_back(fmt::format("transit_budget_s must be > 0, got {}", transit_budget_s));
   for (const auto& e : transit.Validate()) p.push_back("transit." + e);
+  for (const auto& e : reach_config.Validate()) p.push_back("reach_config." + e);
   return p;
 }
 
@@ -50,22 +53,46 @@ struct Planned {
   std::optional<motion::ToolTarget> target;  ///< pulled on by trajopt (reached waypoints)
   std::optional<motion::ToolTarget> goal;    ///< the waypoint's target, for the errors
   std::string blocked;                       ///< why the robot holds instead (scene)
+  std::string unplaced;                      ///< why no base pose serves it (reachability map)
 };
 
-std::vector<motion::ToolTarget> Targets(const PathInput& path, std::size_t index) {
+std::vector<motion::ToolTarget> Targets(const PathInput& path, std::size_t index, double smoothing_m) {
   const std::string where = fmt::format("paths[{}] ('{}')", index, path.surface);
   SWEEP_THROW_UNLESS(!path.p.empty(), "{}: the path has no waypoints", where);
   SWEEP_THROW_UNLESS(path.p.size() == path.n.size(), "{}: {} points but {} normals", where,
                      path.p.size(), path.n.size());
   SWEEP_THROW_UNLESS(std::isfinite(path.standoff), "{}: standoff must be finite", where);
-  std::vector<motion::ToolTarget> t(path.p.size());
-  for (std::size_t k = 0; k < path.p.size(); ++k) {
+  const std::size_t N = path.p.size();
+  std::vector<Vec3> n(N);
+  for (std::size_t k = 0; k < N; ++k) {
     SWEEP_THROW_UNLESS(path.p[k].allFinite(), "{}: waypoints[{}].p is not finite", where, k);
     SWEEP_THROW_UNLESS(path.n[k].allFinite() && path.n[k].norm() > 1e-9,
                        "{}: waypoints[{}].n must be a finite non-zero vector", where, k);
-    const Vec3 n = path.n[k].normalized();
-    t[k].p_W = path.p[k] + path.standoff * n;
-    t[k].axis_W = -n;
+    n[k] = path.n[k].normalized();
+  }
+  // The normals of a scanned surface are noisy (a few degrees from one waypoint to the next,
+  // flipped where a mesh folds): the tool follows their average over smoothing_m of path on
+  // either side, each neighbour oriented with the majority.
+  std::vector<Vec3> axis = n;
+  if (smoothing_m > 0 && N > 2) {
+    std::vector<double> s(N, 0.0);  // arc length
+    for (std::size_t k = 1; k < N; ++k) s[k] = s[k - 1] + (path.p[k] - path.p[k - 1]).norm();
+    std::size_t lo = 0, hi = 0;
+    for (std::size_t k = 0; k < N; ++k) {
+      while (s[k] - s[lo] > smoothing_m) ++lo;
+      while (hi + 1 < N && s[hi + 1] - s[k] <= smoothing_m) ++hi;
+      Vec3 m0 = Vec3::Zero();
+      for (std::size_t j = lo; j <= hi; ++j) m0 += n[j];
+      if (m0.norm() < 1e-9) m0 = n[k];
+      Vec3 m = Vec3::Zero();
+      for (std::size_t j = lo; j <= hi; ++j) m += n[j].dot(m0) >= 0 ? n[j] : Vec3(-n[j]);
+      if (m.norm() > 1e-9) axis[k] = m.normalized();
+    }
+  }
+  std::vector<motion::ToolTarget> t(N);
+  for (std::size_t k = 0; k < N; ++k) {
+    t[k].p_W = path.p[k] + path.standoff * axis[k];
+    t[k].axis_W = -axis[k];
   }
   return t;
 }
@@ -128,7 +155,7 @@ Expected<Trajectory> PlanTrajectory(const robot::RobotModel& model,
                      model.name());
   const int n = model.num_joints();
   std::vector<std::vector<motion::ToolTarget>> targets;
-  for (std::size_t s = 0; s < paths.size(); ++s) targets.push_back(Targets(paths[s], s));
+  for (std::size_t s = 0; s < paths.size(); ++s) targets.push_back(Targets(paths[s], s, options.normal_smoothing_m));
 
   Eigen::VectorXd q = model.MidConfiguration();
   if (model.has_planar_base()) q.head<3>().setZero();
@@ -153,6 +180,16 @@ Expected<Trajectory> PlanTrajectory(const robot::RobotModel& model,
   cfg.ik.angle_tolerance_rad = options.angle_tolerance_rad;
   cfg.ignore_last_joint = options.ignore_last_joint;
   motion::OneStepPlanner onestep(model, cfg);
+  std::shared_ptr<const motion::ReachabilityMap> reach = options.reachability;
+  if (!reach && options.reach_map && model.has_planar_base()) {
+    const auto t_map = std::chrono::steady_clock::now();
+    reach = std::make_shared<const motion::ReachabilityMap>(
+        motion::ReachabilityMap::LoadOrBuild(model, options.reach_config, options.reach_cache_dir, stop));
+    log::Debug("reachability map of '{}': {} bins marked from {} samples, reach radius {:.2f} m, {:.2f} s",
+               model.name(), reach->marked_bins(), reach->samples(), reach->reach_radius_m(),
+               std::chrono::duration<double>(std::chrono::steady_clock::now() - t_map).count());
+  }
+  if (reach && options.reach_map && model.has_planar_base()) onestep.SetReachabilityMap(reach.get());
   std::unique_ptr<motion::SceneClearance> clr;
   if (options.scene && !options.scene->empty()) {
     clr = std::make_unique<motion::SceneClearance>(model, *options.scene, options.clearance);
@@ -313,6 +350,7 @@ Expected<Trajectory> PlanTrajectory(const robot::RobotModel& model,
       p.target = targets[s][k];
       p.goal = targets[s][k];
       p.blocked = blocked;
+      p.unplaced = sk.why;
       if (!sk.ik.ok() || !blocked.empty()) p.target.reset();  // not pulled on by trajopt; still reported
       plan.push_back(std::move(p));
       q_prev = qk;
@@ -371,7 +409,9 @@ Expected<Trajectory> PlanTrajectory(const robot::RobotModel& model,
           p.why = fmt::format("{}: the robot holds, {}", fmt::join(miss, ", "), plan[k].blocked);
         else
           p.why = fmt::format("{}{}", fmt::join(miss, ", "),
-                              plan[k].target ? "" : " (no IK solution within the joint limits)");
+                              plan[k].target ? ""
+                              : !plan[k].unplaced.empty() ? fmt::format(" ({})", plan[k].unplaced)
+                                                          : " (no IK solution within the joint limits)");
       }
     }
     double v = std::max(0.0, motion::PositionLimitViolation(model, p.q));
@@ -387,8 +427,9 @@ Expected<Trajectory> PlanTrajectory(const robot::RobotModel& model,
     traj.points.push_back(p);  // a copy: the next point still reads this one
   }
   traj.transits = std::move(transits);
-  log::Debug("trajectory: IK {:.2f} s, transfers {:.2f} s (planners {:.2f} s), {} transfers", ik_seconds,
-             transfer_seconds, transit_spent, traj.transits.size());
+  log::Debug("trajectory: IK {:.2f} s, transfers {:.2f} s (planners {:.2f} s), {} transfers, {} base placements "
+             "({} from the reachability map)", ik_seconds, transfer_seconds, transit_spent, traj.transits.size(),
+             onestep.placements(), onestep.map_placements());
   traj.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
   if (progress) progress(1.0);
   return traj;

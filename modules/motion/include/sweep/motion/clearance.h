@@ -52,6 +52,11 @@ class SceneClearance {
   /// ForwardKinematics(ws).
   double Penalty(const robot::KinematicsWorkspace& ws, double margin) const;
 
+  /// The clearance of the checked spheres that ride on the base alone (the trunk: bodies before
+  /// the first arm joint) for the configuration of the last ForwardKinematics(ws) call; the
+  /// field's max_distance() when there are none. For judging base poses whatever the arm does.
+  double BaseClearance(const robot::KinematicsWorkspace& ws) const;
+
   const std::vector<int>& checked_spheres() const { return checked_; }
   /// The links excepted from the check (the tool's and the contact links), for messages.
   const std::vector<std::string>& excepted_links() const { return excepted_; }

@@ -24,11 +24,28 @@ struct OneStepConfig {
   int lookahead_max = 120;
   /// Horizontal distances (m) from the base origin to the stretch tried when re-placing.
   std::vector<double> base_distances_m = {0.45, 0.6, 0.75, 0.35, 0.9};
-  /// Arm-only random restarts tried before the base is re-placed.
+  /// Where the arm can no longer follow the path, this many random arm configurations (and the
+  /// posture reference) are tried as its new start; the one that then follows the path longest
+  /// is kept. 0: no reconfiguration of the arm, the base is re-placed at once.
   int arm_restarts = 20;
+  /// A reconfiguration of the arm that follows at least this many waypoints is taken without
+  /// looking for a new base pose; a shorter one only when no base pose follows twice as far.
+  int keep_arm_stretch = 40;
+  /// Random arm starts tried (besides the posture) at each candidate base pose of the map.
+  int placement_seeds = 3;
   /// Random-restart budget per waypoint when warm starts fail (s).
   double restart_budget_s = 0.005;
   unsigned seed = 7;
+  /// With a reachability map (SetReachabilityMap), base poses are searched on a grid of this
+  /// spacing (m) around the waypoint, within the map's reach radius, ...
+  double map_grid_m = 0.1;
+  /// ... at this many headings, ...
+  int map_yaws = 16;
+  /// ... scored by how many consecutive waypoints (at most this many; also the longest stretch
+  /// a new arm start is judged on) the map says the arm then reaches, ...
+  int map_lookahead_max = 400;
+  /// ... and the best this many (clear of the scene at the trunk) are confirmed by IK.
+  int map_candidates = 8;
   std::vector<std::string> Validate() const;
 };
 
@@ -37,7 +54,11 @@ struct OneStepPoint {
   Eigen::VectorXd q;
   IkResult ik;
   bool base_moved = false;  ///< the base was re-placed before this waypoint
+  /// When not reached and the map was used: why no base pose serves the waypoint.
+  std::string why;
 };
+
+class ReachabilityMap;
 
 /// Stateful one-step planner: Plan() continues from the configuration it ended with, so
 /// several surfaces are planned in sequence.
@@ -60,6 +81,12 @@ class OneStepPlanner {
   /// The posture reference: the start configuration's arm with the base wherever it is.
   const Eigen::VectorXd& posture() const { return posture_; }
   IkSolver& ik() { return ik_; }
+  /// Base re-placement searches base poses with this map (nullptr: the facing heuristic alone).
+  /// The map must outlive the planner's use of it.
+  void SetReachabilityMap(const ReachabilityMap* map) { map_ = map; }
+  /// Base placements made so far, and how many of them came from the map.
+  int placements() const { return placements_; }
+  int map_placements() const { return map_placements_; }
 
  private:
   const robot::RobotModel& model_;
@@ -68,10 +95,29 @@ class OneStepPlanner {
   std::mt19937 rng_;
   Eigen::VectorXd posture_;
   JointMask arm_mask_ = 0, all_mask_ = 0;
+  const ReachabilityMap* map_ = nullptr;
+  int placements_ = 0, map_placements_ = 0;
+  std::string why_;  ///< set by PlaceBaseFromMap when no base pose serves the waypoint
 
   /// Tries base poses facing the stretch from `i`; on success q is the solution at i.
   bool PlaceBase(const std::vector<ToolTarget>& targets, std::size_t i, Eigen::VectorXd& q,
                  IkResult& res);
+  /// The same with base poses searched on the reachability map.
+  bool PlaceBaseFromMap(const std::vector<ToolTarget>& targets, std::size_t i, Eigen::VectorXd& q,
+                        IkResult& res);
+  /// The arm alone towards t from q (in place), the body drifting to its middle.
+  IkResult Follow(const ToolTarget& t, Eigen::VectorXd& q);
+  /// The best arm start at waypoint i with the base of `from`: the posture and `seeds` random
+  /// configurations solved at i, each followed along [i, end); returns the longest run (0: none
+  /// reached; with need_margin only starts clear of the scene by the margin count).
+  int BestStart(const std::vector<ToolTarget>& targets, std::size_t i, std::size_t end, const Eigen::VectorXd& from,
+                int seeds, bool need_margin, Eigen::VectorXd& q_out, IkResult& r_out);
+  /// Map placement for the stretch [i, end).
+  bool PlaceFromMap(const std::vector<ToolTarget>& targets, std::size_t i, std::size_t end, Eigen::VectorXd& q,
+                    IkResult& res);
+  /// How many consecutive waypoints from i the arm reaches alone from `trial` (solved at i).
+  int Probe(const std::vector<ToolTarget>& targets, std::size_t i, std::size_t end,
+            const Eigen::VectorXd& trial);
 };
 
 }  // namespace sweep::motion

@@ -14,6 +14,7 @@
 #include "sweep/geometry/types.h"
 #include "sweep/motion/clearance.h"
 #include "sweep/motion/distance_field.h"
+#include "sweep/motion/reachability.h"
 #include "sweep/motion/trajectory.h"
 #include "sweep/motion/transit.h"
 #include "sweep/planner/json_util.h"
@@ -31,6 +32,10 @@ struct TrajectoryOptions {
   /// Start configuration (size n); empty: the model's mid configuration, base at the origin,
   /// and the trajectory begins at the first waypoint. When given, the trajectory begins here.
   std::vector<double> q_start;
+  /// The tool's axis at a waypoint is the path's normals averaged over this much path (m) on
+  /// either side (scanned surfaces have noisy normals, flipped where a mesh folds); the
+  /// errors and `reached` are judged against that axis. 0: the raw normals.
+  double normal_smoothing_m = 0.03;
   double position_tolerance_m = 1e-4;                   ///< reached: pos_err <= this
   double angle_tolerance_rad = 1.7453292519943295e-3;   ///< and ang_err <= this (0.1 deg)
   /// A step between consecutive waypoints larger than this in any joint (rad, m; 10 degrees,
@@ -46,6 +51,13 @@ struct TrajectoryOptions {
   motion::ClearanceConfig clearance;          ///< which links may touch the scene
   motion::CollisionFreeTransitConfig transit; ///< planner and budget per transfer
   double transit_budget_s = 30;               ///< all transfers of one call together
+  /// Base re-placement searches base poses on the arm's reachability map (robots with a planar
+  /// base). `reachability` when given, else built (or read from reach_cache_dir, "" for no
+  /// cache) with reach_config; reach_map = false: the facing heuristic alone.
+  bool reach_map = true;
+  std::shared_ptr<const motion::ReachabilityMap> reachability;
+  motion::ReachabilityConfig reach_config;
+  std::string reach_cache_dir = motion::ReachabilityMap::DefaultCacheDir();
   /// Every problem at once; empty when valid.
   std::vector<std::string> Validate() const;
 };
