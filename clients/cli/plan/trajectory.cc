@@ -36,7 +36,7 @@ struct Args {
   bool body_dofs = false;
   double body_pivot = 0.5;
   bool no_reach_map = false;
-  double normal_smoothing = 0.03;
+  double normal_smoothing = 0.05;
   std::string reach_cache = sweep::motion::ReachabilityMap::DefaultCacheDir();
 };
 

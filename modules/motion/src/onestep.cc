@@ -377,6 +377,10 @@ OneStepPoint OneStepPlanner::Step(const std::vector<ToolTarget>& targets, std::s
         if (!ok) pt.why = why_;
       }
     }
+    // Continuous joints (and the base's heading) take the turn nearest to where they come
+    // from: a restart may land a full turn away, which the robot would otherwise unwind.
+    for (int j = 0; j < n; ++j)
+      if (model_.joint(j).continuous) trial[j] = q[j] + std::remainder(trial[j] - q[j], 2 * M_PI);
     pt.q = trial;
     pt.ik = r;
     if (ok) q = trial;  // warm start and base lock from the last reached solution only

@@ -77,15 +77,18 @@ std::vector<motion::ToolTarget> Targets(const PathInput& path, std::size_t index
   if (smoothing_m > 0 && N > 2) {
     std::vector<double> s(N, 0.0);  // arc length
     for (std::size_t k = 1; k < N; ++k) s[k] = s[k - 1] + (path.p[k] - path.p[k - 1]).norm();
-    std::size_t lo = 0, hi = 0;
     for (std::size_t k = 0; k < N; ++k) {
-      while (s[k] - s[lo] > smoothing_m) ++lo;
-      while (hi + 1 < N && s[hi + 1] - s[k] <= smoothing_m) ++hi;
+      // The majority's side from every normal within twice the window, ...
       Vec3 m0 = Vec3::Zero();
-      for (std::size_t j = lo; j <= hi; ++j) m0 += n[j];
+      for (std::size_t j = k; j < N && s[j] - s[k] <= 2 * smoothing_m; ++j) m0 += n[j];
+      for (std::size_t j = k; j-- > 0 && s[k] - s[j] <= 2 * smoothing_m;) m0 += n[j];
       if (m0.norm() < 1e-9) m0 = n[k];
-      Vec3 m = Vec3::Zero();
-      for (std::size_t j = lo; j <= hi; ++j) m += n[j].dot(m0) >= 0 ? n[j] : Vec3(-n[j]);
+      // ... then the mean over pairs of neighbours symmetric about k (so that a smooth curved
+      // surface keeps its direction), each oriented to the majority's side.
+      auto side = [&](const Vec3& v) { return v.dot(m0) >= 0 ? v : Vec3(-v); };
+      Vec3 m = side(n[k]);
+      for (std::size_t i = 1; i <= k && k + i < N && s[k] - s[k - i] <= smoothing_m && s[k + i] - s[k] <= smoothing_m; ++i)
+        m += side(n[k - i]) + side(n[k + i]);
       if (m.norm() > 1e-9) axis[k] = m.normalized();
     }
   }

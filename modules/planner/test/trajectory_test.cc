@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <random>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -117,6 +118,7 @@ TEST_P(BothModes, WallTableAndPipeAreFollowedWithinLimits) {
   for (const PathInput& path : {Wall(0.95, -0.2, 0.2, 0.7, 1.0), Table(), Pipe()}) {
     TrajectoryOptions o;
     o.mode = GetParam();
+    o.normal_smoothing_m = 0;  // exact normals: the errors are checked against them
     const auto tr = PlanTrajectory(m, {path}, o, {});
     ASSERT_TRUE(tr.ok()) << tr.message();
     EXPECT_TRUE(FollowsWithinLimits(m, *tr, {path})) << path.surface;
@@ -346,6 +348,80 @@ TEST(Cli, SweepPlanTrajectoryExitCodes) {
   EXPECT_EQ(run("--robot " + kDefault + " --ee nope --path " + good), 2);
   EXPECT_EQ(run("--robot " + kDefault + " --path " + good + " --mode fast"), 2);
   std::filesystem::remove_all(dir);
+}
+
+TEST(Trajectory, NoisyNormalsAreSmoothedAndArmStepsStaySmall) {
+  // A wall scanned with noise: each waypoint's normal about 4 degrees off, one in 25 flipped (a
+  // folded mesh). The tool follows the averaged normal: where a waypoint has neighbours on both
+  // sides within the window, on average within 2 degrees of the true normal (the raw normals:
+  // 4 degrees); nowhere turned round; every waypoint reached; and no arm joint moves more than
+  // 10 degrees along a lane.
+  const auto& m = Robot();
+  PathInput wall = Wall(0.95, -0.25, 0.25, 0.6, 1.0);
+  std::mt19937 rng(4);
+  std::normal_distribution<double> g(0.0, 0.05);
+  for (std::size_t k = 0; k < wall.n.size(); ++k) {
+    wall.n[k] = (Vec3(-1, 0, 0) + Vec3(0, g(rng), g(rng))).normalized();
+    if (k % 25 == 12) wall.n[k] = -wall.n[k];
+  }
+  TrajectoryOptions o;
+  const auto tr = PlanTrajectory(m, {wall}, o, {});
+  ASSERT_TRUE(tr.ok()) << tr.message();
+  EXPECT_EQ(CountUnreached(*tr), 0) << DescribeUnreached(*tr);
+  robot::KinematicsWorkspace ws(m);
+  auto axis_error = [&](const motion::TrajectoryPoint& p) {
+    robot::ForwardKinematics(m, p.q.data(), ws);
+    return std::acos(std::clamp(ws.X_WE.linear().col(2).dot(Vec3(1, 0, 0)), -1.0, 1.0));
+  };
+  const motion::TrajectoryPoint* prev = nullptr;
+  double sum_inner = 0, worst = 0, worst_step = 0;
+  int inners = 0;
+  for (const auto& p : tr->points) {
+    if (p.waypoint < 0) continue;
+    const auto k = static_cast<std::size_t>(p.waypoint);
+    const bool inner = k > 0 && k + 1 < wall.p.size() && (wall.p[k - 1] - wall.p[k]).norm() < 0.03 &&
+                       (wall.p[k + 1] - wall.p[k]).norm() < 0.03;
+    const double e = axis_error(p);
+    worst = std::max(worst, e);
+    if (inner) {
+      sum_inner += e;
+      ++inners;
+    }
+    if (prev && (wall.p[k] - wall.p[static_cast<std::size_t>(prev->waypoint)]).norm() < 0.03)
+      for (int j = m.base_joints(); j < m.num_joints(); ++j)
+        worst_step = std::max(worst_step, std::abs(p.q[static_cast<std::size_t>(j)] - prev->q[static_cast<std::size_t>(j)]));
+    prev = &p;
+  }
+  ASSERT_GT(inners, 50);
+  EXPECT_LT(sum_inner / inners, 2.0 * M_PI / 180);
+  EXPECT_LT(worst, 15 * M_PI / 180);
+  EXPECT_LT(worst_step, 10.0 * M_PI / 180);
+  // With the raw normals the tool turns round for the flipped ones (here, with no scene, it
+  // can: the wall is only a path).
+  o.normal_smoothing_m = 0;
+  const auto raw = PlanTrajectory(m, {wall}, o, {});
+  ASSERT_TRUE(raw.ok());
+  double raw_worst = 0;
+  for (const auto& p : raw->points)
+    if (p.waypoint >= 0 && p.reached) raw_worst = std::max(raw_worst, axis_error(p));
+  EXPECT_GT(raw_worst, M_PI / 2);
+  o.normal_smoothing_m = -1;
+  EXPECT_THROW(PlanTrajectory(m, {wall}, o, {}), Error);
+}
+
+TEST(Trajectory, ContinuousJointsNeverUnwindFullTurns) {
+  // Wherever the arm restarts or the base is re-placed, continuous joints take the turn
+  // nearest to where they come from: no joint changes by more than pi between two points.
+  const auto& m = Robot();
+  TrajectoryOptions o;
+  const auto tr = PlanTrajectory(m, {Wall(0.95, -1.2, 1.2, 0.3, 1.5), Pipe()}, o, {});
+  ASSERT_TRUE(tr.ok()) << tr.message();
+  for (std::size_t k = 1; k < tr->points.size(); ++k)
+    for (int j = 0; j < m.num_joints(); ++j)
+      if (m.joint(j).continuous) {
+        ASSERT_LE(std::abs(tr->points[k].q[static_cast<std::size_t>(j)] - tr->points[k - 1].q[static_cast<std::size_t>(j)]),
+                  M_PI + 1e-9) << "point " << k << " joint " << m.joint(j).name;
+      }
 }
 
 }  // namespace

@@ -35,7 +35,7 @@ struct TrajectoryOptions {
   /// The tool's axis at a waypoint is the path's normals averaged over this much path (m) on
   /// either side (scanned surfaces have noisy normals, flipped where a mesh folds); the
   /// errors and `reached` are judged against that axis. 0: the raw normals.
-  double normal_smoothing_m = 0.03;
+  double normal_smoothing_m = 0.05;
   double position_tolerance_m = 1e-4;                   ///< reached: pos_err <= this
   double angle_tolerance_rad = 1.7453292519943295e-3;   ///< and ang_err <= this (0.1 deg)
   /// A step between consecutive waypoints larger than this in any joint (rad, m; 10 degrees,
