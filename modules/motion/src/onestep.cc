@@ -52,6 +52,15 @@ IkResult OneStepPlanner::Follow(const ToolTarget& t, Eigen::VectorXd& q) {
   // when the arm needs it.
   Eigen::VectorXd ref = q;
   for (int j = 3; j < model_.base_joints(); ++j) ref[j] = 0.5 * (model_.joint(j).lower + model_.joint(j).upper);
+  // Arm joints near a limit are pulled back inside: pinned at a limit, a joint leaves the
+  // others to make up the motion, tens of degrees per waypoint.
+  constexpr double band = 0.1;  // of the range
+  for (int j = model_.base_joints(); j < model_.num_joints(); ++j) {
+    const auto& jt = model_.joint(j);
+    if (!jt.bounded()) continue;
+    const double b = band * (jt.upper - jt.lower);
+    ref[j] = std::clamp(ref[j], jt.lower + b, jt.upper - b);
+  }
   return ik_.Solve(t, q.data(), arm_mask_, ref.data());
 }
 
@@ -68,15 +77,19 @@ int OneStepPlanner::Probe(const std::vector<ToolTarget>& targets, std::size_t i,
 }
 
 int OneStepPlanner::BestStart(const std::vector<ToolTarget>& targets, std::size_t i, std::size_t end,
-                              const Eigen::VectorXd& from, int seeds, bool need_margin, Eigen::VectorXd& q_out,
+                              const Eigen::VectorXd& from, int seeds, bool at_new_base, Eigen::VectorXd& q_out,
                               IkResult& r_out) {
   std::uniform_real_distribution<double> u(0.0, 1.0);
   int best = 0;
-  for (int s = 0; s <= seeds; ++s) {
+  double best_motion = 0;
+  // At a new base pose the arm first tries to keep its configuration (the least to move), then
+  // the posture; the same base tries the posture. Then random configurations. Among starts
+  // that follow equally far, the one that moves the arm least.
+  for (int s = at_new_base ? -1 : 0; s <= seeds; ++s) {
     Eigen::VectorXd trial = from;
     if (s == 0) {
       for (int j = 3; j < model_.num_joints(); ++j) trial[j] = posture_[j];
-    } else {
+    } else if (s > 0) {
       for (int j = 3; j < model_.num_joints(); ++j) {
         if (!(arm_mask_ & (1u << j))) continue;
         const auto& jt = model_.joint(j);
@@ -84,15 +97,19 @@ int OneStepPlanner::BestStart(const std::vector<ToolTarget>& targets, std::size_
       }
     }
     model_.Clamp(trial.data());
-    const IkResult r = ik_.Solve(targets[i], trial.data(), arm_mask_, posture_.data());
-    if (!r.ok() || (need_margin && ik_.clearance() && r.clearance < ik_.clearance_margin())) continue;
+    const IkResult r = ik_.Solve(targets[i], trial.data(), arm_mask_, s < 0 ? from.data() : posture_.data());
+    if (!r.ok() || (at_new_base && ik_.clearance() && r.clearance < ik_.clearance_margin())) continue;
+    for (int j = 0; j < model_.num_joints(); ++j)
+      if (model_.joint(j).continuous) trial[j] = from[j] + std::remainder(trial[j] - from[j], 2 * M_PI);
     const int score = Probe(targets, i, end, trial);
-    if (score > best) {
+    const double motion = (trial.tail(model_.num_joints() - 3) - from.tail(model_.num_joints() - 3)).cwiseAbs().maxCoeff();
+    if (score > best || (score == best && motion < best_motion)) {
       best = score;
+      best_motion = motion;
       q_out = trial;
       r_out = r;
     }
-    if (best >= static_cast<int>(end - i)) break;
+    if (best >= static_cast<int>(end - i) && s >= 0) break;
   }
   return best;
 }

@@ -54,6 +54,7 @@ struct Planned {
   std::optional<motion::ToolTarget> goal;    ///< the waypoint's target, for the errors
   std::string blocked;                       ///< why the robot holds instead (scene)
   std::string unplaced;                      ///< why no base pose serves it (reachability map)
+  bool held = false;                         ///< unreached: the robot stays where it was
 };
 
 std::vector<motion::ToolTarget> Targets(const PathInput& path, std::size_t index, double smoothing_m) {
@@ -316,7 +317,14 @@ Expected<Trajectory> PlanTrajectory(const robot::RobotModel& model,
         blocked = DescribeCollision(*clr, qk);
         qk = q_prev;
       }
-      if (have_prev && blocked.empty()) {
+      bool held = !blocked.empty();
+      if (!sk.ik.ok() && have_prev && !held) {
+        // Not reached: the robot holds where it is rather than travel to a best effort that
+        // serves nothing (and back again for the next waypoint).
+        qk = q_prev;
+        held = true;
+      }
+      if (have_prev && !held) {
         const bool first = k == 0;
         bool jump = sk.base_moved || (qk - q_prev).cwiseAbs().maxCoeff() > options.max_joint_step;
         if (!jump && !first && clr) jump = !motion::StraightLineFree(*clr, q_prev, qk, 0.0, options.transit.resolution);
@@ -354,6 +362,7 @@ Expected<Trajectory> PlanTrajectory(const robot::RobotModel& model,
       p.goal = targets[s][k];
       p.blocked = blocked;
       p.unplaced = sk.why;
+      p.held = held;
       if (!sk.ik.ok() || !blocked.empty()) p.target.reset();  // not pulled on by trajopt; still reported
       plan.push_back(std::move(p));
       q_prev = qk;
@@ -411,10 +420,11 @@ Expected<Trajectory> PlanTrajectory(const robot::RobotModel& model,
         if (!plan[k].blocked.empty())
           p.why = fmt::format("{}: the robot holds, {}", fmt::join(miss, ", "), plan[k].blocked);
         else
-          p.why = fmt::format("{}{}", fmt::join(miss, ", "),
+          p.why = fmt::format("{}{}{}", fmt::join(miss, ", "),
                               plan[k].target ? ""
                               : !plan[k].unplaced.empty() ? fmt::format(" ({})", plan[k].unplaced)
-                                                          : " (no IK solution within the joint limits)");
+                                                          : " (no IK solution within the joint limits)",
+                              plan[k].held ? "; the robot holds at the last reached configuration" : "");
       }
     }
     double v = std::max(0.0, motion::PositionLimitViolation(model, p.q));

@@ -107,11 +107,12 @@ class OneStepPlanner {
                         IkResult& res);
   /// The arm alone towards t from q (in place), the body drifting to its middle.
   IkResult Follow(const ToolTarget& t, Eigen::VectorXd& q);
-  /// The best arm start at waypoint i with the base of `from`: the posture and `seeds` random
-  /// configurations solved at i, each followed along [i, end); returns the longest run (0: none
-  /// reached; with need_margin only starts clear of the scene by the margin count).
+  /// The best arm start at waypoint i with the base of `from`: (at_new_base: from's own arm
+  /// configuration,) the posture and `seeds` random configurations solved at i, each followed
+  /// along [i, end); returns the longest run, ties going to the least arm motion (0: none
+  /// reached; at_new_base: only starts clear of the scene by the margin count).
   int BestStart(const std::vector<ToolTarget>& targets, std::size_t i, std::size_t end, const Eigen::VectorXd& from,
-                int seeds, bool need_margin, Eigen::VectorXd& q_out, IkResult& r_out);
+                int seeds, bool at_new_base, Eigen::VectorXd& q_out, IkResult& r_out);
   /// Map placement for the stretch [i, end).
   bool PlaceFromMap(const std::vector<ToolTarget>& targets, std::size_t i, std::size_t end, Eigen::VectorXd& q,
                     IkResult& res);
