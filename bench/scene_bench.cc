@@ -1,7 +1,8 @@
 // Scene benchmark (issue 11): the distance field and the robot's clearance against a 1 M-point
 // scene, beside the brute-force point-sphere checker of collision.h on the same
 // configurations; and OMPL's planners compared on base transfers in the demo's scene
-// (the built-in plant scene, rendered and reconstructed as the demo does).
+// (the built-in plant scene, rendered and reconstructed as the demo does); the arm's
+// reachability map (recall, precision) and base placement with it beside the facing heuristic.
 // Usage: scene_bench [OUT.json]
 #include <algorithm>
 #include <chrono>
@@ -16,6 +17,8 @@
 #include "sweep/motion/clearance.h"
 #include "sweep/motion/collision.h"
 #include "sweep/motion/distance_field.h"
+#include "sweep/motion/ik.h"
+#include "sweep/motion/reachability.h"
 #include "sweep/motion/transit.h"
 #include "sweep/perception/config.h"
 #include "sweep/perception/synth.h"
@@ -182,6 +185,105 @@ int main(int argc, char** argv) {
                       {"median_base_length_m", Percentile(blen, 0.5)}};
   }
   out["planners"] = planners;
+
+  // ---- 3. The reachability map and base placement -----------------------------------------
+  // The legged robot of the demo (body degrees of freedom), its map built here (no cache).
+  robot::RobotModel legged = m;
+  legged.AddBodyDofs();
+  auto t_map = Clock::now();
+  const motion::ReachabilityMap map = motion::ReachabilityMap::Build(legged);
+  const double map_s = Since(t_map);
+  // Recall: tool poses of random configurations the map never saw. Precision: random targets
+  // the map claims, solved by IK with restarts (5 ms) from the base at the origin.
+  std::mt19937 rrng(31);
+  std::uniform_real_distribution<double> u01(0, 1);
+  robot::KinematicsWorkspace lws(legged);
+  int recall_hits = 0;
+  const int recall_n = 5000;
+  for (int i = 0; i < recall_n; ++i) {
+    Eigen::VectorXd q = Eigen::VectorXd::Zero(legged.num_joints());
+    for (int j = 3; j < legged.num_joints(); ++j) {
+      const auto& jt = legged.joint(j);
+      q[j] = jt.bounded() ? jt.lower + u01(rrng) * (jt.upper - jt.lower) : -M_PI + 2 * M_PI * u01(rrng);
+    }
+    robot::ForwardKinematics(legged, q.data(), lws);
+    recall_hits += map.Reachable(lws.X_WE.translation(), Vec3(lws.X_WE.linear().col(2)));
+  }
+  motion::IkSolver lik(legged, motion::IkConfig{});
+  const motion::JointMask arm_mask = motion::AllJoints(legged.num_joints()) & ~7u;
+  int claimed = 0, confirmed = 0;
+  for (int tries = 0; tries < 200000 && claimed < 300; ++tries) {
+    const double r = map.reach_radius_m() * std::sqrt(u01(rrng)), a = 2 * M_PI * u01(rrng);
+    const Vec3 p(r * std::cos(a), r * std::sin(a), 1.8 * u01(rrng));
+    const Vec3 ax = Vec3(u01(rrng) - 0.5, u01(rrng) - 0.5, u01(rrng) - 0.5).normalized();
+    if (!map.Reachable(p, ax)) continue;
+    ++claimed;
+    Eigen::VectorXd q = legged.MidConfiguration();
+    q.head<3>().setZero();
+    confirmed += lik.SolveWithRestarts({p, ax}, q.data(), arm_mask, rrng, 0.005).reached;
+  }
+  std::printf("\nreachability map of the legged robot: %.2f s for %d samples, %zu bins marked, reach radius %.2f m\n",
+              map_s, map.samples(), map.marked_bins(), map.reach_radius_m());
+  std::printf("%-52s %12.1f %%\n", "recall (tool poses of unseen configurations)", 100.0 * recall_hits / recall_n);
+  std::printf("%-52s %12.1f %%\n", "precision (claimed targets IK reaches in 5 ms)", 100.0 * confirmed / std::max(claimed, 1));
+  out["reachability"] = {{"build_s", map_s}, {"samples", map.samples()}, {"bins", map.marked_bins()},
+                         {"reach_radius_m", map.reach_radius_m()}, {"recall_percent", 100.0 * recall_hits / recall_n},
+                         {"precision_percent", 100.0 * confirmed / std::max(claimed, 1)}};
+
+  // Placement side by side: a wall 3 m wide and 0.2-1.6 m high in the demo scene's frame, lanes
+  // 10 cm apart, with the wall and floor as the scene; the map against the facing heuristic.
+  sweep::planner::PathInput wall;
+  wall.surface = "wall";
+  std::vector<Vec3> wall_pts;
+  {
+    int lane = 0;
+    for (double z = 1.6; z >= 0.2 - 1e-9; z -= 0.1, ++lane)
+      for (int i = 0; i <= 75; ++i) {
+        wall.p.push_back(Vec3(lane % 2 ? 1.5 - i * 0.04 : -1.5 + i * 0.04, 2.2, z));
+        wall.n.push_back(Vec3(0, -1, 0));
+      }
+    for (double x = -1.8; x <= 1.8; x += 0.01)
+      for (double z = 0; z <= 1.9; z += 0.01) wall_pts.emplace_back(x, 2.2, z);
+    for (double x = -1.8; x <= 1.8; x += 0.02)
+      for (double y = -0.5; y <= 2.2; y += 0.02) wall_pts.emplace_back(x, y, 0.0);
+  }
+  auto wall_field = std::make_shared<const motion::DistanceField>(motion::DistanceField::FromPoints(wall_pts));
+  auto shared_map = std::make_shared<const motion::ReachabilityMap>(map);
+  std::printf("\nbase placement on a 3 m x 1.4 m wall (%zu waypoints), legged robot, with the scene\n", wall.p.size());
+  std::printf("%-22s %10s %10s %12s %12s %10s\n", "placement", "reached", "seconds", "duration s", "transfers %",
+              "base moves");
+  nlohmann::json placement = nlohmann::json::object();
+  for (const bool use_map : {true, false}) {
+    sweep::planner::TrajectoryOptions o;
+    o.scene = wall_field;
+    o.reach_map = use_map;
+    o.reachability = use_map ? shared_map : nullptr;
+    const auto t0 = Clock::now();
+    const auto tr = sweep::planner::PlanTrajectory(legged, {wall}, o, {});
+    const double secs = Since(t0);
+    if (!tr) {
+      std::printf("%s failed: %s\n", use_map ? "map" : "heuristic", tr.message().c_str());
+      continue;
+    }
+    int reached = 0, moves = 0;
+    double transfer = 0;
+    const auto& P = tr->points;
+    for (std::size_t k = 0; k < P.size(); ++k) {
+      reached += P[k].waypoint >= 0 && P[k].reached;
+      if (k > 0 && P[k].waypoint < 0) transfer += P[k].t - P[k - 1].t;
+      if (k > 0 && std::abs(P[k].q[0] - P[k - 1].q[0]) + std::abs(P[k].q[1] - P[k - 1].q[1]) > 1e-6 &&
+          P[k - 1].waypoint >= 0)
+        ++moves;
+    }
+    const double dur = P.back().t - P.front().t;
+    const char* name = use_map ? "reachability map" : "facing heuristic";
+    std::printf("%-22s %5d/%-4zu %10.2f %12.0f %12.1f %10d\n", name, reached, wall.p.size(), secs, dur,
+                100.0 * transfer / dur, moves);
+    placement[use_map ? "map" : "heuristic"] = {{"reached", reached}, {"waypoints", wall.p.size()}, {"seconds", secs},
+                                                {"duration_s", dur}, {"transfer_percent", 100.0 * transfer / dur},
+                                                {"base_moves", moves}};
+  }
+  out["placement"] = placement;
   out["sink"] = sink;
   if (argc > 1) {
     std::ofstream f(argv[1]);
