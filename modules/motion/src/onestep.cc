@@ -168,6 +168,7 @@ bool OneStepPlanner::PlaceFromMap(const std::vector<ToolTarget>& targets, std::s
         cands.push_back({x, y, yaw_of[static_cast<std::size_t>(h)], score, travel});
       }
     }
+  map_unreachable_ = cands.empty();
   if (cands.empty()) {
     why_ = fmt::format("no base pose within {:.2f} m reaches it (reachability map)", R);
     return false;
@@ -325,6 +326,8 @@ OneStepPoint OneStepPlanner::Step(const std::vector<ToolTarget>& targets, std::s
     IkResult r = Follow(t, trial);
     bool ok = r.ok() && r.cost <= config_.base_lock_cost;
     int arm_score = 0;
+    bool map_tried = false;
+    map_unreachable_ = false;
     if (!ok && model_.has_planar_base() && config_.arm_restarts > 0) {
       // The arm must reconfigure, or the base move: first the arm's best new start from here
       // (the one that then follows the path longest), ...
@@ -343,6 +346,7 @@ OneStepPoint OneStepPlanner::Step(const std::vector<ToolTarget>& targets, std::s
         Eigen::VectorXd placed = q;
         IkResult rp;
         why_.clear();
+        map_tried = true;
         if (PlaceFromMap(targets, i, end, placed, rp) && Probe(targets, i, end, placed) > 2 * arm_score) {
           ++map_placements_;
           ++placements_;
@@ -368,19 +372,27 @@ OneStepPoint OneStepPlanner::Step(const std::vector<ToolTarget>& targets, std::s
       Eigen::VectorXd placed = q;
       IkResult rp;
       bool placed_ok = false;
-      if (map_ && arm_score == 0 && config_.arm_restarts == 0) {
+      if (map_ && !map_tried) {
         why_.clear();
+        map_tried = true;
         placed_ok = PlaceBaseFromMap(targets, i, placed, rp);
         if (placed_ok) ++map_placements_;
         else placed = q;
       }
-      if (!placed_ok) placed_ok = PlaceBase(targets, i, placed, rp);
+      // The facing heuristic only without a map (the map's candidates include its poses).
+      if (!placed_ok && !map_tried) placed_ok = PlaceBase(targets, i, placed, rp);
       if (placed_ok) {
         ++placements_;
         trial = placed;
         r = rp;
         ok = true;
         pt.base_moved = true;
+      } else if (map_unreachable_) {
+        // No base pose puts the waypoint within the arm's reach: nothing more to try.
+        trial = q;
+        r = ik_.Evaluate(t, trial.data());
+        r.reached = false;
+        pt.why = why_;
       } else {
         // 3. Free the base: whole-body IK from the arm-only attempt, then with restarts.
         posture_.head<3>() = q.head<3>();

@@ -295,6 +295,7 @@ Expected<Trajectory> PlanTrajectory(const robot::RobotModel& model,
   double t = 0;
   Eigen::VectorXd q_prev = q;
   bool have_prev = explicit_start;
+  std::vector<std::size_t> leading;  // unreached waypoints before the first reached one
   if (explicit_start) {
     Planned p;
     p.point.q = options.q_start;
@@ -364,7 +365,19 @@ Expected<Trajectory> PlanTrajectory(const robot::RobotModel& model,
       p.unplaced = sk.why;
       p.held = held;
       if (!sk.ik.ok() || !blocked.empty()) p.target.reset();  // not pulled on by trajopt; still reported
+      if (!have_prev && !sk.ik.ok()) {
+        // Nothing reached yet (no start given): the robot is not commanded to this best effort,
+        // which may be inside the scene; it holds where the first reached waypoint puts it.
+        p.held = true;
+        p.point.q.assign(q.data(), q.data() + n);
+        plan.push_back(std::move(p));
+        leading.push_back(plan.size() - 1);
+        t += std::max(options.dt, 1e-2);
+        continue;
+      }
       plan.push_back(std::move(p));
+      if (!have_prev)
+        for (std::size_t j : leading) plan[j].point.q = plan.back().point.q;
       q_prev = qk;
       have_prev = true;
       if (sk.ik.ok() && blocked.empty()) q = qk;

@@ -128,6 +128,38 @@ TEST(TrajectoryScene, WithTheSceneEveryPointKeepsClearAndTheTransferGoesAround) 
   EXPECT_DOUBLE_EQ(back.points[3].clearance, tr->points[3].clearance);
 }
 
+TEST(TrajectoryScene, LeadingWaypointsReachableOnlyInsideTheSceneAreHeldNotCommanded) {
+  // The path begins with waypoints in the middle of a solid block (points filling 0.6 m
+  // cube), which the tool could only reach with the arm inside it, then the left panel. With no
+  // start configuration the robot is never commanded to those: they are held at the first
+  // reached configuration.
+  const auto& m = Robot();
+  TrajectoryOptions o;
+  auto pts = Scene();
+  for (double x = -0.3; x <= 0.3 + 1e-9; x += 0.02)
+    for (double y = -0.3; y <= 0.3 + 1e-9; y += 0.02)
+      for (double z = 0.5; z <= 1.1 + 1e-9; z += 0.02) pts.emplace_back(-1.2 + x, y, z);
+  o.scene = SceneFromPoints(pts);
+  PathInput path = Panels()[0];
+  for (int i = 0; i < 3; ++i) {
+    path.p.insert(path.p.begin(), Vec3(-1.2, 0.0, 0.75 + 0.05 * i));
+    path.n.insert(path.n.begin(), Vec3(1, 0, 0));
+  }
+  const auto tr = PlanTrajectory(m, {path}, o, {});
+  ASSERT_TRUE(tr.ok()) << tr.message();
+  const auto valid = motion::ValidateTrajectory(*tr, m);
+  EXPECT_TRUE(valid.empty()) << valid.front();
+  for (const auto& p : tr->points) EXPECT_GE(p.clearance, 0.0) << "t " << p.t << " waypoint " << p.waypoint;
+  std::size_t first_reached = 0;
+  while (first_reached < tr->points.size() && !tr->points[first_reached].reached) ++first_reached;
+  ASSERT_GE(first_reached, 3u);
+  ASSERT_LT(first_reached, tr->points.size());
+  for (std::size_t k = 0; k < first_reached; ++k) {
+    EXPECT_NE(tr->points[k].why.find("holds"), std::string::npos) << tr->points[k].why;
+    EXPECT_EQ(tr->points[k].q, tr->points[first_reached].q);
+  }
+}
+
 TEST(TrajectoryScene, AStartInsideTheSceneIsInfeasibleAndNamesTheLinkAndThePoint) {
   const auto& m = Robot();
   TrajectoryOptions o;
@@ -192,7 +224,8 @@ TEST(TrajectoryBody, ALeggedBodyReachesTheLowAndHighLanesThePlanarBaseCannot) {
   const int ua = CountUnreached(*a), ub = CountUnreached(*b);
   EXPECT_GT(ua, 0) << "the planar base must miss some lanes, or this test proves nothing";
   EXPECT_LT(ub, ua) << "planar " << ua << " unreached, legged " << ub;
-  EXPECT_TRUE(motion::ValidateTrajectory(*b, legged).empty());
+  const auto valid = motion::ValidateTrajectory(*b, legged);
+  EXPECT_TRUE(valid.empty()) << valid.front();
   EXPECT_EQ(b->joints[3], "base_z");
   // Within the body limits, and the body did move.
   double moved = 0;

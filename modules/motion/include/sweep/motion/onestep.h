@@ -98,6 +98,7 @@ class OneStepPlanner {
   const ReachabilityMap* map_ = nullptr;
   int placements_ = 0, map_placements_ = 0;
   std::string why_;  ///< set by PlaceBaseFromMap when no base pose serves the waypoint
+  bool map_unreachable_ = false;  ///< the map's last search found no base pose reaching it at all
 
   /// Tries base poses facing the stretch from `i`; on success q is the solution at i.
   bool PlaceBase(const std::vector<ToolTarget>& targets, std::size_t i, Eigen::VectorXd& q,
