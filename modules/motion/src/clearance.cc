@@ -35,8 +35,12 @@ SceneClearance::SceneClearance(const robot::RobotModel& model, const DistanceFie
       log::Debug("links {} stand on the floor and are not checked against the scene",
                  fmt::join(excepted, ", "));
   }
-  for (std::size_t i = 0; i < spheres.size(); ++i)
+  for (std::size_t i = 0; i < spheres.size(); ++i) {
     if (!excepted.count(spheres[i].link) && !tool.count(spheres[i].link)) checked_.push_back(static_cast<int>(i));
+    if (tool.count(spheres[i].link) && spheres[i].body >= 0 && !excepted.count(spheres[i].link))
+      tool_.push_back(static_cast<int>(i));
+  }
+  tool_exempt_m_ = config.tool_exempt_m;
   excepted.insert(tool.begin(), tool.end());
   excepted_.assign(excepted.begin(), excepted.end());
   // Per body: the checked spheres and a sphere around them (centroid, farthest reach).
@@ -109,6 +113,43 @@ double SceneClearance::PushDirection(const robot::KinematicsWorkspace& ws, doubl
     for (int j = 0; j < n; ++j) g[j] += (margin - d) * gi[j];
   }
   return deficit;
+}
+
+bool SceneClearance::ToolExempt(const Vec3& c, double r, const Vec3* served, int n) const {
+  for (int k = 0; k < n; ++k)
+    if ((c - served[k]).norm() - r <= tool_exempt_m_) return true;
+  return false;
+}
+
+double SceneClearance::ToolClearance(const robot::KinematicsWorkspace& ws, const Vec3* served, int n) const {
+  const auto& spheres = model_.collision_spheres();
+  double c = field_.max_distance();
+  for (int i : tool_) {
+    const auto& s = spheres[static_cast<std::size_t>(i)];
+    const Vec3 x = robot::SphereCenter(model_, ws, s);
+    if (ToolExempt(x, s.radius, served, n)) continue;
+    c = std::min(c, field_.Distance(x) - s.radius);
+  }
+  return c;
+}
+
+double SceneClearance::ToolPenalty(const robot::KinematicsWorkspace& ws, const Vec3* served, int n) const {
+  const auto& spheres = model_.collision_spheres();
+  double pen = 0;
+  for (int i : tool_) {
+    const auto& s = spheres[static_cast<std::size_t>(i)];
+    const Vec3 x = robot::SphereCenter(model_, ws, s);
+    if (ToolExempt(x, s.radius, served, n)) continue;
+    const double d = field_.Distance(x) - s.radius;
+    if (d < 0) pen += d * d;
+  }
+  return pen;
+}
+
+bool SceneClearance::AtLeast(const double* q, robot::KinematicsWorkspace& ws, double threshold, const Vec3* served,
+                             int n) const {
+  if (!AtLeast(q, ws, threshold)) return false;  // leaves ws at q
+  return tool_.empty() || ToolClearance(ws, served, n) >= 0.0;
 }
 
 double SceneClearance::BaseClearance(const robot::KinematicsWorkspace& ws) const {

@@ -79,7 +79,7 @@ IkResult IkSolver::Evaluate(const ToolTarget& target, const double* q) {
   res.reached = res.pos_err <= config_.position_tolerance_m && res.ang_err <= config_.angle_tolerance_rad;
   if (clearance_) {
     const ClearanceResult c = clearance_->Evaluate(ws_);
-    res.clearance = c.clearance;
+    res.clearance = std::min(c.clearance, clearance_->ToolClearance(ws_, &target.p_W, 1));
     res.clearance_sphere = c.sphere;
   }
   return res;
@@ -110,7 +110,10 @@ IkResult IkSolver::Solve(const ToolTarget& target, double* q, JointMask active,
   // (gain per m^2). The margin itself is not in the merit: it is kept where the task leaves
   // room, and must not stop the tool from reaching a waypoint close to the scene.
   constexpr double kClearanceGain = 5.0;
-  auto penalty = [&]() { return clearance_ ? clearance_->Penalty(ws_, 0.0) : 0.0; };
+  // The tool is in the merit too, away from the waypoint it serves (CONTRACTS.md section 8).
+  auto penalty = [&]() {
+    return clearance_ ? clearance_->Penalty(ws_, 0.0) + clearance_->ToolPenalty(ws_, &target.p_W, 1) : 0.0;
+  };
   auto deficit = [&]() { return clearance_ && margin_ > 0 ? clearance_->Penalty(ws_, margin_) : 0.0; };
   double pen = penalty(), def = deficit();
   double gc[kMaxDof];
@@ -220,7 +223,7 @@ IkResult IkSolver::Solve(const ToolTarget& target, double* q, JointMask active,
   res.reached = res.pos_err <= config_.position_tolerance_m && res.ang_err <= config_.angle_tolerance_rad;
   if (clearance_) {
     const ClearanceResult c = clearance_->Evaluate(q, ws_);
-    res.clearance = c.clearance;
+    res.clearance = std::min(c.clearance, clearance_->ToolClearance(ws_, &target.p_W, 1));
     res.clearance_sphere = c.sphere;
   }
   return res;

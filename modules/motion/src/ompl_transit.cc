@@ -37,7 +37,8 @@ std::vector<std::string> CollisionFreeTransitConfig::Validate() const {
 }
 
 bool StraightLineFree(const SceneClearance& clearance, const Eigen::VectorXd& qa,
-                      const Eigen::VectorXd& qb, double clearance_m, double resolution, int* checks) {
+                      const Eigen::VectorXd& qb, double clearance_m, double resolution, int* checks,
+                      const std::vector<geometry::Vec3>& served) {
   robot::KinematicsWorkspace ws(clearance.model());
   const double span = (qb - qa).cwiseAbs().maxCoeff();
   const int steps = std::max(1, static_cast<int>(std::ceil(span / resolution)));
@@ -45,7 +46,7 @@ bool StraightLineFree(const SceneClearance& clearance, const Eigen::VectorXd& qa
   for (int s = 0; s <= steps; ++s) {
     q = qa + (static_cast<double>(s) / steps) * (qb - qa);
     if (checks) ++*checks;
-    if (!clearance.AtLeast(q.data(), ws, clearance_m)) return false;
+    if (!clearance.AtLeast(q.data(), ws, clearance_m, served.data(), static_cast<int>(served.size()))) return false;
   }
   return true;
 }
@@ -102,8 +103,16 @@ CollisionFreeTransit PlanCollisionFreeTransit(const SceneClearance& clearance,
       ++out.checks;
       return finish();
     }
+    const double tool = clearance.ToolClearance(ws, config.served.data(), static_cast<int>(config.served.size()));
+    if (tool < 0) {
+      out.planner = config.planner;
+      out.failure = fmt::format("the {} configuration has the tool {:.3f} m inside the scene more than {:.2f} m "
+                                "from the waypoints it serves", end == &qa ? "start" : "goal", -tool, 0.10);
+      ++out.checks;
+      return finish();
+    }
   }
-  if (StraightLineFree(clearance, qa, qb, config.clearance_m, config.resolution, &out.checks)) {
+  if (StraightLineFree(clearance, qa, qb, config.clearance_m, config.resolution, &out.checks, config.served)) {
     out.solved = out.straight = true;
     out.planner = "straight";
     out.vertices = {qa, qb};
@@ -147,7 +156,7 @@ CollisionFreeTransit PlanCollisionFreeTransit(const SceneClearance& clearance,
   ss.setStateValidityChecker([&](const ob::State* st) {
     const double* v = st->as<ob::RealVectorStateSpace::StateType>()->values;
     ++checks;
-    return clearance.AtLeast(v, ws, config.clearance_m);
+    return clearance.AtLeast(v, ws, config.clearance_m, config.served.data(), static_cast<int>(config.served.size()));
   });
   si->setStateValidityCheckingResolution(
       std::min(0.5, config.resolution / std::max(space->getMaximumExtent(), 1e-9)));
@@ -190,7 +199,7 @@ CollisionFreeTransit PlanCollisionFreeTransit(const SceneClearance& clearance,
   for (std::size_t i = 0; i + 1 < raw.size();) {
     std::size_t j = raw.size() - 1;
     while (j > i + 1 && !StraightLineFree(clearance, raw[i], raw[j], config.clearance_m,
-                                          config.resolution, &out.checks))
+                                          config.resolution, &out.checks, config.served))
       --j;
     out.vertices.push_back(raw[j]);
     i = j;

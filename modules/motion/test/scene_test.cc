@@ -259,6 +259,49 @@ TEST(Clearance, IkKeepsTheArmOffAnObstacleTheTaskLeavesRoomFor) {
   EXPECT_GT(res.clearance, before.clearance) << "the push must have moved the arm away";
 }
 
+TEST(Clearance, TheToolMayTouchOnlyNearTheWaypointItServes) {
+  // A blob of scene points around one of the tool's spheres: the tool is inside the scene.
+  // Served nearby (within 0.10 m) that is allowed; served elsewhere, or nowhere, it is not:
+  // ToolClearance goes negative, AtLeast with the served points says no, and the IK result
+  // for a target far from the blob is not ok.
+  const RobotModel& m = Robot();
+  const Eigen::VectorXd q = Home(m);
+  robot::KinematicsWorkspace ws(m);
+  robot::ForwardKinematics(m, q.data(), ws);
+  std::vector<Vec3> pts;
+  const SceneClearance probe_only(m, DistanceField::FromPoints({Vec3(50, 50, 50)}));
+  ASSERT_FALSE(probe_only.tool_spheres().empty());
+  const auto& s = m.collision_spheres()[static_cast<std::size_t>(probe_only.tool_spheres().front())];
+  const Vec3 c = robot::SphereCenter(m, ws, s);
+  for (int i = -3; i <= 3; ++i)
+    for (int j = -3; j <= 3; ++j)
+      for (int k = -3; k <= 3; ++k) pts.push_back(c + 0.005 * Vec3(i, j, k));
+  const DistanceField f = DistanceField::FromPoints(pts);
+  const SceneClearance clr(m, f);
+  robot::ForwardKinematics(m, q.data(), ws);
+  // The rest of the robot is clear of the blob (or this test proves nothing about the tool).
+  ASSERT_GT(clr.Evaluate(ws).clearance, 0.0);
+  const Vec3 near = c + Vec3(0, 0, s.radius + 0.05), far = c + Vec3(0, 0, s.radius + 0.3);
+  EXPECT_LT(clr.ToolClearance(ws, nullptr, 0), 0.0);
+  EXPECT_LT(clr.ToolClearance(ws, &far, 1), 0.0);
+  EXPECT_GT(clr.ToolClearance(ws, &near, 1), 0.0);
+  const Vec3 both[2] = {far, near};
+  EXPECT_GT(clr.ToolClearance(ws, both, 2), 0.0);
+  EXPECT_TRUE(clr.AtLeast(q.data(), ws, 0.0));  // the old verdict: the tool is not looked at
+  EXPECT_FALSE(clr.AtLeast(q.data(), ws, 0.0, &far, 1));
+  EXPECT_TRUE(clr.AtLeast(q.data(), ws, 0.0, &near, 1));
+  EXPECT_GT(clr.ToolPenalty(ws, &far, 1), 0.0);
+  EXPECT_EQ(clr.ToolPenalty(ws, &near, 1), 0.0);
+  // IK evaluation: the same configuration serving a target at `far` is not ok, at `near` it is.
+  IkSolver ik(m, IkConfig{});
+  ik.SetClearance(&clr, 0.0);
+  EXPECT_LT(ik.Evaluate({far, Vec3::UnitZ()}, q.data()).clearance, 0.0);
+  EXPECT_GT(ik.Evaluate({near, Vec3::UnitZ()}, q.data()).clearance, 0.0);
+  // A straight line that keeps the tool in the blob is free only when it serves the blob.
+  EXPECT_FALSE(StraightLineFree(clr, q, q, 0.0, 0.01, nullptr, {far}));
+  EXPECT_TRUE(StraightLineFree(clr, q, q, 0.0, 0.01, nullptr, {near}));
+}
+
 TEST(Transit, GoesAroundAWallThatBlocksTheStraightLine) {
   const RobotModel& m = Robot();
   // A wall across the straight base path, 1.2 m wide and high, with room around it.

@@ -132,9 +132,16 @@ void AppendTransit(const robot::RobotModel& model, const std::vector<Eigen::Vect
   }
 }
 
-std::string DescribeCollision(const motion::SceneClearance& clr, const Eigen::VectorXd& q) {
+std::string DescribeCollision(const motion::SceneClearance& clr, const Eigen::VectorXd& q,
+                              const Vec3* served = nullptr) {
   robot::KinematicsWorkspace ws(clr.model());
   const motion::ClearanceResult c = clr.Evaluate(q.data(), ws);
+  if (served) {
+    const double tool = clr.ToolClearance(ws, served, 1);
+    if (tool < 0 && tool < c.clearance)
+      return fmt::format("in collision: the tool is {:.3f} m inside the scene more than {:.2f} m from the waypoint",
+                         -tool, 0.10);
+  }
   const int near = clr.field().NearestPoint(c.at);
   const Vec3 o = near >= 0 ? clr.field().points()[static_cast<std::size_t>(near)] : c.at;
   return fmt::format("in collision: {} has clearance {:.3f} m, scene point ({:.3f}, {:.3f}, {:.3f})",
@@ -236,7 +243,8 @@ Expected<Trajectory> PlanTrajectory(const robot::RobotModel& model,
       motion::ToolTarget back{t->p_W - d * t->axis_W, t->axis_W};
       Eigen::VectorXd qr = q;
       const motion::IkResult r = lift->Solve(back, qr.data(), arm_only, q.data());
-      if (r.pos_err < 0.01 && r.clearance > c0 && motion::StraightLineFree(*clr, q, qr, 0.0, options.transit.resolution))
+      if (r.pos_err < 0.01 && r.clearance > c0 &&
+          motion::StraightLineFree(*clr, q, qr, 0.0, options.transit.resolution, nullptr, {t->p_W}))
         return qr;
     }
     return q;
@@ -250,12 +258,15 @@ Expected<Trajectory> PlanTrajectory(const robot::RobotModel& model,
                       std::size_t arrives_at) -> std::vector<Eigen::VectorXd> {
     if (!clr) return {qa, qb};
     motion::CollisionFreeTransitConfig tc = options.transit;
+    // The tool may touch the scene only near the waypoints it leaves and arrives at.
+    if (ta) tc.served.push_back(ta->p_W);
+    if (tb) tc.served.push_back(tb->p_W);
     // Failures in a row halve the next attempt's budget (down to 1/64): the waypoints after an
     // unreachable one usually are unreachable from the same held configuration too.
     tc.time_budget_s = std::max(1e-3, std::min(tc.time_budget_s * backoff, options.transit_budget_s - transit_spent));
     motion::CollisionFreeTransit tr;
     std::vector<Eigen::VectorXd> vertices;
-    if (motion::StraightLineFree(*clr, qa, qb, tc.clearance_m, tc.resolution, &tr.checks)) {
+    if (motion::StraightLineFree(*clr, qa, qb, tc.clearance_m, tc.resolution, &tr.checks, tc.served)) {
       tr.solved = tr.straight = true;
       tr.planner = "straight";
       vertices = {qa, qb};
@@ -315,7 +326,7 @@ Expected<Trajectory> PlanTrajectory(const robot::RobotModel& model,
       std::string blocked;
       if (clr && !(sk.ik.clearance >= 0) && have_prev) {
         // Never commanded inside the scene: hold the last free configuration.
-        blocked = DescribeCollision(*clr, qk);
+        blocked = DescribeCollision(*clr, qk, &targets[s][k].p_W);
         qk = q_prev;
       }
       bool held = !blocked.empty();
@@ -328,7 +339,9 @@ Expected<Trajectory> PlanTrajectory(const robot::RobotModel& model,
       if (have_prev && !held) {
         const bool first = k == 0;
         bool jump = sk.base_moved || (qk - q_prev).cwiseAbs().maxCoeff() > options.max_joint_step;
-        if (!jump && !first && clr) jump = !motion::StraightLineFree(*clr, q_prev, qk, 0.0, options.transit.resolution);
+        if (!jump && !first && clr)
+          jump = !motion::StraightLineFree(*clr, q_prev, qk, 0.0, options.transit.resolution, nullptr,
+                                           {targets[s][k - 1].p_W, targets[s][k].p_W});
         if (first || jump) {
           std::optional<motion::ToolTarget> from;
           if (!plan.empty() && plan.back().target) from = plan.back().target;

@@ -19,6 +19,10 @@ struct ClearanceConfig {
   std::vector<std::string> contact_links;
   bool auto_ground_contact = true;
   double ground_height_m = 0.05;
+  /// The tool (the end effector's link and the links fixed to it) may touch the scene only
+  /// this close to the waypoint it serves (CONTRACTS.md section 8): a tool sphere whose
+  /// surface is within this distance of a served point is exempt, the others are checked.
+  double tool_exempt_m = 0.10;
 };
 
 /// The closest approach of one configuration.
@@ -52,6 +56,18 @@ class SceneClearance {
   /// ForwardKinematics(ws).
   double Penalty(const robot::KinematicsWorkspace& ws, double margin) const;
 
+  /// The clearance of the tool's spheres that are not exempt near any of the `n` served points
+  /// (the waypoints the tool serves or leaves and arrives at; n = 0: the whole tool is
+  /// checked); max_distance() when none is checked. After ForwardKinematics(ws).
+  double ToolClearance(const robot::KinematicsWorkspace& ws, const geometry::Vec3* served, int n) const;
+  /// Sum of the squared penetrations of those spheres (for the IK merit).
+  double ToolPenalty(const robot::KinematicsWorkspace& ws, const geometry::Vec3* served, int n) const;
+  /// AtLeast(q, ws, threshold) for the rest of the robot, and the tool outside the served
+  /// points' zones clear of the scene (clearance >= 0: it is there to come close).
+  bool AtLeast(const double* q, robot::KinematicsWorkspace& ws, double threshold, const geometry::Vec3* served,
+               int n) const;
+  const std::vector<int>& tool_spheres() const { return tool_; }
+
   /// The clearance of the checked spheres that ride on the base alone (the trunk: bodies before
   /// the first arm joint) for the configuration of the last ForwardKinematics(ws) call; the
   /// field's max_distance() when there are none. For judging base poses whatever the arm does.
@@ -69,6 +85,9 @@ class SceneClearance {
   const robot::RobotModel& model_;
   const DistanceField& field_;
   std::vector<int> checked_;
+  std::vector<int> tool_;  ///< spheres of the tool (body n-1): checked away from served points
+  double tool_exempt_m_ = 0.10;
+  bool ToolExempt(const geometry::Vec3& c, double r, const geometry::Vec3* served, int n) const;
   struct BodyBound {
     int body;
     geometry::Vec3 center;          ///< in the body frame

@@ -40,6 +40,9 @@ struct CollisionFreeTransitConfig {
   double resolution = 0.01;            ///< largest joint step (rad, m) between checked states
   double base_box_margin_m = 1.5;      ///< base x/y sampled within the start/goal box + this
   unsigned seed = 11;
+  /// The waypoints the transfer leaves and arrives at: the tool may touch the scene only near
+  /// these (SceneClearance::ToolClearance); empty: the whole tool is checked.
+  std::vector<geometry::Vec3> served;
   std::vector<std::string> Validate() const;
 };
 
@@ -66,6 +69,6 @@ CollisionFreeTransit PlanCollisionFreeTransit(const SceneClearance& clearance,
 /// `clearance_m`; `checks` (optional) counts the evaluations.
 bool StraightLineFree(const SceneClearance& clearance, const Eigen::VectorXd& qa,
                       const Eigen::VectorXd& qb, double clearance_m, double resolution,
-                      int* checks = nullptr);
+                      int* checks = nullptr, const std::vector<geometry::Vec3>& served = {});
 
 }  // namespace sweep::motion
