@@ -110,9 +110,12 @@ IkResult IkSolver::Solve(const ToolTarget& target, double* q, JointMask active,
   // (gain per m^2). The margin itself is not in the merit: it is kept where the task leaves
   // room, and must not stop the tool from reaching a waypoint close to the scene.
   constexpr double kClearanceGain = 5.0;
+  // Within this of the scene the merit already counts: a solution converging onto the scene's
+  // surface would otherwise end a fraction of a millimetre inside it, and be refused.
+  constexpr double kContactBand = 0.002;
   // The tool is in the merit too, away from the waypoint it serves (CONTRACTS.md section 8).
   auto penalty = [&]() {
-    return clearance_ ? clearance_->Penalty(ws_, 0.0) + clearance_->ToolPenalty(ws_, &target.p_W, 1) : 0.0;
+    return clearance_ ? clearance_->Penalty(ws_, kContactBand) + clearance_->ToolPenalty(ws_, &target.p_W, 1) : 0.0;
   };
   auto deficit = [&]() { return clearance_ && margin_ > 0 ? clearance_->Penalty(ws_, margin_) : 0.0; };
   double pen = penalty(), def = deficit();
