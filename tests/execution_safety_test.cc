@@ -452,6 +452,10 @@ TEST(BridgeEstop, AStateFileThatCannotBeReadCountsAsEngaged) {
   bridge.Start(Bin("sweep-bridge"), {"--domain", std::to_string(lock.domain()), "--state-dir", dir + "/state"}, {},
                dir + "/bridge.log");
   std::string out;
+  // The bridge announces its state once it serves; a release sent before that line would be
+  // applied first and the line would say "released" (a race seen in CI): wait for it.
+  for (int i = 0; i < 100 && ReadAll(dir + "/bridge.log").find("bridge for robot") == std::string::npos; ++i)
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
   // The latched state is on estop_ack (TRANSIENT_LOCAL): a release is acknowledged and applied.
   bool released = false;
   for (int i = 0; i < 50 && !released; ++i) {

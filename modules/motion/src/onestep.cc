@@ -121,7 +121,7 @@ bool OneStepPlanner::PlaceBaseFromMap(const std::vector<ToolTarget>& targets, st
 }
 
 bool OneStepPlanner::PlaceFromMap(const std::vector<ToolTarget>& targets, std::size_t i, std::size_t end,
-                                  Eigen::VectorXd& q, IkResult& res) {
+                                  Eigen::VectorXd& q, IkResult& res, int* score) {
   const ReachabilityMap& map = *map_;
   const int yaws = config_.map_yaws;
   // Per heading: the stretch's targets rotated into the base frame (the base's own position is
@@ -225,6 +225,7 @@ bool OneStepPlanner::PlaceFromMap(const std::vector<ToolTarget>& targets, std::s
   }
   q = best_q;
   res = best_res;
+  if (score) *score = best_score;
   return true;
 }
 
@@ -347,7 +348,8 @@ OneStepPoint OneStepPlanner::Step(const std::vector<ToolTarget>& targets, std::s
         IkResult rp;
         why_.clear();
         map_tried = true;
-        if (PlaceFromMap(targets, i, end, placed, rp) && Probe(targets, i, end, placed) > 2 * arm_score) {
+        int placed_score = 0;
+        if (PlaceFromMap(targets, i, end, placed, rp, &placed_score) && placed_score > 2 * arm_score) {
           ++map_placements_;
           ++placements_;
           trial = placed;

@@ -4,6 +4,7 @@
 // transfer goes around, and the documents carry clearance and transfer records.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -158,6 +159,46 @@ TEST(TrajectoryScene, LeadingWaypointsReachableOnlyInsideTheSceneAreHeldNotComma
     EXPECT_NE(tr->points[k].why.find("holds"), std::string::npos) << tr->points[k].why;
     EXPECT_EQ(tr->points[k].q, tr->points[first_reached].q);
   }
+}
+
+TEST(TrajectoryScene, TheBaseWalksAroundATankToCoverItAllRound) {
+  // A tank (vertical cylinder, r 0.35 m) with rings of waypoints all round it: no single base
+  // pose reaches the far side, so the base must walk round (issue 11: closed surfaces). Every
+  // waypoint is reached clear of the tank, and the base's bearing from the tank's axis sweeps
+  // most of the circle.
+  const auto& m = Robot();
+  const Vec3 c(1.5, 0.0, 0.0);
+  const double r = 0.35;
+  PathInput ring;
+  ring.surface = "tank";
+  int lane = 0;
+  for (double z = 1.0; z >= 0.6 - 1e-9; z -= 0.1, ++lane)
+    for (int i = 0; i < 72; ++i) {
+      const double a = 2 * M_PI * (lane % 2 ? 71 - i : i) / 72;
+      const Vec3 n(std::cos(a), std::sin(a), 0);
+      ring.p.push_back(c + r * n + Vec3(0, 0, z));
+      ring.n.push_back(n);
+    }
+  std::vector<Vec3> pts;
+  for (double z = 0; z <= 1.4; z += 0.01)
+    for (int i = 0; i < 220; ++i) {
+      const double a = 2 * M_PI * i / 220;
+      pts.push_back(c + r * Vec3(std::cos(a), std::sin(a), 0) + Vec3(0, 0, z));
+    }
+  for (double x = -1; x <= 3.5; x += 0.02)
+    for (double y = -2; y <= 2; y += 0.02) pts.emplace_back(x, y, 0.0);
+  TrajectoryOptions o;
+  o.scene = SceneFromPoints(pts);
+  const auto tr = PlanTrajectory(m, {ring}, o, {});
+  ASSERT_TRUE(tr.ok()) << tr.message();
+  EXPECT_LE(CountUnreached(*tr), static_cast<int>(ring.p.size()) / 100) << DescribeUnreached(*tr);
+  std::vector<bool> sector(12, false);
+  for (const auto& p : tr->points) {
+    EXPECT_GE(p.clearance, 0.0);
+    const double a = std::atan2(p.q[1] - c.y(), p.q[0] - c.x());
+    sector[static_cast<std::size_t>(std::clamp(static_cast<int>((a + M_PI) / (2 * M_PI) * 12), 0, 11))] = true;
+  }
+  EXPECT_GE(std::count(sector.begin(), sector.end(), true), 9) << "the base stayed on one side of the tank";
 }
 
 TEST(TrajectoryScene, AStartInsideTheSceneIsInfeasibleAndNamesTheLinkAndThePoint) {

@@ -114,9 +114,9 @@ class OneStepPlanner {
   /// reached; at_new_base: only starts clear of the scene by the margin count).
   int BestStart(const std::vector<ToolTarget>& targets, std::size_t i, std::size_t end, const Eigen::VectorXd& from,
                 int seeds, bool at_new_base, Eigen::VectorXd& q_out, IkResult& r_out);
-  /// Map placement for the stretch [i, end).
+  /// Map placement for the stretch [i, end); `score` (optional): how far the arm then follows.
   bool PlaceFromMap(const std::vector<ToolTarget>& targets, std::size_t i, std::size_t end, Eigen::VectorXd& q,
-                    IkResult& res);
+                    IkResult& res, int* score = nullptr);
   /// How many consecutive waypoints from i the arm reaches alone from `trial` (solved at i).
   int Probe(const std::vector<ToolTarget>& targets, std::size_t i, std::size_t end,
             const Eigen::VectorXd& trial);
