@@ -18,6 +18,7 @@ namespace {
 struct Args {
   std::string surface;
   double width = 0.05;
+  long max_waypoints = sweep::planner::CoverageOptions{}.max_waypoints;
   double overlap = 0.0;
   double standoff = 0.0;
   std::string flattening = "default";
@@ -134,6 +135,10 @@ const bool kRegistered = sweep::cli::Register(30, [](CLI::App& root, const sweep
   sub->add_option("--standoff", args->standoff, "tool tip distance from the surface along the normal, m")
       ->capture_default_str();
   sub->add_option("--flattening", args->flattening, "default|paper")->capture_default_str();
+  sub->add_option("--max-waypoints", args->max_waypoints,
+                  "refuse a surface whose path would need more waypoints than this (estimated from its area "
+                  "and the width before any work; catches meshes in millimetres)")
+      ->capture_default_str();
   sub->add_option("--out-ply", args->out_ply, "write the surface (grey) and the path (red, with normals) as PLY points");
   sub->add_option("--out-svg", args->out_svg, "write the flattened polygon (largest chart), footprint, path and uncovered samples as SVG");
   return sweep::cli::Registered{sub, [args, &g]() -> int {
@@ -143,6 +148,7 @@ const bool kRegistered = sweep::cli::Register(30, [](CLI::App& root, const sweep
     o.overlap = args->overlap;
     o.standoff = args->standoff;
     o.flattening = args->flattening;
+    o.max_waypoints = args->max_waypoints;
     sweep::planner::CoverageDiagnostics diag;
     const auto path = sweep::planner::PlanCoverageFile(args->surface, o, &diag);
     if (!args->out_ply.empty()) {

@@ -25,12 +25,27 @@ void CheckOptions(const CoverageOptions& o) {
   SWEEP_THROW_UNLESS(problems.empty(), "coverage options: {}", fmt::join(problems, "; "));
 }
 
-void CheckWidthFits(const geometry::TriangleMesh& m, double width, const std::string& name) {
+// The size of the work, estimated before it is done (issue 13): a path over area A with lanes
+// w (1 - overlap) apart and waypoints about max_step_fraction w apart has about
+// A / (w (1 - overlap)) / (0.45 w) waypoints. Refused above the bound with the figures that
+// explain it (the usual cause: a mesh in millimetres read as metres).
+void CheckWorkSize(const geometry::TriangleMesh& m, const CoverageOptions& o, const std::string& name) {
   Eigen::AlignedBox3d box;
   for (const auto& v : m.vertices) box.extend(v);
   const double diag = box.diagonal().norm();
-  SWEEP_THROW_UNLESS(width <= diag, "{}: sensor width {} m is larger than the surface (extent {:.4g} m)", name, width,
-                     diag);
+  SWEEP_THROW_UNLESS(o.width <= diag, "{}: sensor width {} m is larger than the surface (extent {:.4g} m)", name,
+                     o.width, diag);
+  const double area = geometry::MeshArea(m);
+  const double lanes_m = area / (o.width * (1.0 - o.overlap));
+  const double waypoints = lanes_m / (coverage::SweepOptions{}.max_step_fraction * o.width);
+  if (!(waypoints <= static_cast<double>(o.max_waypoints))) {
+    const bool mm = diag > 50.0;
+    SWEEP_THROW(Status::kInvalidArgument,
+                "{}: the coverage path would need about {:.3g} waypoints ({:.4g} m^2 at width {} m, {:.3g} m of "
+                "lanes), more than max_waypoints {}{}", name, waypoints, area, o.width, lanes_m, o.max_waypoints,
+                mm ? fmt::format("; the surface spans {:.4g} m: is the mesh in millimetres? (scale it by 0.001)", diag)
+                   : "; use a wider sensor width or raise max_waypoints");
+  }
 }
 
 // Shortest path along the edges of the true surface between two surface points (Dijkstra
@@ -280,6 +295,7 @@ std::vector<std::string> CoverageOptions::Validate() const {
   }
   if (!(samples_per_m2 > 0)) e.push_back(fmt::format("samples_per_m2 must be > 0, got {}", samples_per_m2));
   if (max_samples < 100) e.push_back(fmt::format("max_samples must be >= 100, got {}", max_samples));
+  if (max_waypoints < 1) e.push_back(fmt::format("max_waypoints must be >= 1, got {}", max_waypoints));
   if (viewpoint && !viewpoint->allFinite()) e.push_back("viewpoint must be finite");
   return e;
 }
@@ -289,7 +305,7 @@ CoveragePath PlanCoverage(const geometry::TriangleMesh& mesh, const std::string&
   const auto t0 = Clock::now();
   CheckOptions(o);
   geometry::ValidateMesh(mesh, name);
-  CheckWidthFits(mesh, o.width, name);
+  CheckWorkSize(mesh, o, name);
   surface::SurfaceOptions so;
   so.flatten.method = o.flattening;
   so.orient.viewpoint = o.viewpoint;
@@ -310,7 +326,7 @@ CoveragePath PlanCoverage(const geometry::Polygon3& polygon, const std::string& 
   CheckOptions(o);
   const geometry::PlaneFrame f = geometry::ValidatePolygon3(polygon, name);
   geometry::TriangleMesh mesh = geometry::TriangulatePolygon3(polygon, name);
-  CheckWidthFits(mesh, o.width, name);
+  CheckWorkSize(mesh, o, name);
   // A plane polygon is its own flattening: the plane frame is an isometry (the paper's
   // projection method gives the same map on a plane, so both options use it).
   std::vector<geometry::Vec2> uv;

@@ -6,6 +6,7 @@
 
 #include <Eigen/Geometry>
 
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -519,4 +520,39 @@ TEST(CoveragePlan, ACloudIsJudgedOnItsPointsNotOnTheMesh) {
 }
 
 }  // namespace
+TEST(CoveragePlan, WorkBeyondTheBoundIsRefusedBeforeItIsDoneAndNamesTheUnitMistake) {
+  // A plate of 0.3 m x 0.2 m in millimetres (300 x 200 "m"): about 5e7 waypoints at w = 0.05.
+  // Refused at once with the estimate, the area, the width and the likely mistake; the same
+  // plate in metres is planned.
+  TriangleMesh mm;
+  mm.vertices = {Vec3(0, 0, 0), Vec3(300, 0, 0), Vec3(300, 200, 0), Vec3(0, 200, 0)};
+  mm.faces = {{0, 1, 2}, {0, 2, 3}};
+  CoverageOptions o;
+  const auto t0 = std::chrono::steady_clock::now();
+  try {
+    PlanCoverage(mm, "plate_mm", o);
+    FAIL() << "a 60000 m^2 plate at w = 0.05 m was planned";
+  } catch (const Error& e) {
+    EXPECT_EQ(e.status(), Status::kInvalidArgument);
+    const std::string w = e.what();
+    for (const char* s : {"plate_mm", "waypoints", "6e+04 m^2", "width 0.05 m", "max_waypoints 500000", "millimetres"})
+      EXPECT_NE(w.find(s), std::string::npos) << s << " not in: " << w;
+  }
+  EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), 1.0);
+  TriangleMesh m = mm;
+  for (auto& v : m.vertices) v *= 0.001;
+  o.measure = false;
+  EXPECT_NO_THROW(PlanCoverage(m, "plate", o));
+  // The bound is the user's: a small one refuses the metre plate too, without the unit hint.
+  o.max_waypoints = 10;
+  try {
+    PlanCoverage(m, "plate", o);
+    FAIL() << "max_waypoints 10 was not enforced";
+  } catch (const Error& e) {
+    EXPECT_EQ(std::string(e.what()).find("millimetres"), std::string::npos) << e.what();
+  }
+  o.max_waypoints = 0;
+  EXPECT_THROW(PlanCoverage(m, "plate", o), Error);
+}
+
 }  // namespace sweep::planner

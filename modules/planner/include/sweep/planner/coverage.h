@@ -27,6 +27,9 @@ struct CoverageOptions {
   int max_samples = 2000000;
   std::optional<geometry::Vec3> viewpoint;  ///< open surfaces: normals towards this point (e.g. the camera)
   bool measure = true;      ///< false: skip the coverage measure (coverage, max_gap, ... stay 0)
+  /// Work whose estimated path (area / lane spacing / waypoint spacing) exceeds this many
+  /// waypoints is refused before it is done (exit 2, the estimate and its figures named).
+  long max_waypoints = 500000;
   /// Every problem at once (empty when valid).
   std::vector<std::string> Validate() const;
 };
