@@ -121,28 +121,27 @@ bool SceneClearance::ToolExempt(const Vec3& c, double r, const Vec3* served, int
   return false;
 }
 
-double SceneClearance::ToolClearance(const robot::KinematicsWorkspace& ws, const Vec3* served, int n) const {
+template <typename F>
+void SceneClearance::ForEachCheckedTool(const robot::KinematicsWorkspace& ws, const Vec3* served, int n, F&& f) const {
   const auto& spheres = model_.collision_spheres();
-  double c = field_.max_distance();
   for (int i : tool_) {
     const auto& s = spheres[static_cast<std::size_t>(i)];
     const Vec3 x = robot::SphereCenter(model_, ws, s);
-    if (ToolExempt(x, s.radius, served, n)) continue;
-    c = std::min(c, field_.Distance(x) - s.radius);
+    if (!ToolExempt(x, s.radius, served, n)) f(field_.Distance(x) - s.radius);
   }
+}
+
+double SceneClearance::ToolClearance(const robot::KinematicsWorkspace& ws, const Vec3* served, int n) const {
+  double c = field_.max_distance();
+  ForEachCheckedTool(ws, served, n, [&](double d) { c = std::min(c, d); });
   return c;
 }
 
 double SceneClearance::ToolPenalty(const robot::KinematicsWorkspace& ws, const Vec3* served, int n) const {
-  const auto& spheres = model_.collision_spheres();
   double pen = 0;
-  for (int i : tool_) {
-    const auto& s = spheres[static_cast<std::size_t>(i)];
-    const Vec3 x = robot::SphereCenter(model_, ws, s);
-    if (ToolExempt(x, s.radius, served, n)) continue;
-    const double d = field_.Distance(x) - s.radius;
+  ForEachCheckedTool(ws, served, n, [&](double d) {
     if (d < 0) pen += d * d;
-  }
+  });
   return pen;
 }
 

@@ -196,10 +196,10 @@ IkResult IkSolver::Solve(const ToolTarget& target, double* q, JointMask active,
       const double cn = Residual(target, rn);
       const double pn = penalty(), dfn = deficit();
       const double merit = cost + pen, mn = cn + pn;
+      const double pos_n = (ws_.X_WE.translation() - target.p_W).norm();
+      const double ang_n = std::acos(std::clamp(ws_.X_WE.linear().col(2).dot(target.axis_W), -1.0, 1.0));
       // A push step is also taken when it keeps the task met and the penetration no worse.
-      const bool kept = push && dfn < def && pn <= pen &&
-                        (ws_.X_WE.translation() - target.p_W).norm() <= pos_goal &&
-                        std::acos(std::clamp(ws_.X_WE.linear().col(2).dot(target.axis_W), -1.0, 1.0)) <= ang_goal;
+      const bool kept = push && dfn < def && pn <= pen && pos_n <= pos_goal && ang_n <= ang_goal;
       if (mn < merit || (mn <= merit * (1 + 1e-12) && q_posture) || kept) {
         accepted = true;
         for (int i = 0; i < n; ++i) q[i] = qn[i];
@@ -208,8 +208,8 @@ IkResult IkSolver::Solve(const ToolTarget& target, double* q, JointMask active,
         def = dfn;
         r = rn;
         lambda = std::max(lambda * 0.1, 1e-9);
-        res.pos_err = (ws_.X_WE.translation() - target.p_W).norm();
-        res.ang_err = std::acos(std::clamp(ws_.X_WE.linear().col(2).dot(target.axis_W), -1.0, 1.0));
+        res.pos_err = pos_n;
+        res.ang_err = ang_n;
       } else if (null_space && ((q_posture && config_.posture_gain > 0) || push)) {
         null_space = false;  // the task step alone, at the same damping
       } else {

@@ -107,7 +107,8 @@ CollisionFreeTransit PlanCollisionFreeTransit(const SceneClearance& clearance,
     if (tool < 0) {
       out.planner = config.planner;
       out.failure = fmt::format("the {} configuration has the tool {:.3f} m inside the scene more than {:.2f} m "
-                                "from the waypoints it serves", end == &qa ? "start" : "goal", -tool, 0.10);
+                                "from the waypoints it serves", end == &qa ? "start" : "goal", -tool,
+                                clearance.tool_exempt_m());
       ++out.checks;
       return finish();
     }

@@ -44,6 +44,11 @@ OneStepPlanner::OneStepPlanner(const robot::RobotModel& model, const OneStepConf
   if (model.has_planar_base()) arm_mask_ &= ~7u;
 }
 
+void OneStepPlanner::NearestTurns(Eigen::VectorXd& q, const Eigen::VectorXd& ref) const {
+  for (int j = 0; j < model_.num_joints(); ++j)
+    if (model_.joint(j).continuous) q[j] = ref[j] + std::remainder(q[j] - ref[j], 2 * M_PI);
+}
+
 IkResult OneStepPlanner::Follow(const ToolTarget& t, Eigen::VectorXd& q) {
   // The arm alone, warm-started, its null space held at the configuration it comes from
   // (least joint motion: a pull towards a distant posture reference would slide the redundant
@@ -99,8 +104,7 @@ int OneStepPlanner::BestStart(const std::vector<ToolTarget>& targets, std::size_
     model_.Clamp(trial.data());
     const IkResult r = ik_.Solve(targets[i], trial.data(), arm_mask_, s < 0 ? from.data() : posture_.data());
     if (!r.ok() || (at_new_base && ik_.clearance() && r.clearance < ik_.clearance_margin())) continue;
-    for (int j = 0; j < model_.num_joints(); ++j)
-      if (model_.joint(j).continuous) trial[j] = from[j] + std::remainder(trial[j] - from[j], 2 * M_PI);
+    NearestTurns(trial, from);
     const int score = Probe(targets, i, end, trial);
     const double motion = (trial.tail(model_.num_joints() - 3) - from.tail(model_.num_joints() - 3)).cwiseAbs().maxCoeff();
     if (score > best || (score == best && motion < best_motion)) {
@@ -128,11 +132,13 @@ bool OneStepPlanner::PlaceFromMap(const std::vector<ToolTarget>& targets, std::s
   // subtracted per candidate) and their axes' direction bins.
   std::vector<Vec3> rotated(static_cast<std::size_t>(yaws) * (end - i));
   std::vector<int> bins(rotated.size());
-  std::vector<double> yaw_of(static_cast<std::size_t>(yaws));
+  std::vector<double> yaw_of(static_cast<std::size_t>(yaws)), cos_of(yaw_of.size()), sin_of(yaw_of.size());
   for (int h = 0; h < yaws; ++h) {
     const double yaw = q[2] + 2 * M_PI * h / yaws;  // headings relative to the current one: no full turns
     yaw_of[static_cast<std::size_t>(h)] = h <= yaws / 2 ? yaw : yaw - 2 * M_PI;
     const double c = std::cos(yaw), sn = std::sin(yaw);
+    cos_of[static_cast<std::size_t>(h)] = c;
+    sin_of[static_cast<std::size_t>(h)] = sn;
     for (std::size_t k = i; k < end; ++k) {
       const Vec3& p = targets[k].p_W;
       const Vec3& a = targets[k].axis_W;
@@ -155,7 +161,7 @@ bool OneStepPlanner::PlaceFromMap(const std::vector<ToolTarget>& targets, std::s
       if (std::hypot(gx * g, gy * g) > R) continue;
       const double x = p0.x() + gx * g, y = p0.y() + gy * g;
       for (int h = 0; h < yaws; ++h) {
-        const double c = std::cos(yaw_of[static_cast<std::size_t>(h)]), sn = std::sin(yaw_of[static_cast<std::size_t>(h)]);
+        const double c = cos_of[static_cast<std::size_t>(h)], sn = sin_of[static_cast<std::size_t>(h)];
         const Vec3 b(c * x + sn * y, -sn * x + c * y, 0.0);  // the base origin in the rotated frame
         const std::size_t row = static_cast<std::size_t>(h) * (end - i);
         int score = 0;
@@ -410,8 +416,7 @@ OneStepPoint OneStepPlanner::Step(const std::vector<ToolTarget>& targets, std::s
     }
     // Continuous joints (and the base's heading) take the turn nearest to where they come
     // from: a restart may land a full turn away, which the robot would otherwise unwind.
-    for (int j = 0; j < n; ++j)
-      if (model_.joint(j).continuous) trial[j] = q[j] + std::remainder(trial[j] - q[j], 2 * M_PI);
+    NearestTurns(trial, q);
     pt.q = trial;
     pt.ik = r;
     if (ok) q = trial;  // warm start and base lock from the last reached solution only

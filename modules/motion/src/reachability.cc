@@ -43,20 +43,6 @@ const std::array<Vec3, ReachabilityMap::kDirections>& Directions() {
   return dirs;
 }
 
-int NearestDirection(const Vec3& a) {
-  const auto& d = Directions();
-  int best = 0;
-  double best_dot = -2;
-  for (int i = 0; i < ReachabilityMap::kDirections; ++i) {
-    const double c = d[static_cast<std::size_t>(i)].dot(a);
-    if (c > best_dot) {
-      best_dot = c;
-      best = i;
-    }
-  }
-  return best;
-}
-
 template <typename T>
 void Put(std::string& out, const T& v) {
   out.append(reinterpret_cast<const char*>(&v), sizeof(T));
@@ -84,7 +70,19 @@ std::vector<std::string> ReachabilityConfig::Validate() const {
   return p;
 }
 
-int ReachabilityMap::DirectionBin(const Vec3& a) { return NearestDirection(a); }
+int ReachabilityMap::DirectionBin(const Vec3& a) {
+  const auto& d = Directions();
+  int best = 0;
+  double best_dot = -2;
+  for (int i = 0; i < kDirections; ++i) {
+    const double c = d[static_cast<std::size_t>(i)].dot(a);
+    if (c > best_dot) {
+      best_dot = c;
+      best = i;
+    }
+  }
+  return best;
+}
 
 Vec3 ReachabilityMap::Direction(int b) { return Directions()[static_cast<std::size_t>(b)]; }
 

@@ -140,7 +140,7 @@ std::string DescribeCollision(const motion::SceneClearance& clr, const Eigen::Ve
     const double tool = clr.ToolClearance(ws, served, 1);
     if (tool < 0 && tool < c.clearance)
       return fmt::format("in collision: the tool is {:.3f} m inside the scene more than {:.2f} m from the waypoint",
-                         -tool, 0.10);
+                         -tool, clr.tool_exempt_m());
   }
   const int near = clr.field().NearestPoint(c.at);
   const Vec3 o = near >= 0 ? clr.field().points()[static_cast<std::size_t>(near)] : c.at;

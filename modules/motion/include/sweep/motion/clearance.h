@@ -67,6 +67,8 @@ class SceneClearance {
   bool AtLeast(const double* q, robot::KinematicsWorkspace& ws, double threshold, const geometry::Vec3* served,
                int n) const;
   const std::vector<int>& tool_spheres() const { return tool_; }
+  /// How close to a served point the tool may touch the scene (ClearanceConfig::tool_exempt_m).
+  double tool_exempt_m() const { return tool_exempt_m_; }
 
   /// The clearance of the checked spheres that ride on the base alone (the trunk: bodies before
   /// the first arm joint) for the configuration of the last ForwardKinematics(ws) call; the
@@ -88,6 +90,9 @@ class SceneClearance {
   std::vector<int> tool_;  ///< spheres of the tool (body n-1): checked away from served points
   double tool_exempt_m_ = 0.10;
   bool ToolExempt(const geometry::Vec3& c, double r, const geometry::Vec3* served, int n) const;
+  /// f(clearance) for each tool sphere not exempt near a served point.
+  template <typename F>
+  void ForEachCheckedTool(const robot::KinematicsWorkspace& ws, const geometry::Vec3* served, int n, F&& f) const;
   struct BodyBound {
     int body;
     geometry::Vec3 center;          ///< in the body frame

@@ -106,6 +106,9 @@ class OneStepPlanner {
   /// The same with base poses searched on the reachability map.
   bool PlaceBaseFromMap(const std::vector<ToolTarget>& targets, std::size_t i, Eigen::VectorXd& q,
                         IkResult& res);
+  /// Continuous joints of q (the base's heading among them) moved by whole turns to within pi
+  /// of ref.
+  void NearestTurns(Eigen::VectorXd& q, const Eigen::VectorXd& ref) const;
   /// The arm alone towards t from q (in place), the body drifting to its middle.
   IkResult Follow(const ToolTarget& t, Eigen::VectorXd& q);
   /// The best arm start at waypoint i with the base of `from`: (at_new_base: from's own arm
