@@ -15,6 +15,23 @@ option(SWEEP_WERROR "Treat warnings as errors (on in CI)" OFF)
 option(SWEEP_BUILD_TESTS "Build the tests" ON)
 option(SWEEP_BUILD_BENCH "Build the benchmarks" ON)
 
+# Sanitizer builds (scripts/sanitize, CI): e.g. -DSWEEP_SANITIZE=address,undefined. Every
+# finding aborts (-fno-sanitize-recover), so a test that trips one fails.
+set(SWEEP_SANITIZE "" CACHE STRING "Comma-separated -fsanitize= list (empty: none)")
+# Fuzzing builds (scripts/fuzz, clang only): the libFuzzer targets of tests/fuzz link with
+# -fsanitize=fuzzer; everything else is instrumented with fuzzer-no-link.
+option(SWEEP_FUZZ "Build the libFuzzer targets (clang)" OFF)
+if(SWEEP_SANITIZE)
+  add_compile_options(-fsanitize=${SWEEP_SANITIZE} -fno-sanitize-recover=all -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=${SWEEP_SANITIZE})
+endif()
+if(SWEEP_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "SWEEP_FUZZ needs clang (CXX=clang++-14); scripts/fuzz sets it up")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link)
+endif()
+
 find_program(CCACHE_PROGRAM ccache)
 if(CCACHE_PROGRAM)
   set(CMAKE_C_COMPILER_LAUNCHER ${CCACHE_PROGRAM})

@@ -32,22 +32,28 @@ int ScalarSize(Scalar s) {
 }
 
 template <typename T>
-T Load(const unsigned char* p) {
+T Load(const unsigned char* p, bool big_endian = false) {
+  unsigned char b[sizeof(T)];
+  if (big_endian) {
+    std::reverse_copy(p, p + sizeof(T), b);
+  } else {
+    std::memcpy(b, p, sizeof(T));
+  }
   T v;
-  std::memcpy(&v, p, sizeof(T));
+  std::memcpy(&v, b, sizeof(T));
   return v;
 }
 
-double ReadScalar(const unsigned char* p, Scalar s) {
+double ReadScalar(const unsigned char* p, Scalar s, bool big_endian = false) {
   switch (s) {
     case Scalar::kI8: return Load<std::int8_t>(p);
     case Scalar::kU8: return Load<std::uint8_t>(p);
-    case Scalar::kI16: return Load<std::int16_t>(p);
-    case Scalar::kU16: return Load<std::uint16_t>(p);
-    case Scalar::kI32: return Load<std::int32_t>(p);
-    case Scalar::kU32: return Load<std::uint32_t>(p);
-    case Scalar::kF32: return Load<float>(p);
-    case Scalar::kF64: return Load<double>(p);
+    case Scalar::kI16: return Load<std::int16_t>(p, big_endian);
+    case Scalar::kU16: return Load<std::uint16_t>(p, big_endian);
+    case Scalar::kI32: return Load<std::int32_t>(p, big_endian);
+    case Scalar::kU32: return Load<std::uint32_t>(p, big_endian);
+    case Scalar::kF32: return Load<float>(p, big_endian);
+    case Scalar::kF64: return Load<double>(p, big_endian);
   }
   return 0;
 }
@@ -432,11 +438,12 @@ PointCloud LoadPly(const std::string& path, const CloudLoadOptions& options) {
     }
     // comment / obj_info lines are skipped.
   }
-  SWEEP_THROW_UNLESS(format == "ascii" || format == "binary_little_endian",
-                     "point cloud '{}': unsupported PLY format '{}' (ascii and binary_little_endian "
-                     "are read)",
+  SWEEP_THROW_UNLESS(format == "ascii" || format == "binary_little_endian" || format == "binary_big_endian",
+                     "point cloud '{}': unsupported PLY format '{}' (ascii, binary_little_endian and "
+                     "binary_big_endian are read)",
                      path, format);
-  const bool binary = format == "binary_little_endian";
+  const bool binary = format != "ascii";
+  const bool big_endian = format == "binary_big_endian";
   const unsigned char* bytes = reinterpret_cast<const unsigned char*>(text.data());
   std::istringstream body;
   if (!binary) body.str(text.substr(pos));
@@ -513,7 +520,7 @@ PointCloud LoadPly(const std::string& path, const CloudLoadOptions& options) {
       if (binary) {
         SWEEP_THROW_UNLESS(pos + record <= text.size(),
                            "point cloud '{}' is truncated: vertex {} of {} missing", path, i, n);
-        for (std::size_t k = 0; k < e.props.size(); ++k) vals[k] = ReadScalar(bytes + pos + offsets[k], e.props[k].type);
+        for (std::size_t k = 0; k < e.props.size(); ++k) vals[k] = ReadScalar(bytes + pos + offsets[k], e.props[k].type, big_endian);
         pos += record;
       } else {
         std::string line;

@@ -164,11 +164,17 @@ int TypeSize(const std::string& t, const std::string& path) {
   SWEEP_THROW(Status::kInvalidArgument, "{}: unknown PLY property type '{}'", path, t);
 }
 
-double ReadBinary(const char* p, const std::string& t) {
+double ReadBinary(const char* p, const std::string& t, bool big_endian) {
   if (t == "char" || t == "int8") return static_cast<std::int8_t>(*p);
   if (t == "uchar" || t == "uint8") return static_cast<std::uint8_t>(*p);
-  auto get = [p](auto v) {
-    std::memcpy(&v, p, sizeof(v));
+  auto get = [p, big_endian](auto v) {
+    char b[sizeof(v)];
+    if (big_endian) {
+      std::reverse_copy(p, p + sizeof(v), b);
+    } else {
+      std::memcpy(b, p, sizeof(v));
+    }
+    std::memcpy(&v, b, sizeof(v));
     return static_cast<double>(v);
   };
   if (t == "short" || t == "int16") return get(std::int16_t{});
@@ -222,8 +228,9 @@ PlyHeader ReadPlyHeader(const std::string& data, const std::string& path) {
     }
   }
   h.body = pos;
-  SWEEP_THROW_UNLESS(h.format == "ascii" || h.format == "binary_little_endian",
-                     "{}: PLY format '{}' not supported (ascii or binary_little_endian)", path, h.format);
+  SWEEP_THROW_UNLESS(h.format == "ascii" || h.format == "binary_little_endian" || h.format == "binary_big_endian",
+                     "{}: PLY format '{}' not supported (ascii, binary_little_endian or binary_big_endian)", path,
+                     h.format);
   return h;
 }
 
@@ -289,7 +296,7 @@ PlyData LoadPly(const std::string& path) {
           const int sz = TypeSize(t, path);
           SWEEP_THROW_UNLESS(pos + sz <= data.size(), "{}: truncated PLY data in element '{}' {} of {}",
                              path, e.name, i, e.count);
-          const double v = ReadBinary(data.data() + pos, t);
+          const double v = ReadBinary(data.data() + pos, t, h.format == "binary_big_endian");
           pos += sz;
           return v;
         };

@@ -1,6 +1,8 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <chrono>
+#include <cstring>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -74,6 +76,49 @@ TEST(MeshIo, PlyRoundTripBinaryAndAscii) {
     EXPECT_TRUE(PlyHasFaces(p));
     fs::remove(p);
   }
+}
+
+TEST(MeshIo, BigEndianPlyReadsLikeLittleEndian) {
+  // The same mesh written in both byte orders (a double, an int and an unsigned char list per
+  // element, as other tools write them) reads to the same vertices and faces, as a mesh and
+  // as a point cloud.
+  const TriangleMesh m = Grid(3, 2);
+  auto write = [&](const std::string& path, bool big) {
+    std::ofstream out(path, std::ios::binary);
+    out << "ply\nformat " << (big ? "binary_big_endian" : "binary_little_endian") << " 1.0\n"
+        << "element vertex " << m.vertices.size() << "\nproperty double x\nproperty double y\n"
+        << "property double z\nproperty short id\nelement face " << m.faces.size()
+        << "\nproperty list uchar int vertex_indices\nend_header\n";
+    auto put = [&](auto v) {
+      char b[sizeof(v)];
+      std::memcpy(b, &v, sizeof(v));
+      if (big) std::reverse(b, b + sizeof(v));
+      out.write(b, sizeof(v));
+    };
+    for (std::size_t i = 0; i < m.vertices.size(); ++i) {
+      for (int k = 0; k < 3; ++k) put(m.vertices[i][k]);
+      put(static_cast<std::int16_t>(i));
+    }
+    for (const auto& f : m.faces) {
+      put(static_cast<std::uint8_t>(3));
+      for (int k = 0; k < 3; ++k) put(static_cast<std::int32_t>(f[k]));
+    }
+  };
+  const std::string le = TmpPath("le.ply"), be = TmpPath("be.ply");
+  write(le, false);
+  write(be, true);
+  const TriangleMesh a = LoadMesh(le), b = LoadMesh(be);
+  ASSERT_EQ(b.faces, m.faces);
+  ASSERT_EQ(b.vertices.size(), m.vertices.size());
+  for (std::size_t i = 0; i < m.vertices.size(); ++i) {
+    EXPECT_EQ(b.vertices[i], m.vertices[i]);
+    EXPECT_EQ(a.vertices[i], b.vertices[i]);
+  }
+  const PointCloud c = LoadCloud(be);
+  ASSERT_EQ(c.points.size(), m.vertices.size());
+  EXPECT_EQ(c.points.back(), m.vertices.back());
+  fs::remove(le);
+  fs::remove(be);
 }
 
 TEST(MeshIo, PointsPlyRoundTrip) {

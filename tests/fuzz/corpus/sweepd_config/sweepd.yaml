@@ -1,0 +1,20 @@
+# sweepd configuration. Load order: these defaults' file, then conf.d/*.yaml beside it,
+# then command-line flags. Every problem is reported at once at start-up
+# (`sweepd --config sweepd.yaml --check-config` validates and prints the effective config).
+robot: robot1               # this daemon's robot id: topics rq/robot1/<Service>Request, ...
+domain: 0                   # DDS domain id; SWEEP_DOMAIN overrides, --domain wins
+dds_config: ""              # Cyclone config URI or XML; "" = the CYCLONEDDS_URI environment
+store_dir: /var/lib/sweep   # SQLite store (WAL) and blobs; systemd's StateDirectory
+workers: 4                  # request handler threads
+log_level: info             # trace|debug|info|warn|error|off
+status_period_s: 1.0        # robot_status publication period (also on every change)
+liveliness_lease_s: 3.0     # a monitor marks the robot lost after this long without a sign
+upload_idle_timeout_s: 60   # an upload with no chunk for this long is discarded
+max_upload_mb: 2048         # largest scan bundle accepted
+reply_cache: 512            # answered requests kept per service for idempotent retries
+mission_time_limit_s: 10    # default time limit of mission requests that give none
+robot_urdf: ""              # whole-body robot model; "" = config/robots default
+robot_ee: ""                # its end-effector link; "" = the model default (probe_tip)
+robot_body_dofs: false      # a legged base that also moves its body: base_z, base_pitch, base_roll
+                            # (CONTRACTS.md section 6); sweep-bridge must be configured the same
+robot_body_pivot_height: 0.5  # the body's pivot (trunk centre) above the floor, m
