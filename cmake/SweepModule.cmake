@@ -30,7 +30,10 @@ function(sweep_add_module)
 endfunction()
 
 function(sweep_set_warnings target)
-  target_compile_options(${target} PRIVATE -Wall -Wextra -Wpedantic -Wno-unused-parameter -Wno-maybe-uninitialized -Wno-missing-field-initializers)
+  target_compile_options(${target} PRIVATE -Wall -Wextra -Wpedantic -Wno-unused-parameter -Wno-missing-field-initializers)
+  if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+    target_compile_options(${target} PRIVATE -Wno-maybe-uninitialized)
+  endif()
   if(SWEEP_WERROR)
     target_compile_options(${target} PRIVATE -Werror)
   endif()
@@ -44,7 +47,15 @@ function(sweep_add_test)
   endif()
   add_executable(${T_NAME} ${T_SOURCES})
   target_link_libraries(${T_NAME} PRIVATE ${T_LIBS} GTest::gtest GTest::gtest_main GTest::gmock)
+  # Bounds that tests put on time (a time limit honoured, a refusal that must not hang) are
+  # multiplied by SWEEP_TIME_SCALE: sanitizers slow the code 2-5x.
+  if(SWEEP_SANITIZE)
+    set(_scale 5)
+  else()
+    set(_scale 1)
+  endif()
   target_compile_definitions(${T_NAME} PRIVATE
+    SWEEP_TIME_SCALE=${_scale}
     SWEEP_SHARED_DATA="${SWEEP_SHARED_DATA}"
     SWEEP_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     SWEEP_BIN_DIR="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}")

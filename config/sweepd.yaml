@@ -10,7 +10,9 @@ log_level: info             # trace|debug|info|warn|error|off
 status_period_s: 1.0        # robot_status publication period (also on every change)
 liveliness_lease_s: 3.0     # a monitor marks the robot lost after this long without a sign
 upload_idle_timeout_s: 60   # an upload with no chunk for this long is discarded
-max_upload_mb: 2048         # largest scan bundle accepted
+max_upload_mb: 4096         # largest scan bundle accepted
+max_upload_file_mb: 64      # largest file inside a bundle (a frame, a cloud file)
+max_uploads_per_client: 4   # uploads one client may have in progress at once
 reply_cache: 512            # answered requests kept per service for idempotent retries
 mission_time_limit_s: 10    # default time limit of mission requests that give none
 robot_urdf: ""              # whole-body robot model; "" = config/robots default

@@ -201,6 +201,66 @@ TEST_F(DaemonTest, ClientThatDiesMidUploadLeavesNothingBehind) {
   EXPECT_EQ(daemon_.Signal(SIGTERM), 0);
 }
 
+// Resident memory of a process in KiB (VmRSS of /proc/PID/status).
+long RssKiB(pid_t pid) {
+  std::ifstream in("/proc/" + std::to_string(pid) + "/status");
+  std::string line;
+  while (std::getline(in, line)) {
+    if (line.rfind("VmRSS:", 0) == 0) return std::stol(line.substr(6));
+  }
+  return -1;
+}
+
+TEST_F(DaemonTest, HundredMalformedUploadsLeaveSweepdServingAtItsBaselineMemory) {
+  // Four kinds of bad bundle, 2 MiB each, each refused when committed (before it is stored):
+  // not a bundle, a path with '..', a file over max_upload_file_mb, a size claim past the end.
+  const auto dir = TempDir("malformed_rss");
+  {
+    std::ofstream o(dir + "/sweepd.yaml");
+    o << "max_upload_file_mb: 1\n";
+  }
+  StartDaemon(111, dir + "/store", {"--config", dir + "/sweepd.yaml"});
+  auto c = MakeClient(20);
+  auto bundle_of = [](const std::string& path, std::uint64_t claimed, std::size_t bytes) {
+    std::vector<std::uint8_t> b = {'S', 'W', 'B', '1', 1, 0, 0, 0};
+    for (int i = 0; i < 4; ++i) b.push_back(static_cast<std::uint8_t>(path.size() >> (8 * i)));
+    b.insert(b.end(), path.begin(), path.end());
+    for (int i = 0; i < 8; ++i) b.push_back(static_cast<std::uint8_t>(claimed >> (8 * i)));
+    b.resize(b.size() + bytes, 7);
+    return b;
+  };
+  const std::size_t mb2 = 2u << 20;
+  const std::vector<std::pair<std::string, std::vector<std::uint8_t>>> bad = {
+      {"not a sweep scan bundle", std::vector<std::uint8_t>(mb2, 9)},
+      {"must not contain '..'", bundle_of("../escape.pcd", mb2, mb2)},
+      {"exceeds the per-file limit", bundle_of("cloud.pcd", mb2, mb2)},
+      {"truncated", bundle_of("cloud.pcd", 900000, 800000)},
+  };
+  transport::ServiceClient::UploadOptions uo;
+  uo.kind = "cloud";
+  auto send = [&](int i) {
+    const auto& [needle, bytes] = bad[static_cast<std::size_t>(i) % bad.size()];
+    auto r = c.raw().Upload(bytes, uo);
+    ASSERT_FALSE(r.ok()) << "bad bundle " << i << " was stored";
+    EXPECT_EQ(r.status(), Status::kInvalidArgument);
+    EXPECT_NE(r.message().find(needle), std::string::npos) << r.message();
+  };
+  for (int i = 0; i < 8; ++i) send(i);  // warm-up: allocator pools, DDS buffers
+  const long baseline = RssKiB(daemon_.pid());
+  ASSERT_GT(baseline, 0);
+  for (int i = 0; i < 100; ++i) send(i);
+  const long after = RssKiB(daemon_.pid());
+  EXPECT_LE(after, baseline * 11 / 10) << "RSS " << baseline << " KiB before, " << after << " KiB after";
+  auto s = c.Status();
+  ASSERT_TRUE(s.ok()) << s.message();
+  EXPECT_EQ(s->scans, 0u);
+  EXPECT_EQ(s->uploads_in_progress, 0u);
+  std::size_t spool_files = 0;
+  for (auto& e : fs::directory_iterator(dir + "/store/spool")) spool_files += e.is_regular_file();
+  EXPECT_EQ(spool_files, 0u);
+  EXPECT_EQ(daemon_.Signal(SIGTERM), 0);
+}
+
 TEST_F(DaemonTest, SweepctlExitsFiveWithoutDaemon) {
   std::string out;
   const int rc = RunCommand(Bin("sweepctl") + " --domain 106 --timeout 0.5 status 2>&1", &out);

@@ -22,6 +22,8 @@ void Apply(const YAML::Node& n, const std::string& where, SweepdConfig& c,
   r.Read("liveliness_lease_s", c.liveliness_lease_s);
   r.Read("upload_idle_timeout_s", c.upload_idle_timeout_s);
   r.Read("max_upload_mb", c.max_upload_mb);
+  r.Read("max_upload_file_mb", c.max_upload_file_mb);
+  r.Read("max_uploads_per_client", c.max_uploads_per_client);
   r.Read("reply_cache", c.reply_cache);
   r.Read("mission_time_limit_s", c.mission_time_limit_s);
   r.Read("robot_urdf", c.robot_urdf);
@@ -47,7 +49,11 @@ std::vector<std::string> SweepdConfig::Validate() const {
   if (!(liveliness_lease_s > status_period_s))
     p.push_back("liveliness_lease_s must exceed status_period_s, got " + std::to_string(liveliness_lease_s));
   if (!(upload_idle_timeout_s >= 1)) p.push_back("upload_idle_timeout_s must be >= 1, got " + std::to_string(upload_idle_timeout_s));
-  if (max_upload_mb < 1) p.push_back("max_upload_mb must be >= 1");
+  if (max_upload_mb < 1 || max_upload_mb > (1u << 20)) p.push_back("max_upload_mb must be in [1, 1048576], got " + std::to_string(max_upload_mb));
+  if (max_uploads_per_client < 1 || max_uploads_per_client > 1024)
+    p.push_back("max_uploads_per_client must be in [1, 1024], got " + std::to_string(max_uploads_per_client));
+  if (max_upload_file_mb < 1 || max_upload_file_mb > max_upload_mb)
+    p.push_back("max_upload_file_mb must be in [1, max_upload_mb], got " + std::to_string(max_upload_file_mb));
   if (reply_cache < 16) p.push_back("reply_cache must be >= 16, got " + std::to_string(reply_cache));
   if (!(mission_time_limit_s > 0)) p.push_back("mission_time_limit_s must be > 0, got " + std::to_string(mission_time_limit_s));
   return p;
@@ -87,6 +93,8 @@ std::string ToYaml(const SweepdConfig& c) {
   e << YAML::Key << "liveliness_lease_s" << YAML::Value << c.liveliness_lease_s;
   e << YAML::Key << "upload_idle_timeout_s" << YAML::Value << c.upload_idle_timeout_s;
   e << YAML::Key << "max_upload_mb" << YAML::Value << c.max_upload_mb;
+  e << YAML::Key << "max_upload_file_mb" << YAML::Value << c.max_upload_file_mb;
+  e << YAML::Key << "max_uploads_per_client" << YAML::Value << c.max_uploads_per_client;
   e << YAML::Key << "reply_cache" << YAML::Value << c.reply_cache;
   e << YAML::Key << "mission_time_limit_s" << YAML::Value << c.mission_time_limit_s;
   e << YAML::Key << "robot_urdf" << YAML::Value << c.robot_urdf;

@@ -17,7 +17,9 @@ struct SweepdConfig {
   double status_period_s = 1.0;         ///< robot_status publication period
   double liveliness_lease_s = 3.0;      ///< robot_status liveliness lease
   double upload_idle_timeout_s = 60.0;  ///< discard an upload with no chunk for this long
-  std::uint64_t max_upload_mb = 2048;   ///< largest accepted scan bundle
+  std::uint64_t max_upload_mb = 4096;   ///< largest accepted scan bundle
+  std::uint64_t max_upload_file_mb = 64;  ///< largest file inside a scan bundle
+  int max_uploads_per_client = 4;         ///< uploads one client may have in progress at once
   int reply_cache = 512;                ///< answered requests kept per service for retries
   double mission_time_limit_s = 10.0;   ///< default for mission requests that give none
   std::string robot_urdf;               ///< whole-body model; "" = the default robot

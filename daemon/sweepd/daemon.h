@@ -10,6 +10,7 @@
 
 #include "config.h"
 #include "sweep/store/store.h"
+#include "sweep/transport/bundle.h"
 #include "sweep/transport/host.h"
 #include "sweep/transport/robot_io.h"
 
@@ -33,6 +34,13 @@ struct Daemon {
   }
   std::string state() const { return jobs.load() > 0 ? "busy" : "idle"; }
 };
+
+/// What one uploaded scan bundle may hold (max_upload_file_mb).
+inline transport::UnpackLimits BundleLimits(const SweepdConfig& c) {
+  transport::UnpackLimits l;
+  l.max_file_bytes = c.max_upload_file_mb << 20;
+  return l;
+}
 
 /// Marks a long job for the fleet status while it lives.
 class JobScope {

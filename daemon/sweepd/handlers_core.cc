@@ -59,6 +59,9 @@ const bool kCore = RegisterHandlers([](Daemon& d, transport::ServiceHost& host) 
   // A completed upload becomes a stored scan (the raw bundle: nothing of the operator's
   // data is thrown away; reconstruction reads it back).
   host.OnUploadCommit([&d](const std::string& bundle, const std::string& kind) {
+    // Checked before it is stored: a malformed bundle or one over the limits is refused now,
+    // not when the scan is processed.
+    (void)transport::UnpackBundle(bundle, "", BundleLimits(d.config));
     store::Item it;
     it.kind = "scan";
     it.id = NewId("sc");

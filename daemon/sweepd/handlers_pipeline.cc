@@ -141,7 +141,7 @@ struct Pipeline {
         planner::ParseJson(a.options_json.empty() ? "{}" : a.options_json, "perception options"), "options");
     JobScope job(d, "scan " + a.scan);
     Scratch s(d);
-    const auto files = transport::UnpackBundle(d.store->BlobPath("scan", a.scan), s.path() + "/scan");
+    const auto files = transport::UnpackBundle(d.store->BlobPath("scan", a.scan), s.path() + "/scan", BundleLimits(d.config));
     planner::ScanSource src;
     if (kind == "tum") {
       src.tum_dir = s.path() + "/scan";

@@ -111,6 +111,7 @@ int Run(int argc, char** argv) {
   ho.spool_dir = cfg.store_dir + "/spool";
   ho.upload_idle_timeout_s = cfg.upload_idle_timeout_s;
   ho.max_upload_bytes = cfg.max_upload_mb << 20;
+  ho.max_uploads_per_client = cfg.max_uploads_per_client;
   transport::ServiceHost host(*participant, ho);
   for (auto& r : daemon::HandlerRegistry()) r(d, host);
   host.Start();

@@ -1,6 +1,6 @@
-# Fuzz targets (README.md here). Normal and sanitizer builds link each with replay_main.cc and
-# register `fuzz_replay_<name>`: every input of corpus/<name>/ once (labels unit, fuzz).
-# scripts/fuzz configures with SWEEP_FUZZ=ON (clang) and links them with libFuzzer instead.
+# Fuzz targets (README.md here), each registered as `fuzz_replay_<name>`: every input of
+# corpus/<name>/ once (labels unit, fuzz). The gcc build links them with replay_main.cc; the
+# clang sanitizer build of scripts/sanitize and scripts/fuzz (SWEEP_FUZZ=ON) with libFuzzer.
 function(sweep_add_fuzz NAME SOURCE)
   cmake_parse_arguments(F "" "" "LIBS;DEFS;INCLUDES;EXTRA_SOURCES" ${ARGN})
   set(t fuzz_${NAME})
@@ -15,10 +15,13 @@ function(sweep_add_fuzz NAME SOURCE)
   target_include_directories(${t} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${F_INCLUDES})
   sweep_set_warnings(${t})
   set_target_properties(${t} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/fuzz)
-  if(NOT SWEEP_FUZZ)
+  if(SWEEP_FUZZ)  # libFuzzer's main: -runs=0 runs every corpus input once and exits
+    add_test(NAME fuzz_replay_${NAME}
+             COMMAND ${t} -runs=0 -rss_limit_mb=4096 -timeout=60 ${CMAKE_CURRENT_SOURCE_DIR}/corpus/${NAME})
+  else()
     add_test(NAME fuzz_replay_${NAME} COMMAND ${t} ${CMAKE_CURRENT_SOURCE_DIR}/corpus/${NAME})
-    set_tests_properties(fuzz_replay_${NAME} PROPERTIES LABELS "unit;fuzz" TIMEOUT 600)
   endif()
+  set_tests_properties(fuzz_replay_${NAME} PROPERTIES LABELS "unit;fuzz" TIMEOUT 600)
 endfunction()
 
 sweep_add_fuzz(pcd fuzz_cloud.cc LIBS sweep::geometry DEFS SWEEP_FUZZ_EXT="pcd")

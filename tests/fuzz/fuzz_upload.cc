@@ -1,8 +1,8 @@
 // Fuzz target `upload`: the daemon's upload assembler (transport's UploadSpool) driven by a
 // client that says anything: the input is a script of BEGIN / CHUNK / COMMIT / ABORT / EXPIRE
 // operations with arbitrary sizes, indices, CRCs (each chunk's CRC is right half of the time,
-// so that assembly gets deep) and ids (new, resumed, or unknown). The spool's byte limit is
-// 1 MiB. Whatever the order, the spool must refuse with sweep::Error only and never hand an
+// so that assembly gets deep), ids (new, resumed, or unknown) and three clients. The spool's
+// byte limit is 1 MiB, four uploads per client. Whatever the order, the spool must refuse with sweep::Error only and never hand an
 // upload to COMMIT unless it holds exactly the declared bytes with the declared CRC.
 #include <fstream>
 #include <iterator>
@@ -46,6 +46,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
           a.chunk_size = r.U32() % 70000;
           a.chunk_count = r.U32() % 70;
           a.total_crc32 = r.U32();
+          a.client = std::string(1, static_cast<char>('a' + r.U8() % 3));
           ids.push_back(spool.Begin(a).first);
           break;
         }

@@ -18,8 +18,16 @@
 #include <unistd.h>
 
 #include "sweep/core/check.h"
+#include "sweep/core/log.h"
 
 namespace sweep::fuzz {
+
+/// The decoders' warnings (dropped normals, skipped points) are expected on fuzzed input and
+/// would only slow the run; SWEEP_FUZZ_VERBOSE keeps them.
+inline const bool kQuietLogs = [] {
+  if (!std::getenv("SWEEP_FUZZ_VERBOSE")) sweep::log::SetLevel(sweep::log::Level::kOff);
+  return true;
+}();
 
 /// A scratch directory of this process, created on first use and removed at exit.
 inline const std::filesystem::path& ScratchDir() {

@@ -175,7 +175,7 @@ def bundle_seeds():
 
 def upload_seeds():
     # Op scripts for fuzz_upload.cc: op code, id slot, then the op's fields (little endian).
-    begin = lambda slot, size, csize, count, crc: bytes([0, slot, 1]) + struct.pack("<IIII", size, csize, count, crc)
+    begin = lambda slot, size, csize, count, crc: bytes([0, slot, 1]) + struct.pack("<IIII", size, csize, count, crc) + b"\x00"
     payload = bytes(range(256)) * 9  # 2304 bytes: three chunks of 1 KiB (the smallest allowed)
     crc = zlib.crc32(payload) & 0xffffffff
     chunk = lambda slot, idx, data: bytes([1, slot, idx]) + struct.pack("<I", len(data)) + data + b"\x01"

@@ -271,12 +271,18 @@ PointCloud LoadPcd(const std::string& path, const CloudLoadOptions& options) {
     SWEEP_THROW_UNLESS(body_bytes / static_cast<std::size_t>(record) >= n,
                        "point cloud '{}' is truncated: {} data bytes, {} points need {}", path, body_bytes, n,
                        n * static_cast<std::size_t>(record));
-  } else if (data == "binary_compressed" && body_bytes >= 8) {
-    // LZF expands at most ~88x (a 3-byte back reference copies 264 bytes).
-    const auto csize = ReadBits32(reinterpret_cast<const unsigned char*>(text.data() + pos));
-    SWEEP_THROW_UNLESS(n * static_cast<std::size_t>(record) <= 100 * static_cast<std::size_t>(csize) + 1024,
+  } else if (data == "binary_compressed") {
+    SWEEP_THROW_UNLESS(body_bytes >= 8, "point cloud '{}' is truncated (compressed header)", path);
+    // LZF expands at most ~88x (a 3-byte back reference copies 264 bytes); the compressed size
+    // is itself a claim, bounded by the bytes present.
+    const std::size_t csize = std::min<std::size_t>(
+        ReadBits32(reinterpret_cast<const unsigned char*>(text.data() + pos)), body_bytes - 8);
+    SWEEP_THROW_UNLESS(n * static_cast<std::size_t>(record) <= 100 * csize + 1024,
                        "point cloud '{}': {} points of {} bytes cannot come from {} compressed bytes", path, n, record,
                        csize);
+  } else {
+    SWEEP_THROW(Status::kInvalidArgument, "point cloud '{}': unsupported PCD DATA '{}' (ascii, binary, binary_compressed)",
+                path, data);
   }
   PointCloud cloud;
   cloud.points.resize(n);
@@ -477,6 +483,7 @@ PointCloud LoadPly(const std::string& path, const CloudLoadOptions& options) {
       }
       continue;
     }
+    SWEEP_THROW_UNLESS(!found, "point cloud '{}': PLY file has more than one 'vertex' element", path);
     found = true;
     int ix = -1, iy = -1, iz = -1, inx = -1, iny = -1, inz = -1, ir = -1, ig = -1, ib = -1;
     int record = 0;
@@ -513,7 +520,8 @@ PointCloud LoadPly(const std::string& path, const CloudLoadOptions& options) {
     auto color = [&](double v, int k) {
       const bool is_float = e.props[k].type == Scalar::kF32 || e.props[k].type == Scalar::kF64;
       const double c = is_float ? v * 255.0 : v;
-      return static_cast<std::uint8_t>(std::clamp(std::lround(c), 0L, 255L));
+      if (!(c > 0)) return std::uint8_t{0};  // also NaN
+      return static_cast<std::uint8_t>(c >= 255 ? 255L : std::lround(c));
     };
     std::vector<double> vals(e.props.size());
     for (std::size_t i = 0; i < n; ++i) {

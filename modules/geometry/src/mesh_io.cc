@@ -249,9 +249,14 @@ PlyData LoadPly(const std::string& path) {
   std::size_t pos = h.body;
   std::istringstream text(ascii ? data.substr(h.body) : std::string());
   std::vector<double> values;
+  int vertex_elements = 0, face_elements = 0;
   for (const PlyElement& e : h.elements) {
     const bool is_vertex = e.name == "vertex";
     const bool is_face = e.name == "face";
+    vertex_elements += is_vertex;
+    face_elements += is_face;
+    SWEEP_THROW_UNLESS(vertex_elements <= 1 && face_elements <= 1, "{}: PLY file has more than one '{}' element",
+                       path, e.name);
     int ix = -1, iy = -1, iz = -1, inx = -1, iny = -1, inz = -1, ir = -1, ig = -1, ib = -1, ilist = -1;
     for (int k = 0; k < static_cast<int>(e.props.size()); ++k) {
       const std::string& n = e.props[k].name;
@@ -308,7 +313,10 @@ PlyData LoadPly(const std::string& path) {
                              e.name, i);
           for (int c = 0; c < static_cast<int>(cnt); ++c) {
             const double v = scalar(p.type);
-            if (k == ilist) list.push_back(static_cast<int>(v));
+            if (k != ilist) continue;
+            SWEEP_THROW_UNLESS(v >= 0 && v < 2147483647.0, "{}: bad vertex index {} in element '{}' {}", path, v,
+                               e.name, i);
+            list.push_back(static_cast<int>(v));
           }
         }
       }
@@ -321,8 +329,10 @@ PlyData LoadPly(const std::string& path) {
           out.cloud.normals.emplace_back(values[inx], values[iny], values[inz]);
         }
         if (has_c) {
-          out.cloud.colors.push_back({static_cast<std::uint8_t>(values[ir]), static_cast<std::uint8_t>(values[ig]),
-                                      static_cast<std::uint8_t>(values[ib])});
+          auto byte = [](double v) {  // any number, NaN included, to 0..255
+            return static_cast<std::uint8_t>(!(v > 0) ? 0L : v >= 255 ? 255L : std::lround(v));
+          };
+          out.cloud.colors.push_back({byte(values[ir]), byte(values[ig]), byte(values[ib])});
         }
       } else if (is_face) {
         SWEEP_THROW_UNLESS(list.size() >= 3, "{}: face {} has {} vertices (need >= 3)", path, i, list.size());

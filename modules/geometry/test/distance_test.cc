@@ -131,14 +131,14 @@ TEST(Distance, MeshMeshMatchesBruteForceWeighted) {
   }
 }
 
-TEST(Distance, TenThousandTriangleMeshesAreFast) {
+TEST(Distance, TenThousandTriangleMeshes) {
   const TriangleMesh a = Grid(71, Vec3(0, 0, 0), 2.0, 0.1);   // 10082 triangles
   const TriangleMesh b = Grid(71, Vec3(0.5, 0.5, 0.4), 2.0, 0.1);
   const auto t0 = std::chrono::steady_clock::now();
   const MeshDistanceTree ta(a), tb(b);
   const ClosestPoints r = ta.Distance(tb);
   const double sec = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  EXPECT_LT(sec, 0.5);  // milliseconds on an idle machine; loose for CI
+  EXPECT_LT(sec, 0.5 * SWEEP_TIME_SCALE);  // milliseconds: a tree, not the 10^8 pairs
   // Independent check: the attaining points are on the meshes and no vertex of b is closer.
   double vmin = 1e300;
   for (const Vec3& p : b.vertices) vmin = std::min(vmin, ta.Distance(p).distance);

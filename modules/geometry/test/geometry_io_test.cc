@@ -423,7 +423,7 @@ TEST(CloudIo, HeaderClaimsAreCheckedAgainstTheDataBeforeAnythingIsSized) {
       EXPECT_NE(std::string(e.what()).find(c.says), std::string::npos) << c.name << ": " << e.what();
       EXPECT_NE(std::string(e.what()).find(c.name), std::string::npos) << c.name << ": " << e.what();
     }
-    EXPECT_LT(std::chrono::steady_clock::now() - t0, std::chrono::seconds(1)) << c.name;
+    EXPECT_LT(std::chrono::steady_clock::now() - t0, std::chrono::seconds(1 * SWEEP_TIME_SCALE)) << c.name;
   }
   // The mesh reader's PCD path is the same reader; its PLY path bounds element counts too.
   WriteText(TmpPath("neg_count2.pcd"), cases[0].text);

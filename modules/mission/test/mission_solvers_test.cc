@@ -207,7 +207,7 @@ TEST(Solve, ExactMatchesHeldKarpAndRespectsTimeLimitAtN300) {
   EXPECT_TRUE(big.CheckPlan(r->plan).empty());
   EXPECT_LE(r->lower_bound, r->cost);
   EXPECT_GT(r->lower_bound, 0.5 * r->cost);
-  EXPECT_LT(sec, 1.5);
+  EXPECT_LT(sec, 1.5 * SWEEP_TIME_SCALE);  // the 1 s time limit is honoured
 }
 
 TEST(Solve, CancelIsRespected) {
@@ -225,7 +225,7 @@ TEST(Solve, CancelIsRespected) {
   t.join();
   ASSERT_TRUE(r.ok());
   EXPECT_TRUE(m.CheckPlan(r->plan).empty());
-  EXPECT_LT(sec, 2.0);
+  EXPECT_LT(sec, 2.0 * SWEEP_TIME_SCALE);  // cancelled after 0.2 s of a 60 s limit
 }
 
 TEST(Model, RejectsBadData) {

@@ -216,7 +216,7 @@ TEST(MissionTransit, MeshSurfacesInlineAndFromFile) {
 TEST(MissionTransit, TimeLimitHonouredAtN300) {
   const MissionInstance in = RandomInstance(300, 7, true);
   MissionOptions o;
-  o.time_limit_s = 1.0;
+  o.time_limit_s = 1.0 * SWEEP_TIME_SCALE;  // the set distances alone take ~1 s under sanitizers
   const auto t0 = std::chrono::steady_clock::now();
   auto r = PlanMission(in, o, StopCondition{});
   const double sec = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

@@ -1,10 +1,13 @@
 #include "sweep/robot/robot_model.h"
 
+#include <cctype>
+#include <string_view>
 #include <console_bridge/console.h>
 #include <urdf_parser/urdf_parser.h>
 
 #include <algorithm>
 #include <array>
+#include <cctype>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -12,6 +15,7 @@
 #include <map>
 #include <set>
 #include <sstream>
+#include <string_view>
 
 #include "sweep/core/check.h"
 #include "sweep/core/log.h"
@@ -322,10 +326,72 @@ class RobotModelBuilder {
   }
 };
 
+namespace {
+
+// Bounds a URDF's XML before urdfdom sees it: TinyXML recurses per nesting level (a deeply
+// nested file overflows the stack) and urdfdom's tree building is quadratic in the links.
+// A real robot's URDF nests about 5 deep and has at most a few hundred links.
+constexpr int kMaxXmlDepth = 64;
+constexpr std::size_t kMaxUrdfLinks = 2000;
+constexpr std::size_t kMaxUrdfBytes = 16u << 20;
+
+void CheckUrdfShape(const std::string& xml, const std::string& what) {
+  SWEEP_THROW_UNLESS(xml.size() <= kMaxUrdfBytes, "{}: URDF of {} bytes exceeds the limit of {} bytes", what,
+                     xml.size(), kMaxUrdfBytes);
+  // Malformed markup (an unterminated tag or comment) ends the scan: urdfdom reports it.
+  const std::size_t n = xml.size();
+  auto skip_to = [&](std::size_t from, std::string_view end) {
+    const std::size_t j = xml.find(end, from);
+    return j == std::string::npos ? n : j + end.size();
+  };
+  int depth = 0;
+  std::size_t links = 0;
+  for (std::size_t i = xml.find('<'); i < n; i = xml.find('<', i)) {
+    const std::string_view rest(xml.data() + i, n - i);
+    if (rest.starts_with("<!--")) {
+      i = skip_to(i + 4, "-->");
+    } else if (rest.starts_with("<![CDATA[")) {
+      i = skip_to(i + 9, "]]>");
+    } else if (rest.starts_with("<?")) {
+      i = skip_to(i + 2, "?>");
+    } else if (rest.starts_with("<!")) {
+      i = skip_to(i + 2, ">");
+    } else if (rest.starts_with("</")) {
+      --depth;
+      i = skip_to(i + 2, ">");
+    } else {
+      std::size_t j = i + 1;
+      char quote = 0;
+      for (; j < n; ++j) {
+        const char c = xml[j];
+        if (quote) {
+          if (c == quote) quote = 0;
+        } else if (c == '"' || c == '\'') {
+          quote = c;
+        } else if (c == '>') {
+          break;
+        }
+      }
+      if (j >= n) break;
+      if (rest.starts_with("<link") && !std::isalnum(static_cast<unsigned char>(xml[i + 5])))
+        SWEEP_THROW_UNLESS(++links <= kMaxUrdfLinks, "{}: more than {} links (a robot has a few hundred at most)",
+                           what, kMaxUrdfLinks);
+      if (xml[j - 1] != '/') {
+        SWEEP_THROW_UNLESS(++depth <= kMaxXmlDepth, "{}: XML nested more than {} levels deep at byte {}", what,
+                           kMaxXmlDepth, i);
+      }
+      i = j + 1;
+    }
+  }
+}
+
+}  // namespace
+
 RobotModel RobotModel::FromUrdfString(const std::string& xml, const RobotModelConfig& config,
                                       const std::string& what) {
   SWEEP_THROW_UNLESS(xml.find("<robot") != std::string::npos,
                      "{}: not a URDF document (no <robot> element)", what);
+  CheckUrdfShape(xml, what);
   // urdfdom reports parse problems on stderr through console_bridge; we report them ourselves
   // in one line (CONTRACTS.md section 1).
   console_bridge::setLogLevel(console_bridge::CONSOLE_BRIDGE_LOG_NONE);

@@ -1,3 +1,4 @@
+#include <chrono>
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -476,6 +477,38 @@ TEST(RobotModel, BadInputErrorsNameTheProblem) {
             std::string::npos);
   EXPECT_NE(message([] { RobotModelConfig c; c.default_velocity = -1; RobotModel::FromUrdfFile(kDefault, c); }).find("default_velocity"),
             std::string::npos);
+}
+
+TEST(RobotModel, UrdfShapeIsBoundedBeforeTheXmlParserSeesIt) {
+  // 200,000 nested elements used to take seconds and then crash inside the XML parser; a chain
+  // of 5,000 links is quadratic in urdfdom. Both are refused at once, naming the limit.
+  auto refused = [](const std::string& xml, const std::string& needle) {
+    const auto t0 = std::chrono::steady_clock::now();
+    try {
+      RobotModel::FromUrdfString(xml, {}, "deep.urdf");
+    } catch (const Error& e) {
+      const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      return std::string(e.what()).find(needle) != std::string::npos && s < 5.0 * SWEEP_TIME_SCALE;
+    }
+    return false;
+  };
+  std::string deep = "<robot name='d'><link name='a'/>";
+  for (int i = 0; i < 200000; ++i) deep += "<x>";
+  EXPECT_TRUE(refused(deep, "nested more than 64 levels"));
+  std::string chain = "<robot name='c'>";
+  for (int i = 0; i < 5000; ++i) {
+    chain += "<link name='l" + std::to_string(i) + "'/>";
+    if (i) {
+      chain += "<joint name='j" + std::to_string(i) + "' type='fixed'><parent link='l" + std::to_string(i - 1) +
+               "'/><child link='l" + std::to_string(i) + "'/></joint>";
+    }
+  }
+  chain += "</robot>";
+  EXPECT_TRUE(refused(chain, "more than 2000 links"));
+  // Comments, CDATA and quoted '>' do not count as nesting; a normal URDF passes.
+  const std::string ok = "<?xml version='1.0'?><!-- <a><b><c> --><robot name='o'><link name='a'>"
+                         "<visual><geometry><box size='1 1 1'/></geometry></visual></link></robot>";
+  EXPECT_NO_THROW(RobotModel::FromUrdfString(ok, {}, "ok.urdf"));
 }
 
 }  // namespace

@@ -23,6 +23,11 @@ void Put64(std::vector<std::uint8_t>& b, std::uint64_t v) {
 void CheckPath(const std::string& p) {
   SWEEP_THROW_UNLESS(!p.empty() && p.size() < 4096, "bundle path must be 1..4095 characters");
   SWEEP_THROW_UNLESS(p[0] != '/', "bundle path '{}' must be relative", p);
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    const auto c = static_cast<unsigned char>(p[i]);
+    SWEEP_THROW_UNLESS(c >= 0x20, "bundle path '{}' contains a control character (0x{:02x} at {})",
+                       p.substr(0, i), c, i);
+  }
   fs::path fp(p);
   for (const auto& part : fp)
     SWEEP_THROW_UNLESS(part != "..", "bundle path '{}' must not contain '..'", p);
@@ -75,52 +80,80 @@ std::vector<std::uint8_t> PackFile(const std::string& file) {
   return PackBundle({BundleFile{fs::path(file).filename().string(), ReadAll(file)}});
 }
 
-std::vector<std::string> UnpackBundle(const std::string& bundle_path, const std::string& out_dir) {
-  const auto b = ReadAll(bundle_path);
-  std::size_t pos = 0;
-  auto need = [&](std::size_t n, const char* what) {
-    SWEEP_THROW_UNLESS(pos + n <= b.size(), "scan bundle truncated at byte {} while reading {}", pos,
-                       what);
+std::vector<std::string> UnpackBundle(const std::string& bundle_path, const std::string& out_dir,
+                                      const UnpackLimits& limits) {
+  // Streamed file by file (a bundle may be gigabytes); every size is checked against the
+  // bytes left in the file and the limits before anything is written.
+  std::ifstream in(bundle_path, std::ios::binary);
+  SWEEP_THROW_UNLESS(in.good(), "cannot read '{}'", bundle_path);
+  in.seekg(0, std::ios::end);
+  const auto total = static_cast<std::uint64_t>(in.tellg());
+  in.seekg(0);
+  std::uint64_t pos = 0;
+  auto need = [&](std::uint64_t n, const char* what) {
+    SWEEP_THROW_UNLESS(n <= total - pos, "scan bundle truncated at byte {} while reading {} ({} bytes, {} left)",
+                       pos, what, n, total - pos);
   };
-  auto get32 = [&](const char* what) {
-    need(4, what);
-    std::uint32_t v = 0;
-    for (int i = 0; i < 4; ++i) v |= std::uint32_t(b[pos + i]) << (8 * i);
-    pos += 4;
+  auto read = [&](void* dst, std::size_t n, const char* what) {
+    need(n, what);
+    in.read(static_cast<char*>(dst), static_cast<std::streamsize>(n));
+    SWEEP_THROW_UNLESS(in.good(), "cannot read '{}' at byte {}", bundle_path, pos);
+    pos += n;
+  };
+  auto get = [&](auto v, const char* what) {
+    unsigned char b[sizeof(v)];
+    read(b, sizeof(v), what);
+    v = 0;
+    for (std::size_t i = 0; i < sizeof(v); ++i) v |= static_cast<decltype(v)>(b[i]) << (8 * i);
     return v;
   };
-  auto get64 = [&](const char* what) {
-    need(8, what);
-    std::uint64_t v = 0;
-    for (int i = 0; i < 8; ++i) v |= std::uint64_t(b[pos + i]) << (8 * i);
-    pos += 8;
-    return v;
-  };
-  need(4, "the magic");
-  SWEEP_THROW_UNLESS(std::memcmp(b.data(), kMagic, 4) == 0, "not a sweep scan bundle (bad magic)");
-  pos = 4;
-  const std::uint32_t n = get32("the file count");
-  SWEEP_THROW_UNLESS(n >= 1 && n <= 1000000, "scan bundle file count {} out of range", n);
-  fs::create_directories(out_dir);
+  char magic[4];
+  read(magic, 4, "the magic");
+  SWEEP_THROW_UNLESS(std::memcmp(magic, kMagic, 4) == 0, "not a sweep scan bundle (bad magic)");
+  const std::uint32_t n = get(std::uint32_t{}, "the file count");
+  SWEEP_THROW_UNLESS(n >= 1 && n <= limits.max_files, "scan bundle file count {} out of range (1..{})", n,
+                     limits.max_files);
   std::vector<std::string> out;
-  for (std::uint32_t i = 0; i < n; ++i) {
-    const std::uint32_t len = get32("a path length");
-    SWEEP_THROW_UNLESS(len >= 1 && len < 4096, "scan bundle path length {} out of range", len);
-    need(len, "a path");
-    std::string p(reinterpret_cast<const char*>(b.data() + pos), len);
-    pos += len;
-    CheckPath(p);
-    const std::uint64_t size = get64("a file size");
-    need(size, "file data");
-    const fs::path dst = fs::path(out_dir) / p;
-    fs::create_directories(dst.parent_path());
-    std::ofstream o(dst, std::ios::binary);
-    o.write(reinterpret_cast<const char*>(b.data() + pos), static_cast<std::streamsize>(size));
-    SWEEP_THROW_UNLESS(o.good(), "cannot write '{}'", dst.string());
-    pos += size;
-    out.push_back(p);
+  std::vector<char> buf;
+  try {
+    if (!out_dir.empty()) fs::create_directories(out_dir);
+    for (std::uint32_t i = 0; i < n; ++i) {
+      const std::uint32_t len = get(std::uint32_t{}, "a path length");
+      SWEEP_THROW_UNLESS(len >= 1 && len < 4096, "scan bundle path length {} out of range (1..4095)", len);
+      std::string p(len, '\0');
+      read(p.data(), len, "a path");
+      CheckPath(p);
+      const std::uint64_t size = get(std::uint64_t{}, "a file size");
+      SWEEP_THROW_UNLESS(size <= limits.max_file_bytes,
+                         "scan bundle file '{}' of {} bytes exceeds the per-file limit of {} bytes", p, size,
+                         limits.max_file_bytes);
+      need(size, "file data");
+      if (out_dir.empty()) {  // a check only
+        SWEEP_THROW_UNLESS(std::find(out.begin(), out.end(), p) == out.end(), "scan bundle names '{}' twice", p);
+        in.seekg(static_cast<std::streamoff>(size), std::ios::cur);
+        pos += size;
+        out.push_back(p);
+        continue;
+      }
+      const fs::path dst = fs::path(out_dir) / p;
+      SWEEP_THROW_UNLESS(!fs::exists(dst), "scan bundle names '{}' twice", p);
+      fs::create_directories(dst.parent_path());
+      std::ofstream o(dst, std::ios::binary);
+      SWEEP_THROW_UNLESS(o.good(), "cannot write '{}'", dst.string());
+      for (std::uint64_t left = size; left > 0;) {
+        const std::size_t k = static_cast<std::size_t>(std::min<std::uint64_t>(left, 1 << 20));
+        buf.resize(k);
+        read(buf.data(), k, "file data");
+        o.write(buf.data(), static_cast<std::streamsize>(k));
+        left -= k;
+      }
+      SWEEP_THROW_UNLESS(o.good(), "cannot write '{}'", dst.string());
+      out.push_back(p);
+    }
+  } catch (const fs::filesystem_error& e) {  // a file where a directory must go, a full disk
+    SWEEP_THROW(Status::kInvalidArgument, "cannot unpack scan bundle into '{}': {}", out_dir, e.what());
   }
-  SWEEP_THROW_UNLESS(pos == b.size(), "scan bundle has {} trailing bytes", b.size() - pos);
+  SWEEP_THROW_UNLESS(pos == total, "scan bundle has {} trailing bytes", total - pos);
   return out;
 }
 

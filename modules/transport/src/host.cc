@@ -18,7 +18,7 @@ ServiceHost::ServiceHost(Participant& participant, const HostOptions& options)
   impl_->options = options;
   if (!options.spool_dir.empty()) {
     impl_->spool = std::make_unique<UploadSpool>(options.spool_dir, options.upload_idle_timeout_s,
-                                                 options.max_upload_bytes);
+                                                 options.max_upload_bytes, options.max_uploads_per_client);
   }
   // Cancel for every action of this robot: rq/<robot>/CancelRequest.
   impl_->Add<sweep_v1_CancelRequest, sweep_v1_CancelReply>(
@@ -71,6 +71,7 @@ void ServiceHost::OnUploadCommit(UploadCommitFn fn) {
             a.chunk_size = rq.chunk_size;
             a.chunk_count = rq.chunk_count;
             a.total_crc32 = rq.total_crc32;
+            a.client = rq.header.client_id;
             auto [id, missing] = spool.Begin(a);
             SWEEP_SET_BOUNDED(rep.upload_id, id);
             AllocSeq<dds_sequence_unsigned_long, std::uint32_t>(rep.missing, missing.size());

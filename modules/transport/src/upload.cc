@@ -15,7 +15,7 @@ namespace fs = std::filesystem;
 namespace sweep::transport::detail {
 
 struct UploadSpool::Session {
-  std::string id, kind, path;
+  std::string id, kind, path, client;
   std::uint64_t total_size = 0;
   std::uint32_t chunk_size = 0, chunk_count = 0, total_crc32 = 0;
   std::vector<bool> have;
@@ -33,8 +33,8 @@ struct UploadSpool::Session {
   }
 };
 
-UploadSpool::UploadSpool(std::string dir, double idle_timeout_s, std::uint64_t max_bytes)
-    : dir_(std::move(dir)), idle_timeout_s_(idle_timeout_s), max_bytes_(max_bytes) {
+UploadSpool::UploadSpool(std::string dir, double idle_timeout_s, std::uint64_t max_bytes, int max_per_client)
+    : dir_(std::move(dir)), idle_timeout_s_(idle_timeout_s), max_bytes_(max_bytes), max_per_client_(max_per_client) {
   if (dir_.empty()) return;
   fs::create_directories(dir_);
   // Partial uploads of an earlier run cannot be resumed (their chunk maps were in memory):
@@ -86,8 +86,28 @@ std::pair<std::string, std::vector<std::uint32_t>> UploadSpool::Begin(const Begi
   SWEEP_THROW_UNLESS(a.chunk_count == expect,
                      "chunk_count {} does not match total_size {} / chunk_size {} (expected {})",
                      a.chunk_count, a.total_size, a.chunk_size, expect);
+  {
+    // Bounded before the spool file is made: a client that begins uploads without finishing
+    // them must not fill the disk or the session table.
+    std::lock_guard<std::mutex> lk(mu_);
+    int mine = 0;
+    std::uint64_t reserved = 0;
+    for (const auto& [sid, other] : sessions_) {
+      if (other->client == a.client) ++mine;
+      reserved += other->total_size;
+    }
+    SWEEP_THROW_UNLESS(mine < max_per_client_,
+                       "client '{}' already has {} uploads in progress (at most {}: max_uploads_per_client); "
+                       "finish or abort one, or wait {:.0f} s for an idle one to expire",
+                       a.client, mine, max_per_client_, idle_timeout_s_);
+    SWEEP_THROW_UNLESS(a.total_size <= max_bytes_ - std::min(reserved, max_bytes_),
+                       "upload of {} bytes refused: uploads in progress already reserve {} of the {} bytes allowed "
+                       "(max_upload_mb)",
+                       a.total_size, reserved, max_bytes_);
+  }
   auto s = std::make_shared<Session>();
   s->id = NewId("up");
+  s->client = a.client;
   s->kind = a.kind;
   s->total_size = a.total_size;
   s->chunk_size = a.chunk_size;

@@ -22,9 +22,12 @@ class UploadSpool {
     std::string kind;
     std::uint64_t total_size = 0;
     std::uint32_t chunk_size = 0, chunk_count = 0, total_crc32 = 0;
+    std::string client;  ///< the requesting client's id (per-client cap)
   };
 
-  UploadSpool(std::string dir, double idle_timeout_s, std::uint64_t max_bytes);
+  /// `max_bytes`: the largest upload, and the most all uploads in progress may reserve
+  /// together. `max_per_client`: uploads one client may have in progress at once.
+  UploadSpool(std::string dir, double idle_timeout_s, std::uint64_t max_bytes, int max_per_client = 4);
   ~UploadSpool();
 
   /// Returns the id and the chunks still missing. Throws sweep::Error on bad arguments.
@@ -48,6 +51,7 @@ class UploadSpool {
   std::string dir_;
   double idle_timeout_s_;
   std::uint64_t max_bytes_;
+  int max_per_client_;
   mutable std::mutex mu_;
   std::map<std::string, std::shared_ptr<Session>> sessions_;
 };

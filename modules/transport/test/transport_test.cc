@@ -84,6 +84,72 @@ TEST(Bundle, RejectsUnsafePathsAndTruncation) {
   EXPECT_THROW(UnpackBundle(dir + "/m.swb", dir + "/out2"), Error);
 }
 
+TEST(Bundle, SizesAreClaimsCheckedAgainstTheFileAndTheLimits) {
+  const auto dir = TempDir("bundle_claims");
+  auto message = [&](const std::vector<std::uint8_t>& bytes, const UnpackLimits& limits = {}) {
+    WriteFile(dir + "/c.swb", bytes);
+    try {
+      UnpackBundle(dir + "/c.swb", dir + "/out", limits);
+    } catch (const Error& e) {
+      return std::string(e.what());
+    }
+    return std::string("accepted");
+  };
+  // A file size of 2^64 - 1 must not wrap the bounds check (it used to pass it).
+  std::vector<std::uint8_t> huge = {'S', 'W', 'B', '1', 1, 0, 0, 0, 1, 0, 0, 0, 'a'};
+  for (int i = 0; i < 8; ++i) huge.push_back(0xff);
+  EXPECT_NE(message(huge).find("per-file limit"), std::string::npos) << message(huge);
+  EXPECT_NE(message(huge, UnpackLimits{~0ull, 10}).find("truncated"), std::string::npos);
+  // Per-file limit, repeated names, a file where a directory must go, control characters.
+  const auto big = PackBundle({{"cloud.pcd", RandomBytes(3000, 4)}});
+  EXPECT_NE(message(big, UnpackLimits{2048, 10}).find("'cloud.pcd' of 3000 bytes exceeds the per-file limit of 2048"),
+            std::string::npos);
+  EXPECT_EQ(message(big, UnpackLimits{4096, 10}), "accepted");
+  fs::remove_all(dir + "/out");
+  EXPECT_NE(message(PackBundle({{"a", {1}}, {"a", {2}}})).find("names 'a' twice"), std::string::npos);
+  fs::remove_all(dir + "/out");
+  EXPECT_NE(message(PackBundle({{"a", {1}}, {"a/b", {2}}})).find("cannot unpack"), std::string::npos);
+  std::vector<std::uint8_t> ctl = {'S', 'W', 'B', '1', 1, 0, 0, 0, 3, 0, 0, 0, 'a', 0, 'b', 0, 0, 0, 0, 0, 0, 0, 0};
+  EXPECT_NE(message(ctl).find("control character"), std::string::npos) << message(ctl);
+  // The check-only form writes nothing and sees the same problems.
+  WriteFile(dir + "/d.swb", PackBundle({{"x/y.txt", {1, 2}}}));
+  EXPECT_EQ(UnpackBundle(dir + "/d.swb", ""), std::vector<std::string>{"x/y.txt"});
+  WriteFile(dir + "/e.swb", PackBundle({{"x", {1}}, {"x", {1}}}));
+  EXPECT_THROW(UnpackBundle(dir + "/e.swb", ""), Error);
+}
+
+TEST(UploadSpool, UploadsInProgressAreCappedPerClientAndInBytes) {
+  const auto dir = TempDir("spool_caps");
+  transport::detail::UploadSpool spool(dir, 60, 10000, 2);
+  auto begin = [&](const std::string& client, std::uint64_t size) {
+    transport::detail::UploadSpool::BeginArgs a;
+    a.kind = "cloud";
+    a.total_size = size;
+    a.chunk_size = 1024;
+    a.chunk_count = static_cast<std::uint32_t>((size + 1023) / 1024);
+    a.client = client;
+    return spool.Begin(a).first;
+  };
+  auto refusal = [&](const std::string& client, std::uint64_t size) {
+    try {
+      begin(client, size);
+    } catch (const Error& e) {
+      return std::string(e.what());
+    }
+    return std::string("accepted");
+  };
+  const std::string a1 = begin("a", 3000);
+  begin("a", 3000);
+  EXPECT_NE(refusal("a", 100).find("client 'a' already has 2 uploads in progress (at most 2"), std::string::npos);
+  begin("b", 3000);  // 9000 of 10000 bytes reserved now
+  EXPECT_NE(refusal("b", 2000).find("already reserve 9000 of the 10000 bytes"), std::string::npos)
+      << refusal("b", 2000);
+  spool.Abort(a1);
+  EXPECT_EQ(spool.size(), 2u);
+  begin("a", 4000);  // room again, for the client and in bytes
+  EXPECT_EQ(spool.size(), 3u);
+}
+
 TEST(UploadSpool, ChunksCommitResumeAndCrc) {
   const auto dir = TempDir("spool");
   transport::detail::UploadSpool spool(dir, 60, 1u << 30);
@@ -94,8 +160,9 @@ TEST(UploadSpool, ChunksCommitResumeAndCrc) {
   a.chunk_size = 4096;
   a.chunk_count = 3;
   a.total_crc32 = Crc32(data.data(), data.size());
-  auto [id, missing] = spool.Begin(a);
-  EXPECT_EQ(missing, (std::vector<std::uint32_t>{0, 1, 2}));
+  const auto begun = spool.Begin(a);
+  const std::string id = begun.first;
+  EXPECT_EQ(begun.second, (std::vector<std::uint32_t>{0, 1, 2}));
   auto chunk = [&](std::uint32_t i) {
     const std::size_t off = std::size_t(i) * 4096, len = std::min<std::size_t>(4096, data.size() - off);
     spool.Chunk(id, i, Crc32(data.data() + off, len), data.data() + off, len);

@@ -22,8 +22,17 @@ std::vector<std::uint8_t> PackBundle(const std::vector<BundleFile>& files);
 std::vector<std::uint8_t> PackDirectory(const std::string& dir);
 /// Packs a single file under its base name.
 std::vector<std::uint8_t> PackFile(const std::string& file);
-/// Unpacks a bundle file into `out_dir` (created). Returns the relative paths written.
-/// Throws sweep::Error naming the problem for a truncated or malformed bundle.
-std::vector<std::string> UnpackBundle(const std::string& bundle_path, const std::string& out_dir);
+/// Bounds on what one bundle may unpack to (sweepd: `max_upload_file_mb`).
+struct UnpackLimits {
+  std::uint64_t max_file_bytes = 64ull << 20;  ///< per file (a TUM frame is ~0.5 MB)
+  std::uint32_t max_files = 100000;
+};
+
+/// Unpacks a bundle file into `out_dir` (created), streaming. Returns the relative paths
+/// written. Throws sweep::Error naming the problem for a truncated or malformed bundle, an
+/// unsafe or repeated path, or a file over the limits. An empty `out_dir` only checks the
+/// bundle (the daemon does so when an upload is committed) and writes nothing.
+std::vector<std::string> UnpackBundle(const std::string& bundle_path, const std::string& out_dir,
+                                      const UnpackLimits& limits = {});
 
 }  // namespace sweep::transport

@@ -41,7 +41,8 @@ struct HostOptions {
   double match_wait_s = 3.0;        ///< how long a reply waits for the client's reader to match
   std::string spool_dir;            ///< where uploads in progress live (required for uploads)
   double upload_idle_timeout_s = 60;  ///< an upload with no chunk for this long is discarded
-  std::uint64_t max_upload_bytes = 2ull << 30;
+  std::uint64_t max_upload_bytes = 4ull << 30;  ///< per upload, and all in progress together
+  int max_uploads_per_client = 4;                ///< uploads one client may have in progress
 };
 
 /// Upload committed: the bundle file (moved into the spool) and its kind; returns the stored
