@@ -13,6 +13,18 @@ upload_idle_timeout_s: 60   # an upload with no chunk for this long is discarded
 max_upload_mb: 4096         # largest scan bundle accepted
 max_upload_file_mb: 64      # largest file inside a bundle (a frame, a cloud file)
 max_uploads_per_client: 4   # uploads one client may have in progress at once
+# Retention (sweepctl store): when a bound is exceeded the oldest items that nothing keeps are
+# removed (never a pinned item, one referred to by a stored plan, trajectory or execution, or
+# one younger than retention_min_age_s). 0 = no bound.
+retention_max_mb: 20480
+retention_max_scans: 0
+retention_max_scenes: 0
+retention_max_surfaces: 0
+retention_max_plans: 0
+retention_max_trajectories: 0
+retention_max_executions: 0
+retention_min_age_s: 600
+retention_period_s: 300     # automatic collection every 5 minutes (0: only sweepctl store --gc)
 reply_cache: 512            # answered requests kept per service for idempotent retries
 mission_time_limit_s: 10    # default time limit of mission requests that give none
 robot_urdf: ""              # whole-body robot model; "" = config/robots default

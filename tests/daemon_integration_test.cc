@@ -10,6 +10,8 @@
 #include <set>
 #include <thread>
 
+#include <nlohmann/json.hpp>
+
 #include "daemon_harness.h"
 #include "sweep/client/client.h"
 #include "sweep/core/crc32.h"
@@ -251,6 +253,7 @@ TEST_F(DaemonTest, HundredMalformedUploadsLeaveSweepdServingAtItsBaselineMemory)
   for (int i = 0; i < 100; ++i) send(i);
   const long after = RssKiB(daemon_.pid());
   EXPECT_LE(after, baseline * 11 / 10) << "RSS " << baseline << " KiB before, " << after << " KiB after";
+  std::printf("sweepd RSS after 8 malformed uploads %ld KiB, after 100 more %ld KiB\n", baseline, after);
   auto s = c.Status();
   ASSERT_TRUE(s.ok()) << s.message();
   EXPECT_EQ(s->scans, 0u);
@@ -258,6 +261,93 @@ TEST_F(DaemonTest, HundredMalformedUploadsLeaveSweepdServingAtItsBaselineMemory)
   std::size_t spool_files = 0;
   for (auto& e : fs::directory_iterator(dir + "/store/spool")) spool_files += e.is_regular_file();
   EXPECT_EQ(spool_files, 0u);
+  EXPECT_EQ(daemon_.Signal(SIGTERM), 0);
+}
+
+TEST_F(DaemonTest, StoreUsageRetentionPinningAndAFullDisk) {
+  // The store on a 24 MiB file system of its own (tmpfs; the test needs to mount one).
+  const auto dir = TempDir("store_full");
+  const std::string fsdir = dir + "/fs";
+  fs::create_directories(fsdir);
+  if (RunCommand("mount -t tmpfs -o size=24m sweep-test-fs " + fsdir + " 2>/dev/null", nullptr) != 0)
+    GTEST_SKIP() << "cannot mount a tmpfs here (needs root): the full-disk part of the store test is skipped";
+  struct Unmount {
+    std::string d;
+    ~Unmount() { RunCommand("umount -l " + d + " 2>/dev/null", nullptr); }
+  } unmount{fsdir};
+  {
+    std::ofstream o(dir + "/sweepd.yaml");
+    o << "retention_max_scans: 2\nretention_min_age_s: 0\nretention_period_s: 0\n";
+  }
+  StartDaemon(112, fsdir + "/store", {"--config", dir + "/sweepd.yaml"});
+  auto c = MakeClient(20);
+  transport::ServiceClient::UploadOptions uo;
+  uo.kind = "cloud";
+  auto bundle = [](std::size_t bytes) {
+    return transport::PackBundle({{"cloud.pcd", std::vector<std::uint8_t>(bytes, 5)}});
+  };
+  std::vector<std::string> scans;
+  for (int i = 0; i < 3; ++i) {
+    auto r = c.raw().Upload(bundle(100000), uo);
+    ASSERT_TRUE(r.ok()) << r.message();
+    scans.push_back(*r);
+  }
+  auto ctl = [&](const std::string& args, nlohmann::json* j) {
+    std::string out;
+    const int rc = RunCommand(Bin("sweepctl") + " --domain 112 --json store " + args + " 2>&1", &out);
+    if (j) *j = nlohmann::json::parse(out, nullptr, false);
+    return rc;
+  };
+  nlohmann::json j;
+  ASSERT_EQ(ctl("", &j), 0) << j.dump();
+  EXPECT_EQ(j["kinds"]["scan"]["count"], 3);
+  EXPECT_EQ(j["integrity"], "ok");
+  EXPECT_GT(j["free_bytes"].get<std::uint64_t>(), 0u);
+  // Over the limit of 2 scans: the oldest would go; pinned, the next oldest goes instead.
+  ASSERT_EQ(ctl("--gc --dry-run", &j), 0) << j.dump();
+  ASSERT_EQ(j["removed"].size(), 1u);
+  EXPECT_EQ(j["removed"][0]["id"], scans[0]);
+  ASSERT_EQ(ctl("--pin scan " + scans[0], &j), 0) << j.dump();
+  EXPECT_NE(ctl("--pin scan sc-none", nullptr), 0);
+  ASSERT_EQ(ctl("--gc", &j), 0) << j.dump();
+  ASSERT_EQ(j["removed"].size(), 1u);
+  EXPECT_EQ(j["removed"][0]["id"], scans[1]);
+  EXPECT_EQ(c.Status()->scans, 2u);
+
+  // Fill the file system but for 4 MiB: an 8 MiB upload is refused at once, naming the space;
+  // what is stored stays intact and the daemon serves on.
+  const auto space = fs::space(fsdir);
+  {
+    std::ofstream filler(fsdir + "/filler", std::ios::binary);
+    const std::vector<char> block(1 << 20, 0);
+    for (std::uint64_t left = space.available - (4u << 20); left >= block.size(); left -= block.size())
+      filler.write(block.data(), static_cast<std::streamsize>(block.size()));
+  }
+  auto r = c.raw().Upload(bundle(8u << 20), uo);
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.message().find("file system has"), std::string::npos) << r.message();
+  // Completely full: even a small upload is refused, the store still reads and checks out.
+  {
+    std::ofstream more(fsdir + "/filler2", std::ios::binary);
+    const std::vector<char> block(64 << 10, 0);
+    while (more.write(block.data(), static_cast<std::streamsize>(block.size()))) {
+    }
+  }
+  r = c.raw().Upload(bundle(1000), uo);
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.message().find("file system has"), std::string::npos) << r.message();
+  ASSERT_EQ(ctl("", &j), 0) << j.dump();
+  EXPECT_EQ(j["integrity"], "ok");
+  EXPECT_EQ(j["kinds"]["scan"]["count"], 2);
+  ASSERT_TRUE(c.Status().ok());
+  // Space returns: uploads are stored again.
+  fs::remove(fsdir + "/filler");
+  fs::remove(fsdir + "/filler2");
+  r = c.raw().Upload(bundle(100000), uo);
+  ASSERT_TRUE(r.ok()) << r.message();
+  ASSERT_EQ(ctl("", &j), 0);
+  EXPECT_EQ(j["kinds"]["scan"]["count"], 3);
+  EXPECT_EQ(j["integrity"], "ok");
   EXPECT_EQ(daemon_.Signal(SIGTERM), 0);
 }
 

@@ -24,6 +24,15 @@ void Apply(const YAML::Node& n, const std::string& where, SweepdConfig& c,
   r.Read("max_upload_mb", c.max_upload_mb);
   r.Read("max_upload_file_mb", c.max_upload_file_mb);
   r.Read("max_uploads_per_client", c.max_uploads_per_client);
+  r.Read("retention_max_mb", c.retention_max_mb);
+  r.Read("retention_max_scans", c.retention_max_scans);
+  r.Read("retention_max_scenes", c.retention_max_scenes);
+  r.Read("retention_max_surfaces", c.retention_max_surfaces);
+  r.Read("retention_max_plans", c.retention_max_plans);
+  r.Read("retention_max_trajectories", c.retention_max_trajectories);
+  r.Read("retention_max_executions", c.retention_max_executions);
+  r.Read("retention_min_age_s", c.retention_min_age_s);
+  r.Read("retention_period_s", c.retention_period_s);
   r.Read("reply_cache", c.reply_cache);
   r.Read("mission_time_limit_s", c.mission_time_limit_s);
   r.Read("robot_urdf", c.robot_urdf);
@@ -50,6 +59,8 @@ std::vector<std::string> SweepdConfig::Validate() const {
     p.push_back("liveliness_lease_s must exceed status_period_s, got " + std::to_string(liveliness_lease_s));
   if (!(upload_idle_timeout_s >= 1)) p.push_back("upload_idle_timeout_s must be >= 1, got " + std::to_string(upload_idle_timeout_s));
   if (max_upload_mb < 1 || max_upload_mb > (1u << 20)) p.push_back("max_upload_mb must be in [1, 1048576], got " + std::to_string(max_upload_mb));
+  if (!(retention_min_age_s >= 0)) p.push_back("retention_min_age_s must be >= 0, got " + std::to_string(retention_min_age_s));
+  if (!(retention_period_s >= 0)) p.push_back("retention_period_s must be >= 0, got " + std::to_string(retention_period_s));
   if (max_uploads_per_client < 1 || max_uploads_per_client > 1024)
     p.push_back("max_uploads_per_client must be in [1, 1024], got " + std::to_string(max_uploads_per_client));
   if (max_upload_file_mb < 1 || max_upload_file_mb > max_upload_mb)
@@ -95,6 +106,15 @@ std::string ToYaml(const SweepdConfig& c) {
   e << YAML::Key << "max_upload_mb" << YAML::Value << c.max_upload_mb;
   e << YAML::Key << "max_upload_file_mb" << YAML::Value << c.max_upload_file_mb;
   e << YAML::Key << "max_uploads_per_client" << YAML::Value << c.max_uploads_per_client;
+  e << YAML::Key << "retention_max_mb" << YAML::Value << c.retention_max_mb;
+  e << YAML::Key << "retention_max_scans" << YAML::Value << c.retention_max_scans;
+  e << YAML::Key << "retention_max_scenes" << YAML::Value << c.retention_max_scenes;
+  e << YAML::Key << "retention_max_surfaces" << YAML::Value << c.retention_max_surfaces;
+  e << YAML::Key << "retention_max_plans" << YAML::Value << c.retention_max_plans;
+  e << YAML::Key << "retention_max_trajectories" << YAML::Value << c.retention_max_trajectories;
+  e << YAML::Key << "retention_max_executions" << YAML::Value << c.retention_max_executions;
+  e << YAML::Key << "retention_min_age_s" << YAML::Value << c.retention_min_age_s;
+  e << YAML::Key << "retention_period_s" << YAML::Value << c.retention_period_s;
   e << YAML::Key << "reply_cache" << YAML::Value << c.reply_cache;
   e << YAML::Key << "mission_time_limit_s" << YAML::Value << c.mission_time_limit_s;
   e << YAML::Key << "robot_urdf" << YAML::Value << c.robot_urdf;

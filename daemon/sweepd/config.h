@@ -20,6 +20,12 @@ struct SweepdConfig {
   std::uint64_t max_upload_mb = 4096;   ///< largest accepted scan bundle
   std::uint64_t max_upload_file_mb = 64;  ///< largest file inside a scan bundle
   int max_uploads_per_client = 4;         ///< uploads one client may have in progress at once
+  // Retention (sweepctl store): the oldest items nothing keeps go when a bound is exceeded.
+  std::uint64_t retention_max_mb = 20480;  ///< all stored items together (0: no bound)
+  std::uint64_t retention_max_scans = 0, retention_max_scenes = 0, retention_max_surfaces = 0,
+                retention_max_plans = 0, retention_max_trajectories = 0, retention_max_executions = 0;
+  double retention_min_age_s = 600;   ///< younger items are never removed
+  double retention_period_s = 300;    ///< automatic collection every this often (0: only on request)
   int reply_cache = 512;                ///< answered requests kept per service for retries
   double mission_time_limit_s = 10.0;   ///< default for mission requests that give none
   std::string robot_urdf;               ///< whole-body model; "" = the default robot

@@ -68,6 +68,10 @@ class JobScope {
   Daemon& d_;
 };
 
+/// Applies the retention rules of the config to the store (`dry_run`: reports only). Returns
+/// the sweep.store_gc.v1 document (removed items, bytes freed, bounds still unmet).
+std::string CollectStore(Daemon& d, bool dry_run);
+
 /// Each handler file registers its services here (called once before Start).
 using HandlerRegistrar = std::function<void(Daemon&, transport::ServiceHost&)>;
 std::vector<HandlerRegistrar>& HandlerRegistry();

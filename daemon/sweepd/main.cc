@@ -136,6 +136,7 @@ int Run(int argc, char** argv) {
   const auto wd = daemon::WatchdogInterval();
   auto next_status = std::chrono::steady_clock::now();
   auto next_wd = std::chrono::steady_clock::now();
+  auto next_gc = std::chrono::steady_clock::now();
   std::string last_state = d.state();
   std::string last_job;
   for (;;) {
@@ -157,6 +158,15 @@ int Run(int argc, char** argv) {
       last_job = job;
       next_status = now + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
                               std::chrono::duration<double>(cfg.status_period_s));
+    }
+    if (cfg.retention_period_s > 0 && now >= next_gc) {
+      try {
+        (void)daemon::CollectStore(d, false);
+      } catch (const std::exception& e) {
+        log::Warn("store: retention failed: {}", e.what());
+      }
+      next_gc = now + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                          std::chrono::duration<double>(cfg.retention_period_s));
     }
     if (wd.count() > 0 && now >= next_wd) {
       if (host.healthy()) {

@@ -472,14 +472,14 @@ CoveragePath CoveragePathFromJson(const Json& j) {
     p.min_stretch = j["stretch"][0].get<double>();
     p.max_stretch = j["stretch"][1].get<double>();
   }
-  p.cells = static_cast<int>(NumberField(j, "cells", where, 0.0));
-  p.lanes = static_cast<int>(NumberField(j, "lanes", where, 0.0));
-  p.samples = static_cast<int>(NumberField(j, "samples", where, 0.0));
-  p.charts = static_cast<int>(NumberField(j, "charts", where, 1.0));
+  p.cells = static_cast<int>(IntField(j, "cells", where, 0, 2147483647, 0));
+  p.lanes = static_cast<int>(IntField(j, "lanes", where, 0, 2147483647, 0));
+  p.samples = static_cast<int>(IntField(j, "samples", where, 0, 2147483647, 0));
+  p.charts = static_cast<int>(IntField(j, "charts", where, 0, 2147483647, 1));
   p.model_fraction = NumberField(j, "model_fraction", where, -1.0);
   p.mesh_coverage = NumberField(j, "mesh_coverage", where, -1.0);
-  p.input_points = static_cast<int>(NumberField(j, "input_points", where, 0.0));
-  p.uncovered_points = static_cast<int>(NumberField(j, "uncovered_points", where, 0.0));
+  p.input_points = static_cast<int>(IntField(j, "input_points", where, 0, 2147483647, 0));
+  p.uncovered_points = static_cast<int>(IntField(j, "uncovered_points", where, 0, 2147483647, 0));
   SWEEP_THROW_UNLESS(j.contains("waypoints") && j["waypoints"].is_array(), "{}: missing array 'waypoints'", where);
   for (std::size_t i = 0; i < j["waypoints"].size(); ++i) {
     const auto& w = j["waypoints"][i];

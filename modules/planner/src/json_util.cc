@@ -54,6 +54,31 @@ double NumberField(const Json& obj, std::string_view key, std::string_view where
   return NumberField(obj, key, where);
 }
 
+long long IntField(const Json& obj, std::string_view key, std::string_view where, long long lo, long long hi) {
+  const double v = NumberField(obj, key, where);
+  SWEEP_THROW_UNLESS(v == std::floor(v) && v >= static_cast<double>(lo) && v <= static_cast<double>(hi),
+                     "{}.{} must be an integer in [{}, {}], got {}", where, key, lo, hi, v);
+  return static_cast<long long>(v);
+}
+
+long long IntField(const Json& obj, std::string_view key, std::string_view where, long long lo, long long hi,
+                   long long dflt) {
+  if (!obj.is_object() || !obj.contains(std::string(key))) return dflt;
+  return IntField(obj, key, where, lo, hi);
+}
+
+const Json& Member(const Json& obj, std::string_view key) {
+  static const Json kNull;
+  if (!obj.is_object()) return kNull;
+  auto it = obj.find(std::string(key));
+  return it == obj.end() ? kNull : *it;
+}
+
+bool HasFormat(const Json& obj, std::string_view format) {
+  const Json& f = Member(obj, "format");
+  return f.is_string() && f.get_ref<const std::string&>() == format;
+}
+
 std::string StringField(const Json& obj, std::string_view key, std::string_view where) {
   SWEEP_THROW_UNLESS(obj.is_object(), "{} must be an object", where);
   auto it = obj.find(std::string(key));

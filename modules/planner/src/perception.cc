@@ -163,35 +163,36 @@ Json ToJson(const Scene& s) {
 }
 
 Scene SceneFromJson(const Json& j, const std::string& where) {
-  SWEEP_THROW_UNLESS(j.is_object() && j.value("format", "") == "sweep.scene.v1", "{}: not a sweep.scene.v1 document",
+  SWEEP_THROW_UNLESS(HasFormat(j, "sweep.scene.v1"), "{}: not a sweep.scene.v1 document",
                      where);
+  constexpr long long kMaxInt = 2147483647;
   Scene s;
   s.scene = StringField(j, "scene", where);
-  s.frames = static_cast<int>(NumberField(j, "frames", where));
-  s.points = static_cast<int>(NumberField(j, "points", where));
-  s.invalid_points = static_cast<int>(NumberField(j, "invalid_points", where, 0.0));
+  s.frames = static_cast<int>(IntField(j, "frames", where, 0, kMaxInt));
+  s.points = static_cast<int>(IntField(j, "points", where, 0, kMaxInt));
+  s.invalid_points = static_cast<int>(IntField(j, "invalid_points", where, 0, kMaxInt, 0));
   SWEEP_THROW_UNLESS(j.contains("planes") && j["planes"].is_array(), "{}: 'planes' must be an array", where);
   SWEEP_THROW_UNLESS(j.contains("segments") && j["segments"].is_array(), "{}: 'segments' must be an array", where);
   for (std::size_t k = 0; k < j["planes"].size(); ++k) {
     const Json& p = j["planes"][k];
     const std::string w = fmt::format("{}.planes[{}]", where, k);
-    s.planes.push_back({static_cast<int>(NumberField(p, "id", w)), Vec3FromJson(p.value("normal", Json()), w + ".normal"),
-                        NumberField(p, "offset", w), static_cast<int>(NumberField(p, "inliers", w))});
+    s.planes.push_back({static_cast<int>(IntField(p, "id", w, -1, kMaxInt)), Vec3FromJson(Member(p, "normal"), w + ".normal"),
+                        NumberField(p, "offset", w), static_cast<int>(IntField(p, "inliers", w, 0, kMaxInt))});
   }
   for (std::size_t k = 0; k < j["segments"].size(); ++k) {
     const Json& g = j["segments"][k];
     const std::string w = fmt::format("{}.segments[{}]", where, k);
     SceneSegment seg;
-    seg.id = static_cast<int>(NumberField(g, "id", w));
-    seg.points = static_cast<int>(NumberField(g, "points", w));
-    seg.centroid = Vec3FromJson(g.value("centroid", Json()), w + ".centroid");
-    seg.bbox_min = Vec3FromJson(g.value("bbox_min", Json()), w + ".bbox_min");
-    seg.bbox_max = Vec3FromJson(g.value("bbox_max", Json()), w + ".bbox_max");
-    const Vec3 c = Vec3FromJson(g.value("color", Json()), w + ".color");
+    seg.id = static_cast<int>(IntField(g, "id", w, -1, kMaxInt));
+    seg.points = static_cast<int>(IntField(g, "points", w, 0, kMaxInt));
+    seg.centroid = Vec3FromJson(Member(g, "centroid"), w + ".centroid");
+    seg.bbox_min = Vec3FromJson(Member(g, "bbox_min"), w + ".bbox_min");
+    seg.bbox_max = Vec3FromJson(Member(g, "bbox_max"), w + ".bbox_max");
+    const Vec3 c = Vec3FromJson(Member(g, "color"), w + ".color");
     for (int i = 0; i < 3; ++i) seg.color[i] = static_cast<std::uint8_t>(std::clamp(c[i], 0.0, 255.0));
     seg.area = NumberField(g, "area", w);
     seg.kind = StringField(g, "kind", w);
-    seg.plane = static_cast<int>(NumberField(g, "plane", w));
+    seg.plane = static_cast<int>(IntField(g, "plane", w, -1, kMaxInt));
     s.segments.push_back(seg);
   }
   if (j.contains("seconds") && j["seconds"].is_object()) {

@@ -638,7 +638,7 @@ Trajectory TrajectoryFromJson(const Json& j) {
       SWEEP_THROW_UNLESS(pj["q"][i].is_number(), "{}.q[{}] must be a number", where, i);
       p.q.push_back(pj["q"][i].get<double>());
     }
-    p.waypoint = static_cast<int>(NumberField(pj, "waypoint", where, -1));
+    p.waypoint = static_cast<int>(IntField(pj, "waypoint", where, -1, 2147483647, -1));
     if (pj.contains("surface")) p.surface = StringField(pj, "surface", where);
     p.pos_err = NumberField(pj, "pos_err", where, 0.0);
     p.ang_err = NumberField(pj, "ang_err", where, 0.0);
@@ -658,7 +658,7 @@ Trajectory TrajectoryFromJson(const Json& j) {
       const std::string where = fmt::format("trajectory.transits[{}]", k);
       SWEEP_THROW_UNLESS(tj.is_object(), "{} must be an object", where);
       motion::TransitRecord r;
-      r.point = static_cast<int>(NumberField(tj, "point", where));
+      r.point = static_cast<int>(IntField(tj, "point", where, 0, 2147483647));
       r.planner = StringField(tj, "planner", where);
       if (tj.contains("solved")) {
         SWEEP_THROW_UNLESS(tj["solved"].is_boolean(), "{}.solved must be true or false", where);
@@ -667,7 +667,7 @@ Trajectory TrajectoryFromJson(const Json& j) {
       r.seconds = NumberField(tj, "seconds", where, 0.0);
       r.length = NumberField(tj, "length", where, 0.0);
       r.base_length_m = NumberField(tj, "base_length_m", where, 0.0);
-      r.vertices = static_cast<int>(NumberField(tj, "vertices", where, 2));
+      r.vertices = static_cast<int>(IntField(tj, "vertices", where, 0, 2147483647, 2));
       if (tj.contains("failure")) r.failure = StringField(tj, "failure", where);
       tr.transits.push_back(std::move(r));
     }

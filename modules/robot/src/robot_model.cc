@@ -94,6 +94,32 @@ void CoverMesh(const geometry::TriangleMesh& mesh, double rmax, std::vector<std:
     out.push_back({Vec3((c[0] + 0.5) * cell, (c[1] + 0.5) * cell, (c[2] + 0.5) * cell), rmax});
 }
 
+/// A collision primitive must be a robot part: finite, not negative, at most 10 m (a
+/// 30 m cylinder, a unit mistake, would take hundreds of thousands of spheres).
+void CheckCollisionSize(const urdf::Geometry& g, const std::string& link, const std::string& what) {
+  constexpr double kMaxM = 10.0;
+  std::vector<std::pair<const char*, double>> dims;
+  if (g.type == urdf::Geometry::SPHERE) dims = {{"radius", static_cast<const urdf::Sphere&>(g).radius}};
+  if (g.type == urdf::Geometry::CYLINDER) {
+    const auto& c = static_cast<const urdf::Cylinder&>(g);
+    dims = {{"radius", c.radius}, {"length", c.length}};
+  }
+  if (g.type == urdf::Geometry::BOX) {
+    const auto& b = static_cast<const urdf::Box&>(g);
+    dims = {{"size x", b.dim.x}, {"size y", b.dim.y}, {"size z", b.dim.z}};
+  }
+  if (g.type == urdf::Geometry::MESH) {
+    const auto& m = static_cast<const urdf::Mesh&>(g);
+    dims = {{"scale x", m.scale.x}, {"scale y", m.scale.y}, {"scale z", m.scale.z}};
+  }
+  for (const auto& [name, v] : dims) {
+    const double bound = g.type == urdf::Geometry::MESH ? 1000.0 : kMaxM;
+    SWEEP_THROW_UNLESS(std::isfinite(v) && v >= 0 && v <= bound,
+                       "{}: link '{}': collision {} {} is not a robot part's (0..{} m; a unit mistake?)", what,
+                       link, name, v, bound);
+  }
+}
+
 /// Spheres covering a URDF collision geometry, in the collision frame C.
 void CoverGeometry(const urdf::Geometry& g, double rmax, std::vector<std::pair<Vec3, double>>& out,
                    bool& skipped, const std::string& urdf_path) {
@@ -243,6 +269,7 @@ class RobotModelBuilder {
             if (!c || !c->geometry) continue;
             std::vector<std::pair<Vec3, double>> sph;
             bool skipped = false;
+            CheckCollisionSize(*c->geometry, link.name, what);
             CoverGeometry(*c->geometry, config.max_sphere_radius_m, sph, skipped, what);
             if (skipped) ++m.skipped_meshes_;
             const Iso3 X_BC = X_BL * ToIso(c->origin);

@@ -4,6 +4,11 @@
 #include <sqlite3.h>
 #include <unistd.h>
 
+#include <algorithm>
+#include <cerrno>
+#include <cstring>
+#include <cstdio>
+#include <ctime>
 #include <filesystem>
 #include <fstream>
 #include <set>
@@ -99,7 +104,13 @@ Store::Store(const std::string& dir) : dir_(dir), db_(std::make_unique<Db>()) {
       " kind TEXT NOT NULL, id TEXT NOT NULL, created TEXT NOT NULL,"
       " meta TEXT NOT NULL, doc TEXT NOT NULL, has_blob INTEGER NOT NULL, blob_bytes INTEGER NOT NULL,"
       " seq INTEGER PRIMARY KEY AUTOINCREMENT, UNIQUE(kind, id))");
-  db_->Exec("PRAGMA user_version=1");
+  {  // version 2: the pinned column (retention)
+    bool has_pinned = false;
+    Stmt info(db_->db, "PRAGMA table_info(items)");
+    while (info.Step()) has_pinned = has_pinned || info.Text(1) == "pinned";
+    if (!has_pinned) db_->Exec("ALTER TABLE items ADD COLUMN pinned INTEGER NOT NULL DEFAULT 0");
+  }
+  db_->Exec("PRAGMA user_version=2");
   // Blobs without a row: a crash between rename and commit, or temporaries. Remove them.
   for (const char* k : kKinds) {
     const std::string bdir = dir_ + "/blobs/" + k;
@@ -157,7 +168,15 @@ void Store::Put(const Item& item, const std::string& blob_file) {
     SWEEP_THROW_UNLESS(!ec, "cannot place blob '{}': {}", dst, ec.message());
     FsyncPath(fs::path(dst).parent_path().string(), true);
   }
-  Commit(item, !blob_file.empty(), bytes);
+  try {
+    Commit(item, !blob_file.empty(), bytes);
+  } catch (...) {  // e.g. the disk is full: no blob without its row
+    if (!blob_file.empty()) {
+      std::error_code ec;
+      fs::remove(BlobPath(item.kind, item.id), ec);
+    }
+    throw;
+  }
 }
 
 void Store::PutBytes(const Item& item, const std::vector<std::uint8_t>& blob) {
@@ -167,14 +186,27 @@ void Store::PutBytes(const Item& item, const std::vector<std::uint8_t>& blob) {
   {
     std::ofstream o(tmp, std::ios::binary | std::ios::trunc);
     o.write(reinterpret_cast<const char*>(blob.data()), static_cast<std::streamsize>(blob.size()));
-    SWEEP_THROW_UNLESS(o.good(), "cannot write blob '{}'", tmp);
+    o.flush();
+    if (!o.good()) {
+      const int e = errno;
+      o.close();
+      std::error_code ec;
+      fs::remove(tmp, ec);
+      SWEEP_THROW(Status::kInternal, "cannot write blob '{}': {}", tmp, std::strerror(e));
+    }
   }
-  Put(item, tmp);
+  try {
+    Put(item, tmp);
+  } catch (...) {
+    std::error_code ec;
+    fs::remove(tmp, ec);
+    throw;
+  }
 }
 
 std::optional<Item> Store::Get(const std::string& kind, const std::string& id) const {
   std::lock_guard<std::mutex> lk(mu_);
-  Stmt s(db_->db, "SELECT created, meta, doc, has_blob, blob_bytes FROM items WHERE kind=?1 AND id=?2");
+  Stmt s(db_->db, "SELECT created, meta, doc, has_blob, blob_bytes, pinned, seq FROM items WHERE kind=?1 AND id=?2");
   s.Bind(1, kind).Bind(2, id);
   if (!s.Step()) return std::nullopt;
   Item it;
@@ -185,14 +217,16 @@ std::optional<Item> Store::Get(const std::string& kind, const std::string& id) c
   it.doc = s.Text(2);
   it.has_blob = s.Int(3) != 0;
   it.blob_bytes = static_cast<std::uint64_t>(s.Int(4));
+  it.pinned = s.Int(5) != 0;
+  it.seq = s.Int(6);
   return it;
 }
 
 std::vector<Item> Store::List(const std::string& kind, bool with_docs) const {
   CheckKind(kind);
   std::lock_guard<std::mutex> lk(mu_);
-  Stmt s(db_->db, with_docs ? "SELECT id, created, meta, has_blob, blob_bytes, doc FROM items WHERE kind=?1 ORDER BY seq"
-                            : "SELECT id, created, meta, has_blob, blob_bytes FROM items WHERE kind=?1 ORDER BY seq");
+  Stmt s(db_->db, with_docs ? "SELECT id, created, meta, has_blob, blob_bytes, pinned, seq, doc FROM items WHERE kind=?1 ORDER BY seq"
+                            : "SELECT id, created, meta, has_blob, blob_bytes, pinned, seq FROM items WHERE kind=?1 ORDER BY seq");
   s.Bind(1, kind);
   std::vector<Item> out;
   while (s.Step()) {
@@ -203,7 +237,9 @@ std::vector<Item> Store::List(const std::string& kind, bool with_docs) const {
     it.meta = s.Text(2);
     it.has_blob = s.Int(3) != 0;
     it.blob_bytes = static_cast<std::uint64_t>(s.Int(4));
-    if (with_docs) it.doc = s.Text(5);
+    it.pinned = s.Int(5) != 0;
+    it.seq = s.Int(6);
+    if (with_docs) it.doc = s.Text(7);
     out.push_back(std::move(it));
   }
   return out;
@@ -226,6 +262,137 @@ bool Store::Remove(const std::string& kind, const std::string& id) {
   std::error_code ec;
   fs::remove_all(BlobPath(kind, id), ec);
   return removed;
+}
+
+bool Store::SetPinned(const std::string& kind, const std::string& id, bool pinned) {
+  CheckKind(kind);
+  std::lock_guard<std::mutex> lk(mu_);
+  Stmt s(db_->db, "UPDATE items SET pinned=?3 WHERE kind=?1 AND id=?2");
+  s.Bind(1, kind).Bind(2, id).Bind(3, std::int64_t(pinned ? 1 : 0));
+  s.Step();
+  return sqlite3_changes(db_->db) > 0;
+}
+
+Usage Store::GetUsage() const {
+  Usage u;
+  {
+    std::lock_guard<std::mutex> lk(mu_);
+    Stmt s(db_->db,
+           "SELECT kind, COUNT(*), SUM(pinned), SUM(blob_bytes + LENGTH(doc) + LENGTH(meta)) FROM items GROUP BY kind");
+    while (s.Step()) {
+      KindUsage& k = u.kinds[s.Text(0)];
+      k.count = static_cast<std::size_t>(s.Int(1));
+      k.pinned = static_cast<std::size_t>(s.Int(2));
+      k.bytes = static_cast<std::uint64_t>(s.Int(3));
+      u.item_bytes += k.bytes;
+    }
+  }
+  for (const char* k : kKinds) u.kinds.try_emplace(k);
+  std::error_code ec;
+  for (const char* f : {"/sweep.db", "/sweep.db-wal"}) {
+    const auto n = fs::file_size(dir_ + f, ec);
+    if (!ec) u.db_bytes += n;
+  }
+  const auto sp = fs::space(dir_, ec);
+  if (!ec) u.free_bytes = sp.available;
+  return u;
+}
+
+namespace {
+// Seconds since an item's creation stamp (NowIso8601: YYYY-MM-DDTHH:MM:SSZ); unknown: old.
+double AgeSeconds(const std::string& created) {
+  std::tm tm{};
+  if (std::sscanf(created.c_str(), "%d-%d-%dT%d:%d:%d", &tm.tm_year, &tm.tm_mon, &tm.tm_mday, &tm.tm_hour,
+                  &tm.tm_min, &tm.tm_sec) != 6)
+    return 1e18;
+  tm.tm_year -= 1900;
+  tm.tm_mon -= 1;
+  return std::difftime(std::time(nullptr), ::timegm(&tm));
+}
+}  // namespace
+
+Collection Store::Collect(const Retention& r, const RefsFn& refs, bool dry_run) {
+  // A snapshot of every item (no lock held while `refs` runs: it may read documents).
+  std::vector<Item> items;
+  for (const char* k : kKinds) {
+    auto l = List(k);
+    items.insert(items.end(), std::make_move_iterator(l.begin()), std::make_move_iterator(l.end()));
+  }
+  std::sort(items.begin(), items.end(), [](const Item& a, const Item& b) { return a.seq < b.seq; });
+  using Key = std::pair<std::string, std::string>;
+  std::map<Key, std::size_t> index;
+  for (std::size_t i = 0; i < items.size(); ++i) index[{items[i].kind, items[i].id}] = i;
+  std::vector<std::vector<std::size_t>> out_refs(items.size());
+  std::vector<int> referred(items.size(), 0);
+  std::vector<std::uint64_t> bytes(items.size());
+  std::map<std::string, std::size_t> count;
+  std::uint64_t total = 0;
+  {
+    std::lock_guard<std::mutex> lk(mu_);
+    Stmt s(db_->db, "SELECT kind, id, blob_bytes + LENGTH(doc) + LENGTH(meta) FROM items");
+    while (s.Step()) {
+      auto it = index.find({s.Text(0), s.Text(1)});
+      if (it != index.end()) bytes[it->second] = static_cast<std::uint64_t>(s.Int(2));
+    }
+  }
+  for (std::size_t i = 0; i < items.size(); ++i) {
+    total += bytes[i];
+    ++count[items[i].kind];
+    for (const auto& ref : refs ? refs(items[i]) : std::vector<Key>{}) {
+      auto it = index.find(ref);
+      if (it == index.end() || it->second == i) continue;
+      out_refs[i].push_back(it->second);
+      ++referred[it->second];
+    }
+  }
+  auto over_kind = [&](const std::string& k) {
+    auto m = r.max_count.find(k);
+    return m != r.max_count.end() && m->second > 0 && count[k] > m->second;
+  };
+  auto over_total = [&] { return r.max_bytes > 0 && total > r.max_bytes; };
+  Collection c;
+  std::vector<bool> gone(items.size(), false);
+  for (bool progress = true; progress;) {
+    progress = false;
+    for (std::size_t i = 0; i < items.size(); ++i) {
+      const Item& it = items[i];
+      if (gone[i] || it.pinned || referred[i] > 0 || AgeSeconds(it.created) < r.min_age_s) continue;
+      if (!over_kind(it.kind) && !over_total()) continue;
+      if (!dry_run) Remove(it.kind, it.id);
+      gone[i] = true;
+      c.removed.emplace_back(it.kind, it.id);
+      c.freed_bytes += bytes[i];
+      total -= bytes[i];
+      --count[it.kind];
+      for (std::size_t j : out_refs[i]) --referred[j];
+      progress = true;
+      break;  // what it referred to may be free now, and it is older: start again
+    }
+  }
+  auto kept_why = [&](const std::string& kind) {
+    std::size_t pinned = 0, refd = 0, young = 0;
+    for (std::size_t i = 0; i < items.size(); ++i) {
+      if (gone[i] || (!kind.empty() && items[i].kind != kind)) continue;
+      if (items[i].pinned) ++pinned;
+      else if (referred[i] > 0) ++refd;
+      else if (AgeSeconds(items[i].created) < r.min_age_s) ++young;
+    }
+    return fmt::format("{} pinned, {} referred to by items that stay, {} younger than {:.0f} s", pinned, refd,
+                       young, r.min_age_s);
+  };
+  for (const auto& [k, n] : r.max_count)
+    if (over_kind(k)) c.unmet.push_back(fmt::format("{} {}s kept (limit {}): {}", count[k], k, n, kept_why(k)));
+  if (over_total())
+    c.unmet.push_back(fmt::format("{} bytes kept (limit {}): {}", total, r.max_bytes, kept_why("")));
+  return c;
+}
+
+std::string Store::IntegrityCheck() const {
+  std::lock_guard<std::mutex> lk(mu_);
+  Stmt s(db_->db, "PRAGMA integrity_check");
+  std::string out;
+  while (s.Step()) out += (out.empty() ? "" : "; ") + s.Text(0);
+  return out;
 }
 
 }  // namespace sweep::store

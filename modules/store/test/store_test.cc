@@ -106,5 +106,88 @@ TEST(Store, AcknowledgedPutsSurviveSigkill) {
   fs::remove_all(dir);
 }
 
+TEST(Store, RetentionRemovesTheOldestItemsNothingKeeps) {
+  // scan <- scene <- surface <- plan <- trajectory: a chain that keeps its ancestors; a pinned
+  // scan and a young one are kept too.
+  const auto dir = TempDir("retention");
+  Store s(dir);
+  const std::string old = "2026-01-01T00:00:00Z";
+  for (int i = 0; i < 5; ++i) {
+    Item scan{"scan", "sc-" + std::to_string(i), old, "{}", ""};
+    s.PutBytes(scan, std::vector<std::uint8_t>(1000, 1));
+  }
+  s.Put(Item{"scene", "scene-1", old, R"({"scan":"sc-1"})", ""});
+  s.Put(Item{"surface", "surf-1", old, R"({"scene":"scene-1"})", ""});
+  s.Put(Item{"plan", "plan-1", old, "{}", R"({"surfaces":["surf-1"]})"});
+  s.PutBytes(Item{"scan", "sc-young", "", "{}", ""}, std::vector<std::uint8_t>(1000, 1));  // created now
+  ASSERT_TRUE(s.SetPinned("scan", "sc-3", true));
+  EXPECT_FALSE(s.SetPinned("scan", "sc-none", true));
+  const RefsFn refs = [&](const Item& it) {
+    std::vector<std::pair<std::string, std::string>> r;
+    if (it.kind == "scene") r.emplace_back("scan", it.meta.substr(9, 4));
+    if (it.kind == "surface") r.emplace_back("scene", "scene-1");
+    if (it.kind == "plan") {
+      const auto full = s.Get("plan", it.id);  // references in the document
+      if (full && full->doc.find("surf-1") != std::string::npos) r.emplace_back("surface", "surf-1");
+    }
+    return r;
+  };
+  Retention r;
+  r.max_count["scan"] = 2;
+  // Dry run first: it tells and removes nothing.
+  const Collection dry = s.Collect(r, refs, true);
+  EXPECT_EQ(s.Count("scan"), 6u);
+  ASSERT_EQ(dry.removed.size(), 3u);
+  const Collection c = s.Collect(r, refs);
+  EXPECT_EQ(c.removed, dry.removed);
+  // Removed: the oldest free scans (0, 2, 4); kept: sc-1 (its scene), sc-3 (pinned), the young one.
+  EXPECT_EQ(c.removed, (std::vector<std::pair<std::string, std::string>>{{"scan", "sc-0"}, {"scan", "sc-2"},
+                                                                          {"scan", "sc-4"}}));
+  EXPECT_GE(c.freed_bytes, 3000u);
+  EXPECT_FALSE(fs::exists(s.BlobPath("scan", "sc-0")));
+  ASSERT_EQ(c.unmet.size(), 1u);
+  EXPECT_NE(c.unmet[0].find("3 scans kept (limit 2): 1 pinned, 1 referred to by items that stay, 1 younger"),
+            std::string::npos) << c.unmet[0];
+  // Without the plan the chain frees itself in one collection: surface, scene, then sc-1.
+  Retention all;
+  all.max_bytes = 1500;  // less than the two scans that must stay
+  ASSERT_TRUE(s.Remove("plan", "plan-1"));
+  const Collection c2 = s.Collect(all, refs);
+  EXPECT_EQ(c2.removed, (std::vector<std::pair<std::string, std::string>>{{"surface", "surf-1"},
+                                                                           {"scene", "scene-1"},
+                                                                           {"scan", "sc-1"}}));
+  ASSERT_EQ(c2.unmet.size(), 1u);
+  EXPECT_NE(c2.unmet[0].find("bytes kept (limit 1500): 1 pinned, 0 referred to by items that stay, 1 younger"),
+            std::string::npos) << c2.unmet[0];
+  EXPECT_FALSE(s.Get("scan", "sc-1").has_value());
+  EXPECT_FALSE(s.Get("surface", "surf-1").has_value());
+  EXPECT_TRUE(s.Get("scan", "sc-3").has_value());     // pinned
+  EXPECT_TRUE(s.Get("scan", "sc-young").has_value());  // young
+  const Usage u = s.GetUsage();
+  EXPECT_EQ(u.kinds.at("scan").count, 2u);
+  EXPECT_EQ(u.kinds.at("scan").pinned, 1u);
+  EXPECT_GE(u.kinds.at("scan").bytes, 2000u);
+  EXPECT_EQ(u.kinds.at("plan").count, 0u);
+  EXPECT_GT(u.db_bytes, 0u);
+  EXPECT_GT(u.free_bytes, 0u);
+  EXPECT_EQ(s.IntegrityCheck(), "ok");
+}
+
+TEST(Store, PinningSurvivesReopening) {
+  const auto dir = TempDir("migrate");
+  {
+    Store s(dir);
+    s.Put(Item{"plan", "pl-1", "", "{}", "{}"});
+  }
+  {
+    Store s(dir);  // reopening keeps the items and the column
+    ASSERT_TRUE(s.Get("plan", "pl-1").has_value());
+    EXPECT_FALSE(s.Get("plan", "pl-1")->pinned);
+    EXPECT_TRUE(s.SetPinned("plan", "pl-1", true));
+  }
+  Store s(dir);
+  EXPECT_TRUE(s.Get("plan", "pl-1")->pinned);
+}
+
 }  // namespace
 }  // namespace sweep::store

@@ -112,6 +112,13 @@ void ToIdl(const GetDocumentArgs& d, sweep_v1_GetDocumentRequest& m) {
 }
 GetDocumentArgs FromIdl(const sweep_v1_GetDocumentRequest& m) { return GetDocumentArgs{m.kind, m.id}; }
 
+void ToIdl(const StoreArgs& d, sweep_v1_StoreRequest& m) {
+  SetChecked(m.op, d.op, "store op");
+  SetChecked(m.kind, d.kind, "kind");
+  SetChecked(m.id, d.id, "id");
+}
+StoreArgs FromIdl(const sweep_v1_StoreRequest& m) { return StoreArgs{m.op, m.kind, m.id}; }
+
 void ToIdl(const BridgeExecuteArgs& d, sweep_v1_BridgeExecuteRequest& m) {
   SetChecked(m.execution, d.execution, "execution id");
   SetString(m.trajectory_json, d.trajectory_json);

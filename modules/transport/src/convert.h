@@ -32,6 +32,8 @@ void ToIdl(const ExecuteArgs& d, sweep_v1_ExecuteRequest& m);
 ExecuteArgs FromIdl(const sweep_v1_ExecuteRequest& m);
 void ToIdl(const GetDocumentArgs& d, sweep_v1_GetDocumentRequest& m);
 GetDocumentArgs FromIdl(const sweep_v1_GetDocumentRequest& m);
+void ToIdl(const StoreArgs& d, sweep_v1_StoreRequest& m);
+StoreArgs FromIdl(const sweep_v1_StoreRequest& m);
 void ToIdl(const BridgeExecuteArgs& d, sweep_v1_BridgeExecuteRequest& m);
 BridgeExecuteArgs FromIdl(const sweep_v1_BridgeExecuteRequest& m);
 void ToIdl(const JointStateInfo& d, sweep_v1_JointState& m);

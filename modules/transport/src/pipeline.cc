@@ -78,6 +78,9 @@ void ServiceHost::OnBridgeExecute(DocumentHandler<BridgeExecuteArgs> fn) {
 void ServiceHost::OnGetDocument(DocumentHandler<GetDocumentArgs> fn) {
   AddDocumentService<sweep_v1_GetDocumentRequest>(*impl_, "GetDocument", false, std::move(fn));
 }
+void ServiceHost::OnStore(DocumentHandler<StoreArgs> fn) {
+  AddDocumentService<sweep_v1_StoreRequest>(*impl_, "Store", false, std::move(fn));
+}
 
 namespace {
 
@@ -155,6 +158,9 @@ Expected<Document> ServiceClient::BridgeExecute(const BridgeExecuteArgs& a, cons
 }
 Expected<Document> ServiceClient::GetDocument(const GetDocumentArgs& a, const JobOptions& o) {
   return CallDocument<sweep_v1_GetDocumentRequest>(*this, "GetDocument", false, a, o);
+}
+Expected<Document> ServiceClient::Store(const StoreArgs& a, const JobOptions& o) {
+  return CallDocument<sweep_v1_StoreRequest>(*this, "Store", false, a, o);
 }
 
 }  // namespace sweep::transport

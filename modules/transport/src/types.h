@@ -28,6 +28,7 @@ SWEEP_DDS_TYPE(sweep_v1_MissionRequest);
 SWEEP_DDS_TYPE(sweep_v1_TrajectoryRequest);
 SWEEP_DDS_TYPE(sweep_v1_ExecuteRequest);
 SWEEP_DDS_TYPE(sweep_v1_GetDocumentRequest);
+SWEEP_DDS_TYPE(sweep_v1_StoreRequest);
 SWEEP_DDS_TYPE(sweep_v1_BridgeExecuteRequest);
 SWEEP_DDS_TYPE(sweep_v1_UploadRequest);
 SWEEP_DDS_TYPE(sweep_v1_UploadReply);

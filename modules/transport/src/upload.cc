@@ -1,5 +1,7 @@
 #include "upload.h"
 
+#include <cerrno>
+#include <cstring>
 #include <fcntl.h>
 #include <unistd.h>
 
@@ -105,6 +107,17 @@ std::pair<std::string, std::vector<std::uint32_t>> UploadSpool::Begin(const Begi
                        "(max_upload_mb)",
                        a.total_size, reserved, max_bytes_);
   }
+  {
+    // The bytes must fit on the spool's file system with room to spare for the store (the
+    // spool file is sparse: without this check a full disk shows only at some later chunk).
+    std::error_code ec;
+    const auto space = std::filesystem::space(dir_, ec);
+    constexpr std::uint64_t kReserve = 16u << 20;
+    SWEEP_THROW_UNLESS(ec || space.available >= a.total_size + kReserve,
+                       "upload of {} bytes refused: the store's file system has {} bytes free ({} needed with "
+                       "a reserve of {}); free space or lower the retention bounds (sweepctl store --gc)",
+                       a.total_size, space.available, a.total_size + kReserve, kReserve);
+  }
   auto s = std::make_shared<Session>();
   s->id = NewId("up");
   s->client = a.client;
@@ -142,7 +155,11 @@ void UploadSpool::Chunk(const std::string& id, std::uint32_t index, std::uint32_
   std::size_t done = 0;
   while (done < size) {
     const ssize_t w = ::pwrite(s->fd, data + done, size - done, static_cast<off_t>(offset + done));
-    if (w <= 0) SWEEP_THROW(Status::kInternal, "writing spool file '{}' failed", s->path);
+    if (w <= 0) {
+      const int e = errno;
+      SWEEP_THROW(Status::kInternal, "writing spool file '{}' failed: {}{}", s->path, std::strerror(e),
+                  e == ENOSPC ? " (the store's file system is full)" : "");
+    }
     done += static_cast<std::size_t>(w);
   }
   s->have[index] = true;

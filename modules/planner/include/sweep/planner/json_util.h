@@ -25,7 +25,17 @@ geometry::Vec3 Vec3FromJson(const Json& j, std::string_view field);
 double NumberField(const Json& obj, std::string_view key, std::string_view where);
 /// Optional number field with a default.
 double NumberField(const Json& obj, std::string_view key, std::string_view where, double dflt);
+/// Required integer field in [lo, hi] (a fraction, NaN, or a number out of range is refused
+/// naming `where.key` and the range: no silent wrap of 3.4e9 into an int).
+long long IntField(const Json& obj, std::string_view key, std::string_view where, long long lo, long long hi);
+/// Optional integer field with a default.
+long long IntField(const Json& obj, std::string_view key, std::string_view where, long long lo, long long hi,
+                   long long dflt);
 std::string StringField(const Json& obj, std::string_view key, std::string_view where);
+/// The member `key` of `obj`, or null when `obj` is no object or lacks it (never throws).
+const Json& Member(const Json& obj, std::string_view key);
+/// True when `obj` is an object whose "format" is the string `format`.
+bool HasFormat(const Json& obj, std::string_view format);
 
 /// One-line compact dump (for --json) or indented (human files).
 std::string Dump(const Json& j, bool pretty = false);

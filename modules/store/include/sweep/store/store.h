@@ -4,6 +4,8 @@
 // daemon killed with SIGKILL at any moment restarts with every acknowledged item.
 
 #include <cstdint>
+#include <functional>
+#include <map>
 #include <memory>
 #include <mutex>
 #include <optional>
@@ -19,6 +21,38 @@ struct Item {
   std::string doc;           ///< the full document (e.g. sweep.mission_result.v1), may be empty
   bool has_blob = false;
   std::uint64_t blob_bytes = 0;
+  bool pinned = false;       ///< kept by retention whatever the limits
+  std::int64_t seq = 0;      ///< insertion order (oldest first)
+};
+
+/// What the store holds, per kind and in all.
+struct KindUsage {
+  std::size_t count = 0, pinned = 0;
+  std::uint64_t bytes = 0;  ///< blobs + documents + summaries
+};
+struct Usage {
+  std::map<std::string, KindUsage> kinds;
+  std::uint64_t item_bytes = 0;  ///< sum over the kinds
+  std::uint64_t db_bytes = 0;    ///< sweep.db with its WAL
+  std::uint64_t free_bytes = 0;  ///< left on the store's file system
+};
+
+/// Bounds that Collect() restores. 0 = no bound.
+struct Retention {
+  std::uint64_t max_bytes = 0;                   ///< all items together
+  std::map<std::string, std::size_t> max_count;  ///< per kind
+  double min_age_s = 600;  ///< younger items are never removed (a pipeline may be using them)
+};
+
+/// The items an item refers to (kind, id): a scene its scan, a plan its surfaces, ... Items
+/// referred to by an item that stays are never removed. The item comes without its document
+/// (Get it when the references are only there).
+using RefsFn = std::function<std::vector<std::pair<std::string, std::string>>(const Item&)>;
+
+struct Collection {
+  std::vector<std::pair<std::string, std::string>> removed;  ///< oldest first
+  std::uint64_t freed_bytes = 0;
+  std::vector<std::string> unmet;  ///< bounds still exceeded, and why (pinned, referred to, young)
 };
 
 inline constexpr const char* kKinds[] = {"scan", "scene", "surface", "surface_points", "plan", "trajectory",
@@ -45,6 +79,16 @@ class Store {
   /// Path of an item's blob file (exists iff the item has one).
   std::string BlobPath(const std::string& kind, const std::string& id) const;
   bool Remove(const std::string& kind, const std::string& id);
+
+  /// Pins or unpins an item. Returns false when there is no such item.
+  bool SetPinned(const std::string& kind, const std::string& id, bool pinned);
+  Usage GetUsage() const;
+  /// Removes the oldest items that nothing keeps (not pinned, not referred to by an item that
+  /// stays, not younger than min_age_s) until every bound of `r` holds; removing an item may
+  /// free what it referred to. `dry_run`: reports what would go and removes nothing.
+  Collection Collect(const Retention& r, const RefsFn& refs, bool dry_run = false);
+  /// SQLite's integrity check of the database: "ok", or the problems it lists.
+  std::string IntegrityCheck() const;
 
   const std::string& dir() const { return dir_; }
 

@@ -67,6 +67,7 @@ class ServiceClient {
   Expected<Document> Trajectory(const TrajectoryArgs& a, const JobOptions& o = {});
   Expected<Document> Execute(const ExecuteArgs& a, const JobOptions& o = {});
   Expected<Document> GetDocument(const GetDocumentArgs& a, const JobOptions& o = {});
+  Expected<Document> Store(const StoreArgs& a, const JobOptions& o = {});
   /// sweepd -> sweep-bridge of the same robot.
   Expected<Document> BridgeExecute(const BridgeExecuteArgs& a, const JobOptions& o = {});
 

@@ -75,6 +75,7 @@ class ServiceHost {
   void OnTrajectory(DocumentHandler<TrajectoryArgs> fn);
   void OnExecute(DocumentHandler<ExecuteArgs> fn);
   void OnGetDocument(DocumentHandler<GetDocumentArgs> fn);
+  void OnStore(DocumentHandler<StoreArgs> fn);
   /// sweep-bridge's side of an execution (an action).
   void OnBridgeExecute(DocumentHandler<BridgeExecuteArgs> fn);
 

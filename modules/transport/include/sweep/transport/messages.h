@@ -135,4 +135,9 @@ struct GetDocumentArgs {
   std::string kind, id;
 };
 
+/// The store service (sweepctl store): op usage | gc | gc-dry-run | pin | unpin.
+struct StoreArgs {
+  std::string op, kind, id;
+};
+
 }  // namespace sweep::transport
