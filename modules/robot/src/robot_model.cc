@@ -210,7 +210,10 @@ class RobotModelBuilder {
 
     // The chain from the ee up to the root.
     std::vector<urdf::JointConstSharedPtr> chain;
+    std::set<std::string> above;
     for (urdf::LinkConstSharedPtr l = ee; l->name != m.root_link_;) {
+      SWEEP_THROW_UNLESS(above.insert(l->name).second, "{}: kinematic loop above link '{}' (it is its own ancestor)",
+                         what, l->name);
       auto pj = l->parent_joint;
       SWEEP_THROW_UNLESS(pj != nullptr, "{}: link '{}' is not below root link '{}'", what,
                          m.ee_link_, m.root_link_);
@@ -424,6 +427,19 @@ RobotModel RobotModel::FromUrdfString(const std::string& xml, const RobotModelCo
   console_bridge::setLogLevel(console_bridge::CONSOLE_BRIDGE_LOG_NONE);
   urdf::ModelInterfaceSharedPtr urdf = urdf::parseURDF(xml);
   SWEEP_THROW_UNLESS(urdf != nullptr, "{}: not a valid URDF (urdfdom failed to parse it)", what);
+  // urdfdom accepts a joint whose child is its own ancestor; every walk below would then loop
+  // (the fuzzer found one that ran out of memory). A kinematic tree reaches each link once.
+  SWEEP_THROW_UNLESS(urdf->getRoot() != nullptr, "{}: URDF has no root link", what);
+  std::set<std::string> seen;
+  for (std::vector<urdf::LinkConstSharedPtr> stack{urdf->getRoot()}; !stack.empty();) {
+    const auto l = stack.back();
+    stack.pop_back();
+    SWEEP_THROW_UNLESS(seen.insert(l->name).second, "{}: kinematic loop: link '{}' is reached twice from the root",
+                       what, l->name);
+    for (const auto& cj : l->child_joints) {
+      if (auto child = urdf->getLink(cj->child_link_name)) stack.push_back(child);
+    }
+  }
   return RobotModelBuilder::Build(*urdf, config, what);
 }
 
