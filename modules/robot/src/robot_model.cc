@@ -120,6 +120,28 @@ void CheckCollisionSize(const urdf::Geometry& g, const std::string& link, const 
   }
 }
 
+/// A robot's collision model has a few hundred spheres; far more means a shape of the wrong unit,
+/// and every clearance query would pay for it.
+constexpr std::size_t kMaxCollisionSpheres = 20000;
+
+/// How many spheres CoverGeometry makes for a primitive (0 for meshes: counted after covering),
+/// so that a huge shape is refused before it is covered.
+double CoverCount(const urdf::Geometry& g, double rmax) {
+  if (g.type == urdf::Geometry::CYLINDER) {
+    const auto& c = static_cast<const urdf::Cylinder&>(g);
+    const double r = std::max(std::min(c.radius, rmax), 1e-9);
+    const double rings = c.radius > rmax ? std::ceil(c.radius / r) : 0.0;
+    return std::max(1.0, std::ceil(c.length / r)) * (2 * rings + 1) * (2 * rings + 1);
+  }
+  if (g.type == urdf::Geometry::BOX) {
+    const auto& b = static_cast<const urdf::Box&>(g);
+    double n = 1;
+    for (double d : {b.dim.x, b.dim.y, b.dim.z}) n *= std::max(1.0, std::ceil(d / (2 * rmax)));
+    return n;
+  }
+  return g.type == urdf::Geometry::SPHERE ? 1.0 : 0.0;
+}
+
 /// Spheres covering a URDF collision geometry, in the collision frame C.
 void CoverGeometry(const urdf::Geometry& g, double rmax, std::vector<std::pair<Vec3, double>>& out,
                    bool& skipped, const std::string& urdf_path) {
@@ -273,7 +295,16 @@ class RobotModelBuilder {
             std::vector<std::pair<Vec3, double>> sph;
             bool skipped = false;
             CheckCollisionSize(*c->geometry, link.name, what);
+            const double more = CoverCount(*c->geometry, config.max_sphere_radius_m);
+            SWEEP_THROW_UNLESS(static_cast<double>(m.spheres_.size()) + more <= kMaxCollisionSpheres,
+                               "{}: link '{}': its collision shape needs {:.0f} spheres of radius <= {} m, the "
+                               "robot would have more than {} (shapes of metres where centimetres were meant?)",
+                               what, link.name, more, config.max_sphere_radius_m, kMaxCollisionSpheres);
             CoverGeometry(*c->geometry, config.max_sphere_radius_m, sph, skipped, what);
+            SWEEP_THROW_UNLESS(m.spheres_.size() + sph.size() <= kMaxCollisionSpheres,
+                               "{}: link '{}': its collision mesh needs {} spheres of radius <= {} m, the robot "
+                               "would have more than {}", what, link.name, sph.size(), config.max_sphere_radius_m,
+                               kMaxCollisionSpheres);
             if (skipped) ++m.skipped_meshes_;
             const Iso3 X_BC = X_BL * ToIso(c->origin);
             for (const auto& [p, r] : sph) m.spheres_.push_back({body, X_BC * p, r, link.name});
@@ -308,6 +339,10 @@ class RobotModelBuilder {
         const double len = end.norm();
         if (len < 1e-6) continue;
         const int k = std::max(1, static_cast<int>(std::ceil(len / r)));
+        SWEEP_THROW_UNLESS(m.spheres_.size() + static_cast<std::size_t>(k) + 1 <= kMaxCollisionSpheres,
+                           "{}: the capsule along joint '{}' ({:.2f} m long) would give the robot more than {} "
+                           "collision spheres", what, m.joints_[static_cast<std::size_t>(b)].name, len,
+                           kMaxCollisionSpheres);
         for (int i = 0; i <= k; ++i)
           m.spheres_.push_back({b, end * (static_cast<double>(i) / k), r, "segment:" + m.joints_[static_cast<std::size_t>(b)].name});
         covered.push_back(m.joints_[static_cast<std::size_t>(b)].name);

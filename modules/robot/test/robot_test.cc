@@ -511,5 +511,37 @@ TEST(RobotModel, UrdfShapeIsBoundedBeforeTheXmlParserSeesIt) {
   EXPECT_NO_THROW(RobotModel::FromUrdfString(ok, {}, "ok.urdf"));
 }
 
+TEST(RobotModel, CollisionSpheresAreBoundedBeforeTheyAreMade) {
+  // A 9 m box (within the 10 m bound per primitive) on a link took 250,000 spheres and half a
+  // second per load; a joint 20 km from its parent gave a fallback capsule of 260,000 spheres
+  // (both found by fuzzing). The count is estimated first and refused with the link named.
+  auto robot = [](const std::string& shape, const std::string& offset) {
+    return "<robot name='r'><link name='base'/><link name='arm'>" + shape +
+           "</link><link name='tip'/><joint name='j1' type='revolute'><parent link='base'/><child link='arm'/>"
+           "<axis xyz='0 0 1'/><limit lower='-1' upper='1' effort='1' velocity='1'/></joint>"
+           "<joint name='j2' type='fixed'><parent link='arm'/><child link='tip'/><origin xyz='" + offset +
+           "'/></joint></robot>";
+  };
+  const std::string box = "<collision><geometry><box size='9 9 9'/></geometry></collision>";
+  try {
+    RobotModel::FromUrdfString(robot(box, "0.3 0 0"), {}, "big.urdf");
+    ADD_FAILURE() << "a 9 m box was covered";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("link 'arm': its collision shape needs 185193 spheres"), std::string::npos)
+        << e.what();
+  }
+  try {
+    RobotModel::FromUrdfString(robot("", "20000 0 0"), {}, "far.urdf");
+    ADD_FAILURE() << "a 20 km capsule was made";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("the capsule along joint 'j1'"), std::string::npos) << e.what();
+  }
+  // A real part passes: a 0.3 m box and a 0.3 m link.
+  const std::string small = "<collision><geometry><box size='0.3 0.1 0.1'/></geometry></collision>";
+  const RobotModel ok = RobotModel::FromUrdfString(robot(small, "0.3 0 0"), {}, "ok.urdf");
+  EXPECT_GT(ok.collision_spheres().size(), 0u);
+  EXPECT_LT(ok.collision_spheres().size(), 20u);
+}
+
 }  // namespace
 }  // namespace sweep::robot
