@@ -13,6 +13,12 @@ if(TARGET sweepd AND TARGET sweep-plan AND TARGET sweepctl)
     LIBS sweep::core nlohmann_json::nlohmann_json
     LABELS integration TIMEOUT 1200)
   add_dependencies(pipeline_integration_test sweepd sweepctl sweep-plan sweep-bridge)
+  # Random field values in every request through the real sweepd (the hardening issue).
+  sweep_add_test(NAME request_fuzz_test
+    SOURCES request_fuzz_test.cc
+    LIBS sweep::client sweep::transport sweep::core nlohmann_json::nlohmann_json
+    LABELS integration TIMEOUT 900)
+  add_dependencies(request_fuzz_test sweepd sweepctl sweep-plan)
 endif()
 
 # sweep-fake-robot: a ROS 2 robot on DDS (plain Cyclone C API + the ROS 2 message types) for the

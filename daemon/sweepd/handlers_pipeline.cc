@@ -95,6 +95,15 @@ geometry::Vec3 ToolPosition(const robot::RobotModel& model, const std::vector<do
       .translation();
 }
 
+// Numbers in a request: NaN and infinities are refused naming the field (issue 13, one number
+// policy); they never stand for "the default".
+void RequireFinite(double v, const std::string& field) {
+  SWEEP_THROW_UNLESS(std::isfinite(v), "request field {} is {}; a finite number is needed", field, v);
+}
+void RequireFinite(const geometry::Vec3& v, const std::string& field) {
+  for (int k = 0; k < 3; ++k) RequireFinite(v[k], fmt::format("{}[{}]", field, k));
+}
+
 void Check(const CancelToken& t, const char* what) {
   if (t.cancelled()) SWEEP_THROW(Status::kCancelled, "{} cancelled by the client", what);
 }
@@ -182,7 +191,11 @@ struct Pipeline {
     Need(d, "scene", a.scene);
     const auto scene = planner::DeserializeScene(ReadBlob(d, "scene", a.scene), "scene " + a.scene);
     std::vector<perception::OrientedBox> boxes;
-    for (const auto& b : a.boxes) {
+    for (std::size_t i = 0; i < a.boxes.size(); ++i) {
+      const auto& b = a.boxes[i];
+      RequireFinite(b.center, fmt::format("boxes[{}].center", i));
+      RequireFinite(b.half_extents, fmt::format("boxes[{}].half_extents", i));
+      RequireFinite(b.rpy, fmt::format("boxes[{}].rpy", i));
       perception::OrientedBox o;
       o.center = b.center;
       o.half_extents = b.half_extents;
@@ -234,6 +247,9 @@ struct Pipeline {
   // ---- Coverage of a stored surface ------------------------------------------------------
   transport::Document Coverage(const transport::CoverageArgs& a, transport::CallContext&) {
     Need(d, "surface", a.surface);
+    RequireFinite(a.width, "width");
+    RequireFinite(a.overlap, "overlap");
+    RequireFinite(a.standoff, "standoff");
     planner::CoverageOptions o;
     o.width = a.width;
     o.overlap = a.overlap;
@@ -265,11 +281,16 @@ struct Pipeline {
   }
 
   transport::Document Mission(const transport::MissionArgs& a, transport::CallContext& ctx) {
+    RequireFinite(a.sensor_width, "sensor_width");
+    RequireFinite(a.time_limit_s, "time_limit_s");
+    if (a.has_start) RequireFinite(a.start, "start");
     planner::MissionInstance inst;
     if (a.surfaces.empty()) {
       SWEEP_THROW_UNLESS(!a.instance_json.empty(), "a mission needs an instance or stored surfaces");
       inst = planner::MissionInstanceFromJson(planner::ParseJson(a.instance_json, "mission instance"), "");
     } else {
+      SWEEP_THROW_UNLESS(a.surfaces.size() <= planner::kMaxMissionSurfaces,
+                         "{} surfaces; a mission takes at most {}", a.surfaces.size(), planner::kMaxMissionSurfaces);
       for (const auto& id : a.surfaces) {
         planner::MissionSurface s;
         s.id = id;
@@ -399,12 +420,15 @@ struct Pipeline {
   // ---- Trajectory of a plan --------------------------------------------------------------
   transport::Document Trajectory(const transport::TrajectoryArgs& a, transport::CallContext& ctx) {
     const auto plan = Need(d, "plan", a.plan);
+    RequireFinite(a.dt, "dt");
     const auto& model = Robot();
     const auto result = planner::MissionResultFromJson(planner::ParseJson(plan.doc, "plan " + a.plan));
     const auto inst = planner::MissionInstanceFromJson(
         planner::ParseJson(ReadBlob(d, "plan", a.plan), "plan instance"), "");
     JobScope job(d, "trajectory " + a.plan);
     std::vector<planner::PathInput> paths;
+    std::size_t waypoints = 0;
+    const long max_waypoints = planner::TrajectoryOptions{}.max_waypoints;
     for (const auto& step : result.sequence) {
       Check(ctx.stop.cancel, "trajectory");
       const auto it = std::find_if(inst.surfaces.begin(), inst.surfaces.end(),
@@ -422,6 +446,11 @@ struct Pipeline {
         in.n.push_back(w.n);
       }
       SWEEP_THROW_UNLESS(!in.p.empty(), "surface {} has an empty coverage path", it->id);
+      waypoints += in.p.size();  // refused as soon as the bound is passed, not after every surface
+      SWEEP_THROW_UNLESS(waypoints <= static_cast<std::size_t>(max_waypoints),
+                         "plan {}: its coverage paths have more than {} waypoints together (the trajectory stage's "
+                         "max_waypoints); plan fewer surfaces per mission or a wider sensor width", a.plan,
+                         max_waypoints);
       // Fly the path from the end nearer to the plan's entry point.
       if ((in.p.back() - step.entry).norm() < (in.p.front() - step.entry).norm()) {
         std::reverse(in.p.begin(), in.p.end());

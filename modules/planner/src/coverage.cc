@@ -29,6 +29,15 @@ void CheckOptions(const CoverageOptions& o) {
 // w (1 - overlap) apart and waypoints about max_step_fraction w apart has about
 // A / (w (1 - overlap)) / (0.45 w) waypoints. Refused above the bound with the figures that
 // explain it (the usual cause: a mesh in millimetres read as metres).
+}  // namespace
+
+double EstimateCoverageWaypoints(double area, const CoverageOptions& o) {
+  const double lanes_m = area / (o.width * (1.0 - o.overlap));
+  return lanes_m / (coverage::SweepOptions{}.max_step_fraction * o.width);
+}
+
+namespace {
+
 void CheckWorkSize(const geometry::TriangleMesh& m, const CoverageOptions& o, const std::string& name) {
   Eigen::AlignedBox3d box;
   for (const auto& v : m.vertices) box.extend(v);
@@ -37,7 +46,7 @@ void CheckWorkSize(const geometry::TriangleMesh& m, const CoverageOptions& o, co
                      o.width, diag);
   const double area = geometry::MeshArea(m);
   const double lanes_m = area / (o.width * (1.0 - o.overlap));
-  const double waypoints = lanes_m / (coverage::SweepOptions{}.max_step_fraction * o.width);
+  const double waypoints = EstimateCoverageWaypoints(area, o);
   if (!(waypoints <= static_cast<double>(o.max_waypoints))) {
     const bool mm = diag > 50.0;
     SWEEP_THROW(Status::kInvalidArgument,

@@ -6,6 +6,8 @@
 #include "sweep/core/check.h"
 #include "sweep/geometry/mesh_io.h"
 #include "sweep/geometry/polygon.h"
+#include "sweep/geometry/surface_map.h"
+#include "sweep/planner/coverage.h"
 #include "sweep/planner/mission.h"
 
 namespace sweep::planner {
@@ -69,6 +71,17 @@ Json MeshJson(const geometry::TriangleMesh& m) {
 
 }  // namespace
 
+namespace {
+
+// A planar ring's area from the cross products of a fan (the ring need not lie in z = 0).
+double RingArea(const std::vector<Vec3>& ring) {
+  Vec3 sum = Vec3::Zero();
+  for (std::size_t i = 0; i < ring.size(); ++i) sum += ring[i].cross(ring[(i + 1) % ring.size()]);
+  return sum.norm() / 2;
+}
+
+}  // namespace
+
 void ValidateMissionInstance(const MissionInstance& in) {
   SWEEP_THROW_UNLESS(in.start.allFinite(), "start must be finite");
   for (int k = 0; k < 3; ++k)
@@ -77,7 +90,11 @@ void ValidateMissionInstance(const MissionInstance& in) {
   SWEEP_THROW_UNLESS(std::isfinite(in.sensor_width) && in.sensor_width > 0, "sensor_width must be > 0, got {}",
                      in.sensor_width);
   SWEEP_THROW_UNLESS(!in.surfaces.empty(), "surfaces must not be empty");
+  SWEEP_THROW_UNLESS(in.surfaces.size() <= kMaxMissionSurfaces,
+                     "{} surfaces; a mission takes at most {} (split the work into several missions)",
+                     in.surfaces.size(), kMaxMissionSurfaces);
   std::set<std::string> ids;
+  double area = 0;
   for (std::size_t i = 0; i < in.surfaces.size(); ++i) {
     const MissionSurface& s = in.surfaces[i];
     const std::string where = fmt::format("surfaces[{}]", i);
@@ -90,7 +107,22 @@ void ValidateMissionInstance(const MissionInstance& in) {
                          s.polygon.outer.size());
       geometry::ValidatePolygon3(s.polygon, where + ".polygon");
     }
+    if (s.is_mesh) {
+      area += geometry::MeshArea(s.mesh);
+    } else {
+      area += RingArea(s.polygon.outer);
+      for (const auto& h : s.polygon.holes) area -= RingArea(h);
+    }
   }
+  // The size of the work, before it is done: every surface's coverage path is planned (by the
+  // `total` objective now, by the trajectory stage later) at this sensor width.
+  CoverageOptions co;
+  co.width = in.sensor_width;
+  const double waypoints = EstimateCoverageWaypoints(area, co);
+  SWEEP_THROW_UNLESS(waypoints <= static_cast<double>(co.max_waypoints),
+                     "the mission's surfaces ({:.4g} m^2 in all) at sensor_width {} m would need about {:.3g} coverage "
+                     "waypoints, more than {}; use a wider sensor width, fewer surfaces per mission, or check the "
+                     "unit (a mesh in millimetres?)", area, in.sensor_width, waypoints, co.max_waypoints);
 }
 
 MissionInstance MissionInstanceFromJson(const Json& j, const std::string& base_dir) {

@@ -28,7 +28,8 @@ std::vector<std::string> TrajectoryOptions::Validate() const {
   std::vector<std::string> p;
   if (mode != "onestep" && mode != "trajopt")
     p.push_back(fmt::format("mode must be onestep or trajopt, got '{}'", mode));
-  if (!(dt >= 0) || !std::isfinite(dt)) p.push_back(fmt::format("dt must be >= 0, got {}", dt));
+  if (!(dt >= 0 && dt <= 60)) p.push_back(fmt::format("dt must be in [0, 60] s, got {}", dt));
+  if (max_waypoints < 1) p.push_back(fmt::format("max_waypoints must be >= 1, got {}", max_waypoints));
   if (!(tool_speed > 0) || !std::isfinite(tool_speed))
     p.push_back(fmt::format("tool_speed must be > 0, got {}", tool_speed));
   if (!(position_tolerance_m > 0))
@@ -158,6 +159,12 @@ Expected<Trajectory> PlanTrajectory(const robot::RobotModel& model,
   const auto problems = options.Validate();
   SWEEP_THROW_UNLESS(problems.empty(), "bad trajectory options: {}", fmt::join(problems, "; "));
   SWEEP_THROW_UNLESS(!paths.empty(), "no paths given to plan a trajectory for");
+  std::size_t waypoints = 0;
+  for (const auto& p : paths) waypoints += p.p.size();
+  SWEEP_THROW_UNLESS(waypoints <= static_cast<std::size_t>(options.max_waypoints),
+                     "the paths have {} waypoints together, more than the trajectory stage's max_waypoints {} "
+                     "(about 1 ms each); plan fewer surfaces per mission or a wider sensor width", waypoints,
+                     options.max_waypoints);
   SWEEP_THROW_UNLESS(options.ee.empty() || options.ee == model.ee_link(),
                      "ee '{}' differs from the robot model's end effector '{}'", options.ee,
                      model.ee_link());

@@ -89,7 +89,11 @@ Expected<Document> CallDocument(ServiceClient& self, const std::string& service,
                                 const Args& args, const JobOptions& o) {
   auto& impl = self.impl();
   Sample<Req> req;
-  ToIdl(args, *req);
+  try {
+    ToIdl(args, *req);  // a value that does not fit its bounded field is the caller's error, not a throw
+  } catch (const Error& e) {
+    return Failure{e.status(), fmt::format("{}: {}", service, e.what())};
+  }
   auto& c = impl.Get<Req, sweep_v1_DocumentReply>(service);
   const Deadline d = impl.MakeDeadline(o.timeout_s);
   if (!c.WaitForServer(d)) return impl.Unavailable(service, o.timeout_s);

@@ -27,6 +27,7 @@ class Deadline {
   explicit Deadline(Clock::time_point at) : at_(at) {}
   static Deadline In(double seconds) {
     if (!(seconds < 1e9)) return Deadline();
+    if (seconds < 0) seconds = 0;  // already passed (and no overflow of the clock for -1e300)
     return Deadline(Clock::now() + std::chrono::duration_cast<Clock::duration>(
                                        std::chrono::duration<double>(seconds)));
   }

@@ -34,6 +34,11 @@ struct CoverageOptions {
   std::vector<std::string> Validate() const;
 };
 
+/// The number of waypoints a coverage path over `area` m^2 will have with these options, estimated
+/// before planning (lanes w (1 - overlap) apart, waypoints about 0.45 w apart along them). Every
+/// stage that plans coverage checks it against max_waypoints first.
+double EstimateCoverageWaypoints(double area, const CoverageOptions& o);
+
 /// One waypoint: p on the surface (world frame, m), n the unit normal out of the material.
 struct Waypoint {
   geometry::Vec3 p, n;

@@ -20,6 +20,9 @@ namespace sweep::planner {
 
 enum class Objective { kTransit, kTotal };
 
+/// The most surfaces one mission instance may have (the exact solver proves tens to hundreds).
+inline constexpr std::size_t kMaxMissionSurfaces = 1000;
+
 /// A surface: a planar polygon (with holes; may be non-convex) or a triangle mesh.
 struct MissionSurface {
   std::string id;

@@ -24,7 +24,7 @@ namespace sweep::planner {
 
 struct TrajectoryOptions {
   std::string mode = "onestep";    ///< "onestep" (paper eq. 10-11) or "trajopt" (eq. 12-14)
-  double dt = 0.0;                 ///< s between waypoints; 0: path spacing / tool_speed
+  double dt = 0.0;                 ///< s between waypoints, [0, 60]; 0: path spacing / tool_speed
   double tool_speed = 0.05;        ///< m/s along the path when dt = 0
   bool planar_base = false;        ///< the model must then have a planar base
   std::string ee;                  ///< must equal the model's ee link when given
@@ -36,6 +36,9 @@ struct TrajectoryOptions {
   /// either side (scanned surfaces have noisy normals, flipped where a mesh folds); the
   /// errors and `reached` are judged against that axis. 0: the raw normals.
   double normal_smoothing_m = 0.05;
+  /// Work bound (estimated before it is done): the paths' waypoints together. Each costs an IK
+  /// solve and a clearance query (about 1 ms); more is refused, the count and the bound named.
+  long max_waypoints = 100000;
   double position_tolerance_m = 1e-4;                   ///< reached: pos_err <= this
   double angle_tolerance_rad = 1.7453292519943295e-3;   ///< and ang_err <= this (0.1 deg)
   /// A step between consecutive waypoints larger than this in any joint (rad, m; 10 degrees,
