@@ -315,6 +315,29 @@ TEST(MissionInput, BadInstancesNameTheField) {
   EXPECT_THROW((void)ParseJson("{not json", "test"), Error);
 }
 
+TEST(MissionInput, TheSizeOfTheWorkIsEstimatedBeforeItIsDone) {
+  // A 1000 m x 1000 m plate (a drawing in millimetres read as metres) at the default 5 cm width:
+  // about 9e8 coverage waypoints; 1001 surfaces; both refused with the figures named.
+  EXPECT_TRUE(ThrowsNaming(
+      R"({"start": [0,0,0], "surfaces": [{"id": "a", "polygon": [[0,0,0],[1000,0,0],[1000,1000,0],[0,1000,0]]}]})",
+      "would need about 8.89e+08 coverage waypoints"));
+  std::string many = R"({"start": [0,0,0], "surfaces": [)";
+  for (int i = 0; i < 1001; ++i) {
+    const std::string x = std::to_string(2 * i);
+    many += (i ? "," : "") + std::string(R"({"id": "s)") + std::to_string(i) + R"(", "polygon": [[)" + x +
+            ",0,0],[" + x + ".5,0,0],[" + x + ".5,0.5,0],[" + x + ",0.5,0]]}";
+  }
+  EXPECT_TRUE(ThrowsNaming(many + "]}", "1001 surfaces; a mission takes at most 1000"));
+  // A real plate at a real width passes: 1 m^2 at 0.05 m is about 900 waypoints.
+  MissionInstance ok = MissionInstanceFromJson(
+      ParseJson(R"({"start": [0,0,0], "surfaces": [{"id": "a", "polygon": [[0,0,0],[1,0,0],[1,1,0],[0,1,0]]}]})", "t"),
+      "");
+  EXPECT_NO_THROW(ValidateMissionInstance(ok));
+#if __has_include("sweep/planner/coverage.h")
+  EXPECT_NEAR(EstimateCoverageWaypoints(1.0, CoverageOptions{}), 888.9, 1.0);
+#endif
+}
+
 TEST(MissionInput, FilesNameThemselvesIncludingOverflowingNumbers) {
   const auto dir = std::filesystem::temp_directory_path() / ("sweep_mission_in_" + std::to_string(::getpid()));
   std::filesystem::create_directories(dir);

@@ -229,6 +229,22 @@ TEST(Trajectory, BadPathsAndOptionsThrow) {
   o = {};
   o.ee = "tool0";
   EXPECT_THROW((void)PlanTrajectory(m, {Wall(0.95, -0.1, 0.1, 0.8, 0.8)}, o, {}), Error);
+  // The size of the work before it is done: more waypoints than max_waypoints, or a dt of a
+  // day between two waypoints, are refused with the figures named.
+  o = {};
+  o.max_waypoints = 5;
+  try {
+    (void)PlanTrajectory(m, {Wall(0.95, -0.1, 0.1, 0.8, 0.8)}, o, {});
+    ADD_FAILURE() << "a path over max_waypoints was planned";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("more than the trajectory stage's max_waypoints 5"), std::string::npos)
+        << e.what();
+  }
+  o = {};
+  o.dt = 86400;
+  EXPECT_FALSE(o.Validate().empty());
+  o.dt = 0.5;
+  EXPECT_TRUE(o.Validate().empty());
 }
 
 TEST(Json, PathInputFromJsonReadsAndRejects) {
