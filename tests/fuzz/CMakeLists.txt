@@ -40,4 +40,10 @@ if(TARGET sweep_daemon_common)
   sweep_add_fuzz(sweepd_config fuzz_sweepd_config.cc LIBS sweep_daemon_common
                  EXTRA_SOURCES ${PROJECT_SOURCE_DIR}/daemon/sweepd/config.cc
                  INCLUDES ${PROJECT_SOURCE_DIR}/daemon/sweepd)
+  sweep_add_fuzz(bridge_config fuzz_bridge_config.cc
+                 LIBS sweep_daemon_common sweep::transport sweep::bridge sweep::planner
+                 EXTRA_SOURCES ${PROJECT_SOURCE_DIR}/daemon/bridge/config.cc
+                               ${PROJECT_SOURCE_DIR}/daemon/bridge/ros2_backend.cc
+                 INCLUDES ${PROJECT_SOURCE_DIR}/daemon/bridge
+                 DEFS SWEEP_FUZZ_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endif()
