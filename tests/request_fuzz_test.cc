@@ -202,7 +202,7 @@ TEST_F(RequestFuzzTest, RandomFieldValuesInEveryRequestGetAResultOrAClearErrorAn
   log << "seed " << seed << "\n";
   std::printf("random requests: seed %llu (log %s/request_fuzz.log)\n", static_cast<unsigned long long>(seed),
               dir_.c_str());
-  const std::string options = R"({"plane_distance_m": 0.02, "max_planes": 6, "min_cluster_size": 200, "seed": 3})";
+  const std::string options = R"({"voxel_size_m": 0.01, "plane_distance_m": 0.02, "max_planes": 6, "normal_radius_m": 0.05, "seed": 3})";
   const std::string instance = R"({"format": "sweep.mission.v1", "start": [0, 0, 1], "sensor_width": 0.05,
     "surfaces": [{"id": "a", "polygon": [[0,0,0],[1,0,0],[1,1,0],[0,1,0]]}]})";
   std::map<std::string, std::map<std::string, int>> outcomes;  // service -> status name -> count

@@ -17,6 +17,22 @@ std::vector<std::string> PerceptionConfig::Problems() const {
     if (!(std::isfinite(v) && v >= 0)) p.push_back(fmt::format("{} must be >= 0, got {}", name, v));
   };
   positive(voxel_size_m, "voxel_size_m");
+  // Bounded work (issue 13): sizes whose cost grows as 1/voxel^3 or with the neighbourhood's
+  // point count are held to what a depth camera's scan of a room can use.
+  auto at_most = [&](double v, double hi, const char* name, const char* why) {
+    if (std::isfinite(v) && v > hi) p.push_back(fmt::format("{} must be <= {} ({}), got {}", name, hi, why, v));
+  };
+  if (std::isfinite(voxel_size_m) && voxel_size_m > 0 && voxel_size_m < 0.002)
+    p.push_back(fmt::format("voxel_size_m must be >= 0.002 m (finer than a depth camera's noise), got {}",
+                            voxel_size_m));
+  at_most(voxel_size_m, 0.5, "voxel_size_m", "m");
+  at_most(truncation_m, 2.0, "truncation_m", "m");
+  at_most(depth_max_m, 50.0, "depth_max_m", "m");
+  at_most(normal_radius_m, 1.0, "normal_radius_m", "m; a neighbourhood of the whole scan is quadratic");
+  at_most(outlier_radius_m, 1.0, "outlier_radius_m", "m; a neighbourhood of the whole scan is quadratic");
+  at_most(cluster_tolerance_m, 1.0, "cluster_tolerance_m", "m; a neighbourhood of the whole scan is quadratic");
+  at_most(ransac_iterations, 1e6, "ransac_iterations", "per plane");
+  at_most(max_planes, 1000, "max_planes", "planes");
   positive(truncation_m, "truncation_m");
   if (std::isfinite(truncation_m) && std::isfinite(voxel_size_m) && truncation_m < 2 * voxel_size_m)
     p.push_back(fmt::format("truncation_m ({}) must be >= 2 x voxel_size_m ({})", truncation_m, voxel_size_m));

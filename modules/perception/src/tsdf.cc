@@ -101,7 +101,15 @@ struct TsdfVolume::Impl {
   int frame = 0;
   bool has_color = false;
 
+  std::size_t max_blocks = 0;
+  double voxel_size_m = 0;
+
   int GetOrCreate(int bx, int by, int bz) {
+    if (blocks.size() >= max_blocks && map.Find(Key(bx, by, bz)) < 0)
+      SWEEP_THROW(Status::kInvalidArgument,
+                  "the TSDF volume needs more than max_blocks {} blocks of 8^3 voxels ({:.0f} MiB) at voxel_size_m "
+                  "{} m (after {} frames); use a larger voxel_size_m", max_blocks,
+                  static_cast<double>(max_blocks) * sizeof(Block) / (1 << 20), voxel_size_m, frame);
     bool inserted = false;
     const int idx = map.FindOrInsert(Key(bx, by, bz), static_cast<int>(blocks.size()), &inserted);
     if (inserted) {
@@ -120,6 +128,8 @@ struct TsdfVolume::Impl {
 };
 
 TsdfVolume::TsdfVolume(const TsdfOptions& o) : options_(o), impl_(std::make_unique<Impl>()) {
+  impl_->max_blocks = o.max_blocks;
+  impl_->voxel_size_m = o.voxel_size_m;
   SWEEP_THROW_UNLESS(std::isfinite(o.voxel_size_m) && o.voxel_size_m > 0, "TSDF voxel_size_m must be > 0, got {}",
                      o.voxel_size_m);
   SWEEP_THROW_UNLESS(std::isfinite(o.truncation_m) && o.truncation_m >= o.voxel_size_m,

@@ -158,6 +158,12 @@ TEST(Tsdf, SinglePlaneFrameIsRecoveredWithNormalsTowardsCamera) {
   TsdfOptions bad;
   bad.truncation_m = 0.001;
   EXPECT_TRUE(ThrowsWith([&] { TsdfVolume v(bad); }, {"truncation_m"}));
+  // The memory bound: the plane needs more blocks than allowed; refused naming the bound.
+  TsdfOptions small;
+  small.max_blocks = 10;
+  TsdfVolume tight(small);
+  EXPECT_TRUE(ThrowsWith([&] { tight.Integrate(d, {}, K, 5000.0, X_WC); }, {"max_blocks 10", "voxel_size_m"}));
+  EXPECT_LE(tight.num_blocks(), 10u);
 }
 
 TEST(Filters, VoxelDownsampleOutliersNormalsArea) {
@@ -448,6 +454,14 @@ TEST(Config, ProblemsListedAtOnce) {
   c.voxel_size_m = -1;
   c.min_cluster_size = 0;
   EXPECT_TRUE(ThrowsWith([&] { c.Validate(); }, {"voxel_size_m", "min_cluster_size"}));
+  // Bounded work: sizes that cost 1/voxel^3 or a neighbourhood of the whole scan.
+  c = {};
+  c.voxel_size_m = 1e-4;
+  c.truncation_m = 1e-3;
+  c.normal_radius_m = 50;
+  c.ransac_iterations = 100000000;
+  EXPECT_TRUE(ThrowsWith([&] { c.Validate(); },
+                         {"voxel_size_m must be >= 0.002", "normal_radius_m must be <= 1", "ransac_iterations"}));
 }
 
 // Real data: TUM fr1_rpy fused with its ground-truth poses.

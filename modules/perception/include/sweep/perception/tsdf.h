@@ -21,6 +21,9 @@ struct TsdfOptions {
   double depth_min_m = 0.2;
   double depth_max_m = 3.0;
   double max_weight = 64.0;
+  /// Memory bound: at most this many 8^3 blocks (6 KiB each; 100000 = 600 MiB). A scan that
+  /// needs more (a voxel far too small for the scene) is refused with the figures named.
+  std::size_t max_blocks = 100000;
 };
 
 class TsdfVolume {
