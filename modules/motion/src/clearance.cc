@@ -18,6 +18,7 @@ SceneClearance::SceneClearance(const robot::RobotModel& model, const DistanceFie
     : model_(model), field_(field) {
   const auto& spheres = model.collision_spheres();
   const int n = model.num_joints();
+  if (config.self_collision && !spheres.empty()) self_ = std::make_shared<const SelfCollision>(model, config.self);
   std::set<std::string> excepted(config.contact_links.begin(), config.contact_links.end());
   std::set<std::string> tool;
   for (const auto& s : spheres)
@@ -58,8 +59,14 @@ SceneClearance::SceneClearance(const robot::RobotModel& model, const DistanceFie
   }
 }
 
+bool SceneClearance::SelfFree(const double* q, robot::KinematicsWorkspace& ws) const {
+  robot::ForwardKinematics(model_, q, ws);
+  return !self_ || self_->AtLeast(ws, 0.0);
+}
+
 bool SceneClearance::AtLeast(const double* q, robot::KinematicsWorkspace& ws, double threshold) const {
   robot::ForwardKinematics(model_, q, ws);
+  if (self_ && !self_->AtLeast(ws, 0.0)) return false;
   const auto& spheres = model_.collision_spheres();
   const double slack = field_.voxel();
   for (const auto& b : bounds_) {
@@ -112,7 +119,12 @@ double SceneClearance::PushDirection(const robot::KinematicsWorkspace& ws, doubl
     const Eigen::VectorXd gi = J.topRows<3>().transpose() * grad;
     for (int j = 0; j < n; ++j) g[j] += (margin - d) * gi[j];
   }
+  if (self_) deficit += self_->PushDirection(ws, margin, g);  // and apart from itself
   return deficit;
+}
+
+double SceneClearance::SelfDistance(const robot::KinematicsWorkspace& ws) const {
+  return self_ ? self_->Evaluate(ws).distance : field_.max_distance();
 }
 
 bool SceneClearance::ToolExempt(const Vec3& c, double r, const Vec3* served, int n) const {
@@ -171,6 +183,7 @@ double SceneClearance::Penalty(const robot::KinematicsWorkspace& ws, double marg
     const double d = field_.Distance(robot::SphereCenter(model_, ws, s)) - s.radius;
     if (d < margin) pen += (margin - d) * (margin - d);
   }
+  if (self_) pen += self_->Penalty(ws, margin);
   return pen;
 }
 

@@ -1,5 +1,6 @@
 #include "sweep/motion/ik.h"
 
+#include <algorithm>
 #include <fmt/format.h>
 
 #include <chrono>
@@ -79,7 +80,7 @@ IkResult IkSolver::Evaluate(const ToolTarget& target, const double* q) {
   res.reached = res.pos_err <= config_.position_tolerance_m && res.ang_err <= config_.angle_tolerance_rad;
   if (clearance_) {
     const ClearanceResult c = clearance_->Evaluate(ws_);
-    res.clearance = std::min(c.clearance, clearance_->ToolClearance(ws_, &target.p_W, 1));
+    res.clearance = std::min({c.clearance, clearance_->ToolClearance(ws_, &target.p_W, 1), clearance_->SelfDistance(ws_)});
     res.clearance_sphere = c.sphere;
   }
   return res;
@@ -226,7 +227,7 @@ IkResult IkSolver::Solve(const ToolTarget& target, double* q, JointMask active,
   res.reached = res.pos_err <= config_.position_tolerance_m && res.ang_err <= config_.angle_tolerance_rad;
   if (clearance_) {
     const ClearanceResult c = clearance_->Evaluate(q, ws_);
-    res.clearance = std::min(c.clearance, clearance_->ToolClearance(ws_, &target.p_W, 1));
+    res.clearance = std::min({c.clearance, clearance_->ToolClearance(ws_, &target.p_W, 1), clearance_->SelfDistance(ws_)});
     res.clearance_sphere = c.sphere;
   }
   return res;

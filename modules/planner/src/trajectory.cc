@@ -136,6 +136,7 @@ void AppendTransit(const robot::RobotModel& model, const std::vector<Eigen::Vect
 std::string DescribeCollision(const motion::SceneClearance& clr, const Eigen::VectorXd& q,
                               const Vec3* served = nullptr) {
   robot::KinematicsWorkspace ws(clr.model());
+  if (!clr.SelfFree(q.data(), ws)) return "in self-collision: " + clr.self()->Describe(clr.self()->Evaluate(ws));
   const motion::ClearanceResult c = clr.Evaluate(q.data(), ws);
   if (served) {
     const double tool = clr.ToolClearance(ws, served, 1);
@@ -224,7 +225,7 @@ Expected<Trajectory> PlanTrajectory(const robot::RobotModel& model,
     onestep.ik().SetClearance(clr.get(), options.clearance_margin_m);
     if (explicit_start) {
       robot::KinematicsWorkspace ws(model);
-      if (clr->Evaluate(q.data(), ws).clearance < 0)
+      if (clr->Evaluate(q.data(), ws).clearance < 0 || !clr->SelfFree(q.data(), ws))
         return Expected<Trajectory>(Status::kInfeasible,
                                     fmt::format("the start configuration is {}", DescribeCollision(*clr, q)));
     }
@@ -319,6 +320,7 @@ Expected<Trajectory> PlanTrajectory(const robot::RobotModel& model,
     p.point.q = options.q_start;
     plan.push_back(std::move(p));
   }
+  robot::KinematicsWorkspace self_ws(model);
   for (std::size_t s = 0; s < paths.size(); ++s) {
     // The IK of each waypoint warm-starts from where the robot really is: after a waypoint
     // it had to hold at, from the held configuration (not from a solution it never reached).
@@ -331,8 +333,8 @@ Expected<Trajectory> PlanTrajectory(const robot::RobotModel& model,
       ik_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t_ik).count();
       Eigen::VectorXd qk = sk.q;
       std::string blocked;
-      if (clr && !(sk.ik.clearance >= 0) && have_prev) {
-        // Never commanded inside the scene: hold the last free configuration.
+      if (clr && have_prev && (!(sk.ik.clearance >= 0) || !clr->SelfFree(qk.data(), self_ws))) {
+        // Never commanded inside the scene or into itself: hold the last free configuration.
         blocked = DescribeCollision(*clr, qk, &targets[s][k].p_W);
         qk = q_prev;
       }

@@ -4,10 +4,12 @@
 // touch it. Excepted are the end effector and every link rigidly fixed to it (the tool touches
 // the surface it serves) and the links that stand on the floor (feet, legs, wheels).
 
+#include <memory>
 #include <string>
 #include <vector>
 
 #include "sweep/motion/distance_field.h"
+#include "sweep/motion/self_collision.h"
 #include "sweep/robot/kinematics.h"
 
 namespace sweep::motion {
@@ -23,6 +25,11 @@ struct ClearanceConfig {
   /// this close to the waypoint it serves (CONTRACTS.md section 8): a tool sphere whose
   /// surface is within this distance of a served point is exempt, the others are checked.
   double tool_exempt_m = 0.10;
+  /// The robot's own bodies must not overlap either (self_collision.h): checked by AtLeast (so
+  /// by every validity check of transits and lift-offs) and by the trajectory stage at every
+  /// waypoint. Not part of `clearance`, which stays the distance to the scene.
+  bool self_collision = true;
+  SelfCollisionConfig self;
 };
 
 /// The closest approach of one configuration.
@@ -49,10 +56,12 @@ class SceneClearance {
 
   /// The joint-space direction that increases the clearance of every checked sphere closer
   /// than `margin`: g = sum over them of (margin - d_s) J_s^T grad d_s (size n, zeros when all
-  /// are farther). After ForwardKinematics(ws). Returns the deficit sum of (margin - d_s).
+  /// are farther), plus the direction that separates the robot's own pairs closer than
+  /// `margin`. After ForwardKinematics(ws). Returns the deficit sum of (margin - d_s).
   double PushDirection(const robot::KinematicsWorkspace& ws, double margin, double* g) const;
 
-  /// Sum over the checked spheres closer than `margin` of (margin - d_s)^2; after
+  /// Sum over the checked spheres closer than `margin` of (margin - d_s)^2, and over the
+  /// robot's checked sphere pairs closer than `margin` to each other; after
   /// ForwardKinematics(ws).
   double Penalty(const robot::KinematicsWorkspace& ws, double margin) const;
 
@@ -62,6 +71,14 @@ class SceneClearance {
   double ToolClearance(const robot::KinematicsWorkspace& ws, const geometry::Vec3* served, int n) const;
   /// Sum of the squared penetrations of those spheres (for the IK merit).
   double ToolPenalty(const robot::KinematicsWorkspace& ws, const geometry::Vec3* served, int n) const;
+  /// The self-collision check (null when off or the robot has no spheres).
+  const SelfCollision* self() const { return self_.get(); }
+  /// The closest approach of two of the robot's checked bodies (after ForwardKinematics(ws));
+  /// the field's max_distance() without a self-collision check.
+  double SelfDistance(const robot::KinematicsWorkspace& ws) const;
+  /// True when no checked body pair of the robot overlaps, for q (leaves ws at q).
+  bool SelfFree(const double* q, robot::KinematicsWorkspace& ws) const;
+
   /// AtLeast(q, ws, threshold) for the rest of the robot, and the tool outside the served
   /// points' zones clear of the scene (clearance >= 0: it is there to come close).
   bool AtLeast(const double* q, robot::KinematicsWorkspace& ws, double threshold, const geometry::Vec3* served,
@@ -101,6 +118,7 @@ class SceneClearance {
   };
   std::vector<BodyBound> bounds_;
   std::vector<std::string> excepted_;
+  std::shared_ptr<const SelfCollision> self_;
 };
 
 }  // namespace sweep::motion

@@ -1,0 +1,211 @@
+#include "sweep/motion/self_collision.h"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <limits>
+#include <map>
+#include <random>
+#include <set>
+
+#include "sweep/core/check.h"
+#include "sweep/core/log.h"
+
+namespace sweep::motion {
+
+using geometry::Vec3;
+
+namespace {
+constexpr double kFar = 1e9;
+}
+
+SelfCollision::SelfCollision(const robot::RobotModel& model, const SelfCollisionConfig& config) : model_(model) {
+  SWEEP_THROW_UNLESS(config.samples >= 0 && config.always_fraction > 0 && config.always_fraction <= 1,
+                     "self-collision config: samples must be >= 0 and always_fraction in (0, 1], got {} and {}",
+                     config.samples, config.always_fraction);
+  const auto& spheres = model.collision_spheres();
+  std::map<int, std::vector<int>> by_body;
+  std::set<std::string> links;
+  for (std::size_t i = 0; i < spheres.size(); ++i) {
+    by_body[spheres[i].body].push_back(static_cast<int>(i));
+    links.insert(spheres[i].link);
+  }
+  for (const auto& [a, b] : config.allowed)
+    for (const auto& l : {a, b})
+      SWEEP_THROW_UNLESS(links.count(l), "self-collision allowed pair ({}, {}): the robot has no collision geometry "
+                         "on link '{}'", a, b, l);
+  for (const auto& [body, idx] : by_body) {  // std::map: in chain order, the root (-1) first
+    Body b{body, idx, Vec3::Zero(), 0};
+    for (int i : idx) b.center += spheres[static_cast<std::size_t>(i)].center;
+    b.center /= static_cast<double>(idx.size());
+    for (int i : idx) {
+      const auto& s = spheres[static_cast<std::size_t>(i)];
+      b.radius = std::max(b.radius, (s.center - b.center).norm() + s.radius);
+    }
+    bodies_.push_back(std::move(b));
+  }
+  auto allowed = [&](const std::string& x, const std::string& y) {
+    for (const auto& [a, b] : config.allowed)
+      if ((a == x && b == y) || (a == y && b == x)) return true;
+    return false;
+  };
+  // Candidate pairs: bodies two or more apart among those with spheres.
+  std::vector<Pair> candidates;
+  for (std::size_t i = 0; i < bodies_.size(); ++i)
+    for (std::size_t j = i + 2; j < bodies_.size(); ++j) {
+      Pair p{static_cast<int>(i), static_cast<int>(j), {}};
+      for (int sa : bodies_[i].spheres)
+        for (int sb : bodies_[j].spheres) {
+          const auto& la = spheres[static_cast<std::size_t>(sa)].link;
+          const auto& lb = spheres[static_cast<std::size_t>(sb)].link;
+          if (!allowed(la, lb)) p.spheres.push_back({sa, sb});
+        }
+      if (!p.spheres.empty()) candidates.push_back(std::move(p));
+    }
+  for (std::size_t i = 0; i + 1 < bodies_.size(); ++i)
+    excluded_.push_back(fmt::format("{} and {}: neighbours in the chain",
+                                    spheres[static_cast<std::size_t>(bodies_[i].spheres[0])].link,
+                                    spheres[static_cast<std::size_t>(bodies_[i + 1].spheres[0])].link));
+  for (const auto& [a, b] : config.allowed) excluded_.push_back(fmt::format("{} and {}: allowed in config", a, b));
+  // Always in contact: overlapping in nearly every random configuration (the base joints do
+  // not move bodies relative to each other; unbounded joints are sampled over one turn).
+  const int n = model.num_joints();
+  std::vector<int> hits(candidates.size(), 0);
+  if (config.samples > 0 && n > 0) {
+    std::mt19937_64 rng(config.seed);
+    robot::KinematicsWorkspace ws(model);
+    Eigen::VectorXd q = model.MidConfiguration();
+    for (int k = 0; k < config.samples; ++k) {
+      for (int j = model.base_joints(); j < n; ++j) {
+        const auto& jt = model.joint(j);
+        const double lo = jt.bounded() ? jt.lower : -M_PI, hi = jt.bounded() ? jt.upper : M_PI;
+        q[j] = std::uniform_real_distribution<double>(lo, hi)(rng);
+      }
+      robot::ForwardKinematics(model, q.data(), ws);
+      for (std::size_t c = 0; c < candidates.size(); ++c) {
+        int sa, sb;
+        if (PairDistance(ws, candidates[c], -kFar, &sa, &sb) < 0) ++hits[c];
+      }
+    }
+  }
+  for (std::size_t c = 0; c < candidates.size(); ++c) {
+    const double share = config.samples > 0 ? static_cast<double>(hits[c]) / config.samples : 0.0;
+    if (config.samples > 0 && share >= config.always_fraction) {
+      const auto& s = spheres[static_cast<std::size_t>(candidates[c].spheres[0].first)];
+      const auto& t = spheres[static_cast<std::size_t>(candidates[c].spheres[0].second)];
+      excluded_.push_back(fmt::format("{} and {}: overlap in {:.0f} % of {} random configurations", s.link, t.link,
+                                      100 * share, config.samples));
+    } else {
+      pairs_.push_back(std::move(candidates[c]));
+    }
+  }
+  log::Debug("robot '{}': {} body pairs checked for self-collision; not checked: {}", model.name(), pairs_.size(),
+             fmt::join(excluded_, "; "));
+}
+
+Vec3 SelfCollision::BodyCenter(const robot::KinematicsWorkspace& ws, const Body& b) const {
+  return b.body < 0 ? b.center : ws.X_WJ[static_cast<std::size_t>(b.body)] * b.center;
+}
+
+double SelfCollision::PairDistance(const robot::KinematicsWorkspace& ws, const Pair& p, double stop_below, int* sa,
+                                   int* sb) const {
+  const auto& spheres = model_.collision_spheres();
+  double best = kFar;
+  for (const auto& [i, j] : p.spheres) {
+    const auto& s = spheres[static_cast<std::size_t>(i)];
+    const auto& t = spheres[static_cast<std::size_t>(j)];
+    const double d = (robot::SphereCenter(model_, ws, s) - robot::SphereCenter(model_, ws, t)).norm() - s.radius -
+                     t.radius;
+    if (d < best) {
+      best = d;
+      *sa = i;
+      *sb = j;
+      if (best < stop_below) return best;
+    }
+  }
+  return best;
+}
+
+SelfCollisionResult SelfCollision::Evaluate(const robot::KinematicsWorkspace& ws) const {
+  SelfCollisionResult r;
+  r.distance = kFar;
+  for (const auto& p : pairs_) {
+    const Body& a = bodies_[static_cast<std::size_t>(p.a)];
+    const Body& b = bodies_[static_cast<std::size_t>(p.b)];
+    if ((BodyCenter(ws, a) - BodyCenter(ws, b)).norm() - a.radius - b.radius >= r.distance) continue;
+    int sa = -1, sb = -1;
+    const double d = PairDistance(ws, p, -kFar, &sa, &sb);
+    if (d < r.distance) {
+      r.distance = d;
+      r.a = sa;
+      r.b = sb;
+    }
+  }
+  return r;
+}
+
+bool SelfCollision::AtLeast(const robot::KinematicsWorkspace& ws, double threshold) const {
+  for (const auto& p : pairs_) {
+    const Body& a = bodies_[static_cast<std::size_t>(p.a)];
+    const Body& b = bodies_[static_cast<std::size_t>(p.b)];
+    if ((BodyCenter(ws, a) - BodyCenter(ws, b)).norm() - a.radius - b.radius >= threshold) continue;
+    int sa, sb;
+    if (PairDistance(ws, p, threshold, &sa, &sb) < threshold) return false;
+  }
+  return true;
+}
+
+template <typename F>
+void SelfCollision::ForEachClose(const robot::KinematicsWorkspace& ws, double margin, F&& f) const {
+  const auto& spheres = model_.collision_spheres();
+  for (const auto& p : pairs_) {
+    const Body& a = bodies_[static_cast<std::size_t>(p.a)];
+    const Body& b = bodies_[static_cast<std::size_t>(p.b)];
+    if ((BodyCenter(ws, a) - BodyCenter(ws, b)).norm() - a.radius - b.radius >= margin) continue;
+    for (const auto& [i, j] : p.spheres) {
+      const auto& s = spheres[static_cast<std::size_t>(i)];
+      const auto& t = spheres[static_cast<std::size_t>(j)];
+      const Vec3 cs = robot::SphereCenter(model_, ws, s), ct = robot::SphereCenter(model_, ws, t);
+      const double d = (cs - ct).norm() - s.radius - t.radius;
+      if (d < margin) f(s, cs, t, ct, d);
+    }
+  }
+}
+
+double SelfCollision::Penalty(const robot::KinematicsWorkspace& ws, double margin) const {
+  double pen = 0;
+  ForEachClose(ws, margin, [&](const auto&, const Vec3&, const auto&, const Vec3&, double d) {
+    pen += (margin - d) * (margin - d);
+  });
+  return pen;
+}
+
+double SelfCollision::PushDirection(const robot::KinematicsWorkspace& ws, double margin, double* g) const {
+  const int n = model_.num_joints();
+  robot::Jacobian Ja(6, n), Jb(6, n);
+  double deficit = 0;
+  ForEachClose(ws, margin, [&](const robot::CollisionSphere& s, const Vec3& cs, const robot::CollisionSphere& t,
+                               const Vec3& ct, double d) {
+    const Vec3 diff = cs - ct;
+    const double len = diff.norm();
+    if (len < 1e-12) return;  // concentric: no direction to separate along
+    const Vec3 u = diff / len;
+    robot::PointJacobian(model_, ws, s.body, cs, Ja);
+    robot::PointJacobian(model_, ws, t.body, ct, Jb);
+    const Eigen::VectorXd gi = (Ja.topRows<3>() - Jb.topRows<3>()).transpose() * u;
+    for (int j = 0; j < n; ++j) g[j] += (margin - d) * gi[j];
+    deficit += margin - d;
+  });
+  return deficit;
+}
+
+std::string SelfCollision::Describe(const SelfCollisionResult& r) const {
+  if (r.a < 0) return "no body pair is checked for self-collision";
+  const auto& spheres = model_.collision_spheres();
+  const auto& la = spheres[static_cast<std::size_t>(r.a)].link;
+  const auto& lb = spheres[static_cast<std::size_t>(r.b)].link;
+  return r.distance < 0 ? fmt::format("link '{}' and link '{}' overlap by {:.3f} m", la, lb, -r.distance)
+                        : fmt::format("link '{}' and link '{}' are {:.3f} m apart", la, lb, r.distance);
+}
+
+}  // namespace sweep::motion
