@@ -175,6 +175,8 @@ TEST_F(RequestFuzzTest, RandomFieldValuesInEveryRequestGetAResultOrAClearErrorAn
   ASSERT_EQ(Ctl("coverage --surface " + surface + " --width 0.1", &path), 0);
   ASSERT_EQ(Ctl("mission --surfaces " + surface + " --start 0 0 1", &plan), 0);
   const std::string plan_id = plan["plan"];
+  json traj;  // also builds the daemon's reachability map, once
+  ASSERT_EQ(Ctl("trajectory --plan " + plan_id, &traj), 0);
 
   client::Options co;
   co.domain = domain_;
@@ -211,7 +213,7 @@ TEST_F(RequestFuzzTest, RandomFieldValuesInEveryRequestGetAResultOrAClearErrorAn
     const int which = g.Int(0, 6);
     g.NewRequest();
     transport::JobOptions jo;
-    jo.timeout_s = 20;
+    jo.timeout_s = which == 0 || which == 3 || which == 4 ? 90 : 20;  // the long jobs: a scan, a mission, a trajectory
     Expected<transport::Document> r(Status::kInternal, "not sent");
     std::string service, what;
     if (which == 0) {

@@ -82,9 +82,11 @@ SelfCollision::SelfCollision(const robot::RobotModel& model, const SelfCollision
         q[j] = std::uniform_real_distribution<double>(lo, hi)(rng);
       }
       robot::ForwardKinematics(model, q.data(), ws);
+      const auto& centers = Centers(ws);
       for (std::size_t c = 0; c < candidates.size(); ++c) {
         int sa, sb;
-        if (PairDistance(ws, candidates[c], -kFar, &sa, &sb) < 0) ++hits[c];
+        const Body& b = bodies_[static_cast<std::size_t>(candidates[c].b)];
+        if (PairDistance(centers, BodyCenter(ws, b), b.radius, candidates[c], 0.0, &sa, &sb) < 0) ++hits[c];
       }
     }
   }
@@ -107,15 +109,32 @@ Vec3 SelfCollision::BodyCenter(const robot::KinematicsWorkspace& ws, const Body&
   return b.body < 0 ? b.center : ws.X_WJ[static_cast<std::size_t>(b.body)] * b.center;
 }
 
-double SelfCollision::PairDistance(const robot::KinematicsWorkspace& ws, const Pair& p, double stop_below, int* sa,
-                                   int* sb) const {
+// The world centres of every sphere, once per query (a body pair's loop would otherwise
+// transform each sphere once per partner).
+const std::vector<Vec3>& SelfCollision::Centers(const robot::KinematicsWorkspace& ws) const {
+  thread_local std::vector<Vec3> c;
+  const auto& spheres = model_.collision_spheres();
+  c.resize(spheres.size());
+  for (const Body& b : bodies_)
+    for (int i : b.spheres) c[static_cast<std::size_t>(i)] = robot::SphereCenter(model_, ws, spheres[static_cast<std::size_t>(i)]);
+  return c;
+}
+
+double SelfCollision::PairDistance(const std::vector<Vec3>& c, const Vec3& center_b, double radius_b, const Pair& p,
+                                   double stop_below, int* sa, int* sb) const {
   const auto& spheres = model_.collision_spheres();
   double best = kFar;
+  int skip = -1;  // a sphere of a found too far from b's bounding sphere to matter
   for (const auto& [i, j] : p.spheres) {
+    if (i == skip) continue;
     const auto& s = spheres[static_cast<std::size_t>(i)];
+    const Vec3& ci = c[static_cast<std::size_t>(i)];
+    if ((ci - center_b).norm() - s.radius - radius_b >= best) {
+      skip = i;
+      continue;
+    }
     const auto& t = spheres[static_cast<std::size_t>(j)];
-    const double d = (robot::SphereCenter(model_, ws, s) - robot::SphereCenter(model_, ws, t)).norm() - s.radius -
-                     t.radius;
+    const double d = (ci - c[static_cast<std::size_t>(j)]).norm() - s.radius - t.radius;
     if (d < best) {
       best = d;
       *sa = i;
@@ -129,12 +148,14 @@ double SelfCollision::PairDistance(const robot::KinematicsWorkspace& ws, const P
 SelfCollisionResult SelfCollision::Evaluate(const robot::KinematicsWorkspace& ws) const {
   SelfCollisionResult r;
   r.distance = kFar;
+  const auto& c = Centers(ws);
   for (const auto& p : pairs_) {
     const Body& a = bodies_[static_cast<std::size_t>(p.a)];
     const Body& b = bodies_[static_cast<std::size_t>(p.b)];
-    if ((BodyCenter(ws, a) - BodyCenter(ws, b)).norm() - a.radius - b.radius >= r.distance) continue;
+    const Vec3 cb = BodyCenter(ws, b);
+    if ((BodyCenter(ws, a) - cb).norm() - a.radius - b.radius >= r.distance) continue;
     int sa = -1, sb = -1;
-    const double d = PairDistance(ws, p, -kFar, &sa, &sb);
+    const double d = PairDistance(c, cb, b.radius, p, -kFar, &sa, &sb);
     if (d < r.distance) {
       r.distance = d;
       r.a = sa;
@@ -145,12 +166,15 @@ SelfCollisionResult SelfCollision::Evaluate(const robot::KinematicsWorkspace& ws
 }
 
 bool SelfCollision::AtLeast(const robot::KinematicsWorkspace& ws, double threshold) const {
+  const std::vector<Vec3>* c = nullptr;  // transformed only when a body pair is close
   for (const auto& p : pairs_) {
     const Body& a = bodies_[static_cast<std::size_t>(p.a)];
     const Body& b = bodies_[static_cast<std::size_t>(p.b)];
-    if ((BodyCenter(ws, a) - BodyCenter(ws, b)).norm() - a.radius - b.radius >= threshold) continue;
+    const Vec3 cb = BodyCenter(ws, b);
+    if ((BodyCenter(ws, a) - cb).norm() - a.radius - b.radius >= threshold) continue;
+    if (!c) c = &Centers(ws);
     int sa, sb;
-    if (PairDistance(ws, p, threshold, &sa, &sb) < threshold) return false;
+    if (PairDistance(*c, cb, b.radius, p, threshold, &sa, &sb) < threshold) return false;
   }
   return true;
 }
@@ -158,14 +182,24 @@ bool SelfCollision::AtLeast(const robot::KinematicsWorkspace& ws, double thresho
 template <typename F>
 void SelfCollision::ForEachClose(const robot::KinematicsWorkspace& ws, double margin, F&& f) const {
   const auto& spheres = model_.collision_spheres();
+  const std::vector<Vec3>* c = nullptr;
   for (const auto& p : pairs_) {
     const Body& a = bodies_[static_cast<std::size_t>(p.a)];
     const Body& b = bodies_[static_cast<std::size_t>(p.b)];
-    if ((BodyCenter(ws, a) - BodyCenter(ws, b)).norm() - a.radius - b.radius >= margin) continue;
+    const Vec3 cb = BodyCenter(ws, b);
+    if ((BodyCenter(ws, a) - cb).norm() - a.radius - b.radius >= margin) continue;
+    if (!c) c = &Centers(ws);
+    int skip = -1;
     for (const auto& [i, j] : p.spheres) {
+      if (i == skip) continue;
       const auto& s = spheres[static_cast<std::size_t>(i)];
+      const Vec3& cs = (*c)[static_cast<std::size_t>(i)];
+      if ((cs - cb).norm() - s.radius - b.radius >= margin) {
+        skip = i;
+        continue;
+      }
       const auto& t = spheres[static_cast<std::size_t>(j)];
-      const Vec3 cs = robot::SphereCenter(model_, ws, s), ct = robot::SphereCenter(model_, ws, t);
+      const Vec3& ct = (*c)[static_cast<std::size_t>(j)];
       const double d = (cs - ct).norm() - s.radius - t.radius;
       if (d < margin) f(s, cs, t, ct, d);
     }

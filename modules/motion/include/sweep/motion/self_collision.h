@@ -72,8 +72,11 @@ class SelfCollision {
   template <typename F>
   void ForEachClose(const robot::KinematicsWorkspace& ws, double margin, F&& f) const;
   geometry::Vec3 BodyCenter(const robot::KinematicsWorkspace& ws, const Body& b) const;
-  double PairDistance(const robot::KinematicsWorkspace& ws, const Pair& p, double stop_below, int* sa,
-                      int* sb) const;
+  const std::vector<geometry::Vec3>& Centers(const robot::KinematicsWorkspace& ws) const;
+  /// The closest sphere pair of p (centres c), or a value >= the first one found below
+  /// stop_below; spheres of a farther than that from b's bounding sphere are skipped.
+  double PairDistance(const std::vector<geometry::Vec3>& c, const geometry::Vec3& center_b, double radius_b,
+                      const Pair& p, double stop_below, int* sa, int* sb) const;
 
   const robot::RobotModel& model_;
   std::vector<Body> bodies_;
