@@ -13,6 +13,7 @@
 #include "sweep/geometry/mesh_io.h"
 #include "sweep/motion/collision.h"
 #include "sweep/planner/trajectory.h"
+#include "sweep/robot/kinematics.h"
 
 namespace sweep::planner {
 namespace {
@@ -193,6 +194,27 @@ TEST(TrajectoryScene, TheBaseWalksAroundATankToCoverItAllRound) {
   ASSERT_TRUE(tr.ok()) << tr.message();
   EXPECT_LE(CountUnreached(*tr), static_cast<int>(ring.p.size()) / 100) << DescribeUnreached(*tr);
   std::vector<bool> sector(12, false);
+  // A second, simpler self-collision checker: every sphere pair of bodies that are not
+  // neighbours among the bodies with spheres (the default robot leaves no other pair out).
+  const auto& sp = m.collision_spheres();
+  std::vector<int> bodies;
+  for (const auto& s : sp) bodies.push_back(s.body);
+  std::sort(bodies.begin(), bodies.end());
+  bodies.erase(std::unique(bodies.begin(), bodies.end()), bodies.end());
+  auto rank = [&](int b) { return std::lower_bound(bodies.begin(), bodies.end(), b) - bodies.begin(); };
+  robot::KinematicsWorkspace ws(m);
+  int self_colliding = 0;
+  for (const auto& p : tr->points) {
+    robot::ForwardKinematics(m, p.q.data(), ws);
+    double closest = 1e9;
+    for (const auto& a : sp)
+      for (const auto& b : sp)
+        if (rank(b.body) - rank(a.body) >= 2)
+          closest = std::min(closest, (robot::SphereCenter(m, ws, a) - robot::SphereCenter(m, ws, b)).norm() -
+                                          a.radius - b.radius);
+    self_colliding += closest < 0;
+  }
+  EXPECT_EQ(self_colliding, 0) << "of " << tr->points.size() << " points";
   for (const auto& p : tr->points) {
     EXPECT_GE(p.clearance, 0.0);
     const double a = std::atan2(p.q[1] - c.y(), p.q[0] - c.x());
