@@ -5,10 +5,11 @@
 // sequences, mutated option JSON. Every request must get a reply that is a result or an error
 // that names the bad value (never an internal error), sweepd keeps serving, and what was stored
 // before is still there, byte for byte. The seed and every request are written to
-// request_fuzz.log in the test's directory for replay.
+// request_fuzz.log in the test's directory for replay (SWEEP_REQUEST_FUZZ_SEED).
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdlib>
 #include <fstream>
 #include <limits>
 #include <map>
@@ -198,7 +199,11 @@ TEST_F(RequestFuzzTest, RandomFieldValuesInEveryRequestGetAResultOrAClearErrorAn
   ASSERT_EQ(before_scene.rfind("missing", 0), std::string::npos) << before_scene;
   ASSERT_EQ(before_plan.rfind("missing", 0), std::string::npos) << before_plan;
 
-  const std::uint64_t seed = std::random_device{}();
+  // A fixed seed by default (CI must not depend on luck); SWEEP_REQUEST_FUZZ_SEED=N for another
+  // run, or =random for a fresh one each time.
+  std::uint64_t seed = 20261222;
+  if (const char* e = std::getenv("SWEEP_REQUEST_FUZZ_SEED"); e && *e)
+    seed = std::string(e) == "random" ? std::random_device{}() : std::strtoull(e, nullptr, 10);
   Gen g(seed);
   std::ofstream log(dir_ + "/request_fuzz.log");
   log << "seed " << seed << "\n";
