@@ -15,6 +15,7 @@
 #include <nlohmann/json.hpp>
 
 #include "sweep/motion/clearance.h"
+#include "sweep/motion/self_collision.h"
 #include "sweep/motion/collision.h"
 #include "sweep/motion/distance_field.h"
 #include "sweep/motion/ik.h"
@@ -77,7 +78,9 @@ int main(int argc, char** argv) {
   auto t0 = Clock::now();
   const motion::DistanceField field = motion::DistanceField::FromPoints(pts);
   const double build_s = Since(t0);
-  const motion::SceneClearance clr(m, field);
+  motion::ClearanceConfig scene_only;
+  scene_only.self_collision = false;  // the scene figures alone; self-collision is timed below
+  const motion::SceneClearance clr(m, field, scene_only);
   robot::KinematicsWorkspace ws(m);
   std::uniform_real_distribution<double> ux(-1.5, 1.5), uy(-0.5, 1.5), uyaw(-3, 3), uj(-0.5, 0.5);
   std::vector<Eigen::VectorXd> qs;
@@ -126,6 +129,46 @@ int main(int argc, char** argv) {
   std::printf("%-52s %12.1f %% %22s %12s\n", "verdict agrees with brute force (2000 configs)", 100.0 * agree / 2000,
               "-", "-");
   std::printf("%-52s %14zu %22s %12s\n", "field nodes", field.num_nodes(), "-", "-");
+  {
+    // Self-collision (motion/self_collision.h) on the same configurations, beside a brute force
+    // over every sphere pair of non-neighbouring bodies.
+    const motion::SelfCollision self(m);
+    const auto& sp = m.collision_spheres();
+    std::vector<int> bodies;
+    for (const auto& s : sp) bodies.push_back(s.body);
+    std::sort(bodies.begin(), bodies.end());
+    bodies.erase(std::unique(bodies.begin(), bodies.end()), bodies.end());
+    std::vector<long> rank(sp.size());
+    for (std::size_t i = 0; i < sp.size(); ++i)
+      rank[i] = std::lower_bound(bodies.begin(), bodies.end(), sp[i].body) - bodies.begin();
+    auto t1 = Clock::now();
+    int self_free = 0;
+    for (const auto& q : qs) {
+      robot::ForwardKinematics(m, q.data(), ws);
+      self_free += self.AtLeast(ws, 0.0);
+    }
+    const double self_us = 1e6 * Since(t1) / static_cast<double>(qs.size());
+    t1 = Clock::now();
+    int brute_free = 0, agree_self = 0;
+    std::vector<Vec3> c(sp.size());
+    for (std::size_t k = 0; k < 2000; ++k) {
+      robot::ForwardKinematics(m, qs[k].data(), ws);
+      for (std::size_t i = 0; i < sp.size(); ++i) c[i] = robot::SphereCenter(m, ws, sp[i]);
+      bool ok = true;
+      for (std::size_t i = 0; i < sp.size() && ok; ++i)
+        for (std::size_t j = 0; j < sp.size() && ok; ++j)
+          if (rank[j] - rank[i] >= 2 && (c[i] - c[j]).norm() < sp[i].radius + sp[j].radius) ok = false;
+      brute_free += ok;
+      agree_self += ok == self.AtLeast(ws, 0.0);
+    }
+    const double brute_self_us = 1e6 * Since(t1) / 2000.0;
+    std::printf("%-52s %11.2f us %19.2f us %12s\n", "self-collision check (AtLeast, FK incl.)", self_us, brute_self_us,
+                "-");
+    std::printf("%-52s %12.1f %% %22s %12s\n", "self-collision verdict agrees with brute force", 100.0 * agree_self / 2000,
+                "-", "100 %");
+    std::printf("%-52s %14zu %22s %12s\n", "self-collision body pairs checked", self.num_pairs(), "-", "-");
+    sink += self_free + brute_free;
+  }
   out["distance"] = {{"points", pts.size()},       {"build_s", build_s},     {"clearance_query_us", eval_us},
                      {"validity_check_us", atleast_us}, {"fk_us", fk_us},    {"brute_force_query_us", brute_us},
                      {"agree_percent", 100.0 * agree / 2000}, {"nodes", field.num_nodes()}, {"voxel_m", field.voxel()},
