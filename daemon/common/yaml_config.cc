@@ -18,7 +18,14 @@ ConfigReader::ConfigReader(YAML::Node node, std::string where)
 void ConfigReader::Finish() {
   if (!node_ || !node_.IsMap()) return;
   for (const auto& kv : node_) {
-    const std::string k = kv.first.as<std::string>();
+    // A complex key ("? [a, b]: 1" or "? {a: 1}: 2") has no name: yaml-cpp would throw its own
+    // exception converting it (found by fuzzing the bridge config).
+    if (!kv.first.IsScalar()) {
+      problems_.push_back(where_ + ": a key must be a plain name, got " + Scalar(kv.first) + " (line " +
+                          std::to_string(kv.first.Mark().line + 1) + ")");
+      continue;
+    }
+    const std::string k = kv.first.Scalar();
     if (!known_.count(k)) problems_.push_back(where_ + ": unknown key '" + k + "'");
   }
 }
@@ -37,6 +44,8 @@ YAML::Node LoadYamlFile(const std::string& path) {
   } catch (const YAML::ParserException& e) {
     SWEEP_THROW(Status::kInvalidArgument, "{}:{}:{}: YAML syntax error: {}", path, e.mark.line + 1,
                 e.mark.column + 1, e.msg);
+  } catch (const YAML::Exception& e) {  // e.g. BadFile: unreadable
+    SWEEP_THROW(Status::kInvalidArgument, "config file '{}' cannot be read: {}", path, e.what());
   }
 }
 
