@@ -45,18 +45,7 @@ SceneClearance::SceneClearance(const robot::RobotModel& model, const DistanceFie
   excepted.insert(tool.begin(), tool.end());
   excepted_.assign(excepted.begin(), excepted.end());
   // Per body: the checked spheres and a sphere around them (centroid, farthest reach).
-  std::map<int, std::vector<int>> by_body;
-  for (int i : checked_) by_body[spheres[static_cast<std::size_t>(i)].body].push_back(i);
-  for (auto& [body, ids] : by_body) {
-    BodyBound b{body, Vec3::Zero(), 0.0, ids};
-    for (int i : ids) b.center += spheres[static_cast<std::size_t>(i)].center;
-    b.center /= static_cast<double>(ids.size());
-    for (int i : ids) {
-      const auto& s = spheres[static_cast<std::size_t>(i)];
-      b.radius = std::max(b.radius, (s.center - b.center).norm() + s.radius);
-    }
-    bounds_.push_back(std::move(b));
-  }
+  bounds_ = BoundBodies(model, checked_);
 }
 
 bool SceneClearance::SelfFree(const double* q, robot::KinematicsWorkspace& ws) const {
@@ -70,7 +59,7 @@ bool SceneClearance::AtLeast(const double* q, robot::KinematicsWorkspace& ws, do
   const auto& spheres = model_.collision_spheres();
   const double slack = field_.voxel();
   for (const auto& b : bounds_) {
-    const Vec3 c = b.body < 0 ? b.center : ws.X_WJ[static_cast<std::size_t>(b.body)] * b.center;
+    const Vec3 c = BoundCenter(ws, b);
     if (field_.Distance(c) - b.radius - slack >= threshold) continue;
     for (int i : b.spheres) {
       const auto& s = spheres[static_cast<std::size_t>(i)];

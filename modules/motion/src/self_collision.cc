@@ -24,26 +24,17 @@ SelfCollision::SelfCollision(const robot::RobotModel& model, const SelfCollision
                      "self-collision config: samples must be >= 0 and always_fraction in (0, 1], got {} and {}",
                      config.samples, config.always_fraction);
   const auto& spheres = model.collision_spheres();
-  std::map<int, std::vector<int>> by_body;
   std::set<std::string> links;
+  std::vector<int> all(spheres.size());
   for (std::size_t i = 0; i < spheres.size(); ++i) {
-    by_body[spheres[i].body].push_back(static_cast<int>(i));
+    all[i] = static_cast<int>(i);
     links.insert(spheres[i].link);
   }
   for (const auto& [a, b] : config.allowed)
     for (const auto& l : {a, b})
       SWEEP_THROW_UNLESS(links.count(l), "self-collision allowed pair ({}, {}): the robot has no collision geometry "
                          "on link '{}'", a, b, l);
-  for (const auto& [body, idx] : by_body) {  // std::map: in chain order, the root (-1) first
-    Body b{body, idx, Vec3::Zero(), 0};
-    for (int i : idx) b.center += spheres[static_cast<std::size_t>(i)].center;
-    b.center /= static_cast<double>(idx.size());
-    for (int i : idx) {
-      const auto& s = spheres[static_cast<std::size_t>(i)];
-      b.radius = std::max(b.radius, (s.center - b.center).norm() + s.radius);
-    }
-    bodies_.push_back(std::move(b));
-  }
+  bodies_ = BoundBodies(model, all);  // in chain order, the root (-1) first
   auto allowed = [&](const std::string& x, const std::string& y) {
     for (const auto& [a, b] : config.allowed)
       if ((a == x && b == y) || (a == y && b == x)) return true;
@@ -85,8 +76,8 @@ SelfCollision::SelfCollision(const robot::RobotModel& model, const SelfCollision
       const auto& centers = Centers(ws);
       for (std::size_t c = 0; c < candidates.size(); ++c) {
         int sa, sb;
-        const Body& b = bodies_[static_cast<std::size_t>(candidates[c].b)];
-        if (PairDistance(centers, BodyCenter(ws, b), b.radius, candidates[c], 0.0, &sa, &sb) < 0) ++hits[c];
+        const BodyBound& b = bodies_[static_cast<std::size_t>(candidates[c].b)];
+        if (PairDistance(centers, BoundCenter(ws, b), b.radius, candidates[c], 0.0, &sa, &sb) < 0) ++hits[c];
       }
     }
   }
@@ -105,17 +96,13 @@ SelfCollision::SelfCollision(const robot::RobotModel& model, const SelfCollision
              fmt::join(excluded_, "; "));
 }
 
-Vec3 SelfCollision::BodyCenter(const robot::KinematicsWorkspace& ws, const Body& b) const {
-  return b.body < 0 ? b.center : ws.X_WJ[static_cast<std::size_t>(b.body)] * b.center;
-}
-
 // The world centres of every sphere, once per query (a body pair's loop would otherwise
 // transform each sphere once per partner).
 const std::vector<Vec3>& SelfCollision::Centers(const robot::KinematicsWorkspace& ws) const {
   thread_local std::vector<Vec3> c;
   const auto& spheres = model_.collision_spheres();
   c.resize(spheres.size());
-  for (const Body& b : bodies_)
+  for (const BodyBound& b : bodies_)
     for (int i : b.spheres) c[static_cast<std::size_t>(i)] = robot::SphereCenter(model_, ws, spheres[static_cast<std::size_t>(i)]);
   return c;
 }
@@ -150,10 +137,10 @@ SelfCollisionResult SelfCollision::Evaluate(const robot::KinematicsWorkspace& ws
   r.distance = kFar;
   const auto& c = Centers(ws);
   for (const auto& p : pairs_) {
-    const Body& a = bodies_[static_cast<std::size_t>(p.a)];
-    const Body& b = bodies_[static_cast<std::size_t>(p.b)];
-    const Vec3 cb = BodyCenter(ws, b);
-    if ((BodyCenter(ws, a) - cb).norm() - a.radius - b.radius >= r.distance) continue;
+    const BodyBound& a = bodies_[static_cast<std::size_t>(p.a)];
+    const BodyBound& b = bodies_[static_cast<std::size_t>(p.b)];
+    const Vec3 cb = BoundCenter(ws, b);
+    if ((BoundCenter(ws, a) - cb).norm() - a.radius - b.radius >= r.distance) continue;
     int sa = -1, sb = -1;
     const double d = PairDistance(c, cb, b.radius, p, -kFar, &sa, &sb);
     if (d < r.distance) {
@@ -168,10 +155,10 @@ SelfCollisionResult SelfCollision::Evaluate(const robot::KinematicsWorkspace& ws
 bool SelfCollision::AtLeast(const robot::KinematicsWorkspace& ws, double threshold) const {
   const std::vector<Vec3>* c = nullptr;  // transformed only when a body pair is close
   for (const auto& p : pairs_) {
-    const Body& a = bodies_[static_cast<std::size_t>(p.a)];
-    const Body& b = bodies_[static_cast<std::size_t>(p.b)];
-    const Vec3 cb = BodyCenter(ws, b);
-    if ((BodyCenter(ws, a) - cb).norm() - a.radius - b.radius >= threshold) continue;
+    const BodyBound& a = bodies_[static_cast<std::size_t>(p.a)];
+    const BodyBound& b = bodies_[static_cast<std::size_t>(p.b)];
+    const Vec3 cb = BoundCenter(ws, b);
+    if ((BoundCenter(ws, a) - cb).norm() - a.radius - b.radius >= threshold) continue;
     if (!c) c = &Centers(ws);
     int sa, sb;
     if (PairDistance(*c, cb, b.radius, p, threshold, &sa, &sb) < threshold) return false;
@@ -184,10 +171,10 @@ void SelfCollision::ForEachClose(const robot::KinematicsWorkspace& ws, double ma
   const auto& spheres = model_.collision_spheres();
   const std::vector<Vec3>* c = nullptr;
   for (const auto& p : pairs_) {
-    const Body& a = bodies_[static_cast<std::size_t>(p.a)];
-    const Body& b = bodies_[static_cast<std::size_t>(p.b)];
-    const Vec3 cb = BodyCenter(ws, b);
-    if ((BodyCenter(ws, a) - cb).norm() - a.radius - b.radius >= margin) continue;
+    const BodyBound& a = bodies_[static_cast<std::size_t>(p.a)];
+    const BodyBound& b = bodies_[static_cast<std::size_t>(p.b)];
+    const Vec3 cb = BoundCenter(ws, b);
+    if ((BoundCenter(ws, a) - cb).norm() - a.radius - b.radius >= margin) continue;
     if (!c) c = &Centers(ws);
     int skip = -1;
     for (const auto& [i, j] : p.spheres) {

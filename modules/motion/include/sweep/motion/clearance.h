@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "sweep/motion/body_bound.h"
 #include "sweep/motion/distance_field.h"
 #include "sweep/motion/self_collision.h"
 #include "sweep/robot/kinematics.h"
@@ -110,12 +111,6 @@ class SceneClearance {
   /// f(clearance) for each tool sphere not exempt near a served point.
   template <typename F>
   void ForEachCheckedTool(const robot::KinematicsWorkspace& ws, const geometry::Vec3* served, int n, F&& f) const;
-  struct BodyBound {
-    int body;
-    geometry::Vec3 center;          ///< in the body frame
-    double radius;                  ///< encloses the body's checked spheres
-    std::vector<int> spheres;
-  };
   std::vector<BodyBound> bounds_;
   std::vector<std::string> excepted_;
   std::shared_ptr<const SelfCollision> self_;

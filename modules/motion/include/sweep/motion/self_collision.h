@@ -12,6 +12,7 @@
 #include <utility>
 #include <vector>
 
+#include "sweep/motion/body_bound.h"
 #include "sweep/robot/kinematics.h"
 #include "sweep/robot/robot_model.h"
 
@@ -58,12 +59,6 @@ class SelfCollision {
   std::string Describe(const SelfCollisionResult& r) const;
 
  private:
-  struct Body {
-    int body;
-    std::vector<int> spheres;
-    geometry::Vec3 center;  ///< bounding sphere in the body frame
-    double radius;
-  };
   struct Pair {
     int a, b;                                  ///< indices into bodies_
     std::vector<std::pair<int, int>> spheres;  ///< sphere pairs checked (allowed links left out)
@@ -71,7 +66,6 @@ class SelfCollision {
   /// f(sphere a, sphere b, d) for every checked sphere pair closer than `margin`.
   template <typename F>
   void ForEachClose(const robot::KinematicsWorkspace& ws, double margin, F&& f) const;
-  geometry::Vec3 BodyCenter(const robot::KinematicsWorkspace& ws, const Body& b) const;
   const std::vector<geometry::Vec3>& Centers(const robot::KinematicsWorkspace& ws) const;
   /// The closest sphere pair of p (centres c), or a value >= the first one found below
   /// stop_below; spheres of a farther than that from b's bounding sphere are skipped.
@@ -79,7 +73,7 @@ class SelfCollision {
                       const Pair& p, double stop_below, int* sa, int* sb) const;
 
   const robot::RobotModel& model_;
-  std::vector<Body> bodies_;
+  std::vector<BodyBound> bodies_;  ///< every body with spheres, in chain order
   std::vector<Pair> pairs_;
   std::vector<std::string> excluded_;
 };
