@@ -56,7 +56,7 @@ function(sweep_add_test)
   endif()
   target_compile_definitions(${T_NAME} PRIVATE
     SWEEP_TIME_SCALE=${_scale}
-    SWEEP_SHARED_DATA="${SWEEP_SHARED_DATA}"
+    SWEEP_TEST_DATA="${PROJECT_SOURCE_DIR}/tests/data"
     SWEEP_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     SWEEP_BIN_DIR="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}")
   sweep_set_warnings(${T_NAME})

@@ -164,11 +164,11 @@ TEST_F(PipelineTest, ScanToTrajectoryThroughTheDaemon) {
 }
 
 TEST_F(PipelineTest, EveryTumSegmentIsPlannedThroughTheDaemon) {
-  // Real sensor data (TUM RGB-D fr1_rpy, ../shared/data): every segment of at least 0.05 m^2
+  // Real sensor data (TUM RGB-D fr1_rpy, tests/data): every segment of at least 0.05 m^2
   // is selected, covered (exit 0, judged on its points) and planned into one mission with the
   // paths' lengths in the objective.
-  const std::string tum = std::string(SWEEP_SHARED_DATA) + "/tum_fr1_rpy";
-  if (!std::ifstream(tum + "/associations_subset.txt")) GTEST_SKIP() << "shared data not found at " << tum;
+  const std::string tum = std::string(SWEEP_TEST_DATA) + "/tum_fr1_rpy";
+  ASSERT_TRUE(std::ifstream(tum + "/associations_subset.txt")) << "test data missing: " << tum;
   json scene, sel, plan;
   std::string err;
   ASSERT_EQ(Ctl("scan upload --tum " + tum, &scene, &err, 300), 0) << err;

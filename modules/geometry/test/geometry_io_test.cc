@@ -214,8 +214,8 @@ TEST(MeshIo, ErrorsNameFileAndElement) {
 }
 
 TEST(MeshIo, RealMeshes) {
-  const std::string dir = std::string(SWEEP_SHARED_DATA) + "/meshes";
-  if (!fs::exists(dir)) GTEST_SKIP() << "shared data not found at " << dir;
+  const std::string dir = std::string(SWEEP_TEST_DATA) + "/meshes";
+  ASSERT_TRUE(fs::exists(dir)) << "test data missing: " << dir;
   for (const char* name : {"cylinder.stl", "plate_holes.STL", "tube.obj", "wavy_mesh_with_hole.ply"}) {
     SCOPED_TRACE(name);
     const TriangleMesh m = LoadMesh(dir + "/" + name);

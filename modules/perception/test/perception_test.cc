@@ -466,8 +466,8 @@ TEST(Config, ProblemsListedAtOnce) {
 
 // Real data: TUM fr1_rpy fused with its ground-truth poses.
 TEST(Tum, FusedPointsLieOnTheMeasurementsAndTheDeskIsFound) {
-  const std::string dir = std::string(SWEEP_SHARED_DATA) + "/tum_fr1_rpy";
-  if (!fs::is_directory(dir)) GTEST_SKIP() << "no TUM data at " << dir;
+  const std::string dir = std::string(SWEEP_TEST_DATA) + "/tum_fr1_rpy";
+  ASSERT_TRUE(fs::is_directory(dir)) << "test data missing: " << dir;
   const Scan scan = LoadTumScan(dir);
   ASSERT_GE(scan.frames.size(), 10u);
   EXPECT_EQ(scan.intrinsics.width, 640);
@@ -519,8 +519,8 @@ TEST(Tum, FusedPointsLieOnTheMeasurementsAndTheDeskIsFound) {
 }
 
 TEST(Tum, BadFilesAreNamed) {
-  const std::string src = std::string(SWEEP_SHARED_DATA) + "/tum_fr1_rpy";
-  if (!fs::is_directory(src)) GTEST_SKIP() << "no TUM data at " << src;
+  const std::string src = std::string(SWEEP_TEST_DATA) + "/tum_fr1_rpy";
+  ASSERT_TRUE(fs::is_directory(src)) << "test data missing: " << src;
   const std::string dir = TmpDir("tum_bad");
   // Only the text files are copied; images are linked to the originals (never modified).
   for (const auto& e : fs::directory_iterator(src)) {

@@ -359,8 +359,8 @@ TEST(CoveragePlan, HandlesNeverBlockAPlan) {
 }
 
 TEST(CoveragePlan, RealMeshes) {
-  const std::string dir = std::string(SWEEP_SHARED_DATA) + "/meshes";
-  if (!std::filesystem::exists(dir)) GTEST_SKIP() << "shared data not found at " << dir;
+  const std::string dir = std::string(SWEEP_TEST_DATA) + "/meshes";
+  ASSERT_TRUE(std::filesystem::exists(dir)) << "test data missing: " << dir;
   // name, minimum coverage (developable / curved)
   for (auto [name, goal] : {std::pair{"cylinder.stl", 0.995}, std::pair{"wavy_mesh_with_hole.ply", 0.98},
                             std::pair{"tube.obj", 0.98}}) {

@@ -219,7 +219,7 @@ TEST(Config, FromJsonNamesUnknownAndBadKeys) {
 // Real clouds of PCL's test data (camera frame; normals estimated towards the camera).
 Scene SceneOfPcd(const std::string& name) {
   ScanSource src;
-  src.cloud_file = std::string(SWEEP_SHARED_DATA) + "/pcl_clouds/" + name;
+  src.cloud_file = std::string(SWEEP_TEST_DATA) + "/pcl_clouds/" + name;
   return ReconstructScene(src, perception::PerceptionConfig{}, name);  // NaN pixels: dropped, counted
 }
 
@@ -236,8 +236,8 @@ int ObjectsOnPlane(const Scene& s, const ScenePlane& p, double lo, double hi) {
 }
 
 TEST(PclData, TableAndMug) {
-  const std::string f = std::string(SWEEP_SHARED_DATA) + "/pcl_clouds/table_scene_mug_stereo_textured.pcd";
-  if (!fs::exists(f)) GTEST_SKIP() << "no PCL data at " << f;
+  const std::string f = std::string(SWEEP_TEST_DATA) + "/pcl_clouds/table_scene_mug_stereo_textured.pcd";
+  ASSERT_TRUE(fs::exists(f)) << "test data missing: " << f;
   const Scene s = SceneOfPcd("table_scene_mug_stereo_textured.pcd");
   // An organised 640 x 480 Kinect frame: its invalid pixels are dropped and counted, not refused.
   EXPECT_GT(s.invalid_points, 10000);
@@ -250,8 +250,8 @@ TEST(PclData, TableAndMug) {
 }
 
 TEST(PclData, TableWithMilkCartonAndBottle) {
-  const std::string f = std::string(SWEEP_SHARED_DATA) + "/pcl_clouds/milk_cartoon_all_small_clorox.pcd";
-  if (!fs::exists(f)) GTEST_SKIP() << "no PCL data at " << f;
+  const std::string f = std::string(SWEEP_TEST_DATA) + "/pcl_clouds/milk_cartoon_all_small_clorox.pcd";
+  ASSERT_TRUE(fs::exists(f)) << "test data missing: " << f;
   const Scene s = SceneOfPcd("milk_cartoon_all_small_clorox.pcd");
   ASSERT_FALSE(s.planes.empty());
   EXPECT_GT(s.planes[0].inliers, 5000);

@@ -24,7 +24,7 @@ namespace {
 using geometry::Vec3;
 
 const std::string kDefault = std::string(SWEEP_SOURCE_DIR) + "/config/robots/quadruped_gen3.urdf";
-const std::string kVendor = std::string(SWEEP_SHARED_DATA) +
+const std::string kVendor = std::string(SWEEP_TEST_DATA) +
                             "/robots/kortex_description/arms/gen3/6dof/urdf/"
                             "GEN3-6DOF_NO-VISION_URDF_ARM_V01.urdf";
 
@@ -308,7 +308,7 @@ TEST(Json, TrajectoryHasTheContractFieldsAndRoundTrips) {
 }
 
 TEST(LoadRobot, PlanarBaseInFrontOfAFixedArm) {
-  if (!std::filesystem::exists(kVendor)) GTEST_SKIP() << "no vendor URDF at " << kVendor;
+  ASSERT_TRUE(std::filesystem::exists(kVendor)) << "test data missing: " << kVendor;
   const robot::RobotModel m = LoadRobot(kVendor, "end_effector_link", true);
   ASSERT_EQ(m.num_joints(), 9);
   EXPECT_EQ(m.joint_names()[0], "base_x");

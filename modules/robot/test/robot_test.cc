@@ -19,7 +19,7 @@ namespace {
 using geometry::Iso3;
 using geometry::Vec3;
 
-const std::string kVendor = std::string(SWEEP_SHARED_DATA) +
+const std::string kVendor = std::string(SWEEP_TEST_DATA) +
                             "/robots/kortex_description/arms/gen3/6dof/urdf/"
                             "GEN3-6DOF_NO-VISION_URDF_ARM_V01.urdf";
 const std::string kDefault = std::string(SWEEP_SOURCE_DIR) + "/config/robots/quadruped_gen3.urdf";
@@ -31,8 +31,8 @@ RobotModelConfig Cfg(const std::string& root, const std::string& ee) {
   return c;
 }
 
-#define SKIP_WITHOUT_VENDOR()                                                   \
-  if (!std::filesystem::exists(kVendor)) GTEST_SKIP() << "no vendor URDF at " << kVendor
+#define REQUIRE_VENDOR()                                                   \
+  ASSERT_TRUE(std::filesystem::exists(kVendor)) << "test data missing: " << kVendor
 
 Eigen::VectorXd RandomQ(const RobotModel& m, std::mt19937& rng) {
   Eigen::VectorXd q(m.num_joints());
@@ -142,7 +142,7 @@ struct VendorChain {
   int dof;
 };
 std::vector<VendorChain> VendorChains() {
-  const std::string d = std::string(SWEEP_SHARED_DATA) + "/robots/";
+  const std::string d = std::string(SWEEP_TEST_DATA) + "/robots/";
   return {{kVendor, "base_link", "end_effector_link", 6},
           {d + "kortex_description/arms/gen3/7dof/urdf/GEN3-7DOF-NOVISION_FOR_URDF_ARM_V12.urdf",
            "base_link", "end_effector_link", 7},
@@ -174,7 +174,7 @@ std::vector<VendorChain> VendorChains() {
 }
 
 TEST(RobotModel, VendorChainAndLimits) {
-  SKIP_WITHOUT_VENDOR();
+  REQUIRE_VENDOR();
   const RobotModel m = RobotModel::FromUrdfFile(kVendor, Cfg("", "end_effector_link"));
   ASSERT_EQ(m.num_joints(), 6);
   EXPECT_EQ(m.joint_names(), (std::vector<std::string>{"joint_1", "joint_2", "joint_3", "joint_4",
@@ -189,7 +189,7 @@ TEST(RobotModel, VendorChainAndLimits) {
 }
 
 TEST(Kinematics, VendorFkMatchesIndependentProduct) {
-  SKIP_WITHOUT_VENDOR();
+  REQUIRE_VENDOR();
   const RobotModel m = RobotModel::FromUrdfFile(kVendor, Cfg("", "end_effector_link"));
   std::mt19937 rng(1);
   for (int trial = 0; trial < 200; ++trial) {
@@ -204,7 +204,7 @@ TEST(Kinematics, VendorUrdfsMatchAnIndependentTextParser) {
   int checked = 0;
   std::mt19937 rng(5);
   for (const auto& c : VendorChains()) {
-    if (!std::filesystem::exists(c.file)) continue;
+    if (!std::filesystem::exists(c.file)) continue;  // counted below: every chain must be there
     const RobotModel m = RobotModel::FromUrdfFile(c.file, Cfg(c.root, c.tip));
     ASSERT_EQ(m.num_joints(), c.dof) << c.file;
     const auto joints = ReadJointsByChild(c.file);
@@ -217,7 +217,7 @@ TEST(Kinematics, VendorUrdfsMatchAnIndependentTextParser) {
     for (int trial = 0; trial < 20; ++trial) EXPECT_TRUE(JacobianMatchesFd(m, RandomQ(m, rng))) << c.tip;
     ++checked;
   }
-  if (checked == 0) GTEST_SKIP() << "no vendor URDFs under " << SWEEP_SHARED_DATA;
+  EXPECT_EQ(checked, static_cast<int>(VendorChains().size())) << "vendor URDFs missing under " << SWEEP_TEST_DATA;
 }
 
 TEST(DefaultRobot, MatchesTheIndependentTextParser) {
@@ -267,7 +267,7 @@ TEST(Kinematics, PointJacobianMatchesFiniteDifferences) {
 }
 
 TEST(DefaultRobot, ArmAgreesWithVendorUrdf) {
-  SKIP_WITHOUT_VENDOR();
+  REQUIRE_VENDOR();
   const RobotModel vendor = RobotModel::FromUrdfFile(kVendor, Cfg("", "end_effector_link"));
   const RobotModel arm =
       RobotModel::FromUrdfFile(kDefault, Cfg("arm_base_link", "end_effector_link"));
@@ -317,7 +317,7 @@ TEST(DefaultRobot, PlanarBaseProbeAndCollision) {
 }
 
 TEST(RobotModel, AddPlanarBase) {
-  SKIP_WITHOUT_VENDOR();
+  REQUIRE_VENDOR();
   RobotModel m = RobotModel::FromUrdfFile(kVendor);
   EXPECT_EQ(m.ee_link(), "end_effector_link");  // the unique deepest leaf
   m.AddPlanarBase();
@@ -384,7 +384,7 @@ TEST(DefaultRobot, BodyDofsComposeAsTheContractSays) {
   bad.z_min_m = 0.1;
   RobotModel again = planar;
   EXPECT_THROW(again.AddBodyDofs(bad), Error);
-  SKIP_WITHOUT_VENDOR();
+  REQUIRE_VENDOR();
   RobotModel arm = RobotModel::FromUrdfFile(kVendor);
   EXPECT_THROW(arm.AddBodyDofs(cfg), Error) << "no planar base";
 }

@@ -350,8 +350,8 @@ TEST(Prepare, ClosedCylinderSplitsIntoSideAndCaps) {
 }
 
 TEST(Prepare, RealMeshes) {
-  const std::string dir = std::string(SWEEP_SHARED_DATA) + "/meshes";
-  if (!std::filesystem::exists(dir)) GTEST_SKIP() << "shared data not found at " << dir;
+  const std::string dir = std::string(SWEEP_TEST_DATA) + "/meshes";
+  ASSERT_TRUE(std::filesystem::exists(dir)) << "test data missing: " << dir;
   for (const char* name : {"tube.obj", "wavy_mesh_with_hole.ply", "plate_holes.STL", "cylinder.stl"}) {
     SCOPED_TRACE(name);
     const TriangleMesh m = geometry::LoadMesh(dir + "/" + name);
