@@ -13,16 +13,11 @@
 #include "sweep/core/log.h"
 #include "sweep/coverage/coverage.h"
 #include "sweep/geometry/polygon.h"
+#include "sweep_internal.h"
 
 namespace sweep::coverage {
-namespace {
 
-constexpr double kPi = 3.14159265358979323846;
-using geometry::Polygon2;
-using geometry::SurfaceMap;
-
-Vec2 Rot(const Vec2& p, double c, double s) { return {c * p.x() + s * p.y(), -s * p.x() + c * p.y()}; }     // into sweep frame
-Vec2 Unrot(const Vec2& p, double c, double s) { return {c * p.x() - s * p.y(), s * p.x() + c * p.y()}; }   // back
+namespace internal {
 
 // Douglas-Peucker on a closed ring.
 std::vector<Vec2> Simplify(const std::vector<Vec2>& ring, double tol) {
@@ -66,83 +61,20 @@ std::vector<Vec2> Simplify(const std::vector<Vec2>& ring, double tol) {
   return out.size() >= 3 ? out : ring;
 }
 
-// Shortest paths inside a polygon through a (lazily evaluated) visibility graph of its
-// vertices, nudged slightly inwards.
-class Router {
- public:
-  Router(const Polygon2& poly, double simplify_tol, double nudge) : poly_(poly) {
-    auto add_ring = [&](const std::vector<Vec2>& ring) {
-      const auto r = Simplify(ring, simplify_tol);
-      for (std::size_t i = 0; i < r.size(); ++i) {
-        const Vec2& a = r[(i + r.size() - 1) % r.size()];
-        const Vec2& v = r[i];
-        const Vec2& b = r[(i + 1) % r.size()];
-        const Vec2 e1 = (v - a).normalized(), e2 = (b - v).normalized();
-        const Vec2 n1(-e1.y(), e1.x()), n2(-e2.y(), e2.x());  // left normals: the polygon's interior
-        Vec2 d = n1 + n2;
-        if (d.norm() < 1e-9) d = n1;
-        const Vec2 q = v + nudge * d.normalized();
-        if (geometry::Inside(poly_, q)) nodes_.push_back(q);
-      }
-    };
-    add_ring(poly.outer);
-    for (const auto& h : poly.holes) add_ring(h);
-  }
+}  // namespace internal
 
-  std::vector<Vec2> Route(const Vec2& a, const Vec2& b) const {
-    if (geometry::SegmentInside(poly_, a, b)) return {a, b};
-    // Dijkstra over {a, nodes, b} with visibility computed on demand.
-    std::vector<Vec2> pts = nodes_;
-    pts.push_back(a);
-    pts.push_back(b);
-    const int n = static_cast<int>(pts.size());
-    const int src = n - 2, dst = n - 1;
-    std::vector<double> dist(n, std::numeric_limits<double>::infinity());
-    std::vector<int> prev(n, -1);
-    std::vector<char> done(n, 0);
-    dist[src] = 0;
-    using Item = std::pair<double, int>;
-    std::priority_queue<Item, std::vector<Item>, std::greater<>> pq;
-    pq.push({0, src});
-    while (!pq.empty()) {
-      auto [d, v] = pq.top();
-      pq.pop();
-      if (done[v]) continue;
-      done[v] = 1;
-      if (v == dst) break;
-      for (int w = 0; w < n; ++w) {
-        if (done[w] || w == src) continue;
-        const double nd = d + (pts[v] - pts[w]).norm();
-        if (nd >= dist[w]) continue;
-        if (!Visible(pts, v, w, src)) continue;
-        dist[w] = nd;
-        prev[w] = v;
-        pq.push({nd, w});
-      }
-    }
-    if (prev[dst] < 0) return {a, b};  // no route found (numerical corner case): go straight, clamped later
-    std::vector<Vec2> path{pts[dst]};
-    for (int v = prev[dst]; v >= 0; v = prev[v]) path.push_back(pts[v]);
-    std::reverse(path.begin(), path.end());
-    return path;
-  }
+namespace {
 
- private:
-  // Node-node visibility is the same for every route: memoised (0 unknown, 1 yes, 2 no) when
-  // the node count allows an n x n table; a or b (index >= src) are checked every time.
-  bool Visible(const std::vector<Vec2>& pts, int v, int w, int src) const {
-    if (v >= src || w >= src || nodes_.size() > 6000) return geometry::SegmentInside(poly_, pts[v], pts[w]);
-    const std::size_t n = nodes_.size();
-    if (visible_.empty()) visible_.assign(n * n, 0);
-    // Ordered (v, w): SegmentInside is not exactly symmetric at its tolerances.
-    signed char& c = visible_[static_cast<std::size_t>(v) * n + static_cast<std::size_t>(w)];
-    if (c == 0) c = geometry::SegmentInside(poly_, pts[v], pts[w]) ? 1 : 2;
-    return c == 1;
-  }
-  const Polygon2& poly_;
-  std::vector<Vec2> nodes_;
-  mutable std::vector<signed char> visible_;
-};
+using internal::PathStation;
+using internal::Router;
+
+constexpr double kPi = 3.14159265358979323846;
+using geometry::Polygon2;
+using geometry::SurfaceMap;
+
+Vec2 Rot(const Vec2& p, double c, double s) { return {c * p.x() + s * p.y(), -s * p.x() + c * p.y()}; }     // into sweep frame
+Vec2 Unrot(const Vec2& p, double c, double s) { return {c * p.x() - s * p.y(), s * p.x() + c * p.y()}; }   // back
+
 
 // Intervals of the horizontal line y = y0 inside the (rotated) polygon, sorted.
 std::vector<std::pair<double, double>> LineIntervals(const Polygon2& p, double y0) {
@@ -456,22 +388,12 @@ const char* CornerName(const DirectionPlan& d, const Vec2& start) {
   return bottom ? (left ? "bl" : "br") : (left ? "tl" : "tr");
 }
 
-struct Built {
-  SweepVariant variant;
-  std::vector<std::vector<Vec3>> lanes3d;
-  std::vector<std::vector<Vec2>> lanes2d;
-  std::vector<std::pair<int, int>> adjacent;
-};
+using internal::Built;
 
 // The 2D polyline of a candidate (sweep frame -> plane), then 3D with resampling.
 Built Assemble(const SurfaceMap& map, const Polygon2& poly, const Router& router, const DirectionPlan& d,
                const Candidate& cand, const SweepOptions& o, double sigma_max) {
-  struct P2 {
-    Vec2 uv;
-    int lane;
-    bool corner;
-  };
-  std::vector<P2> pts;
+  std::vector<PathStation> pts;
   const double nudge = 1e-6 * std::sqrt(std::max(map.area2(), 1e-12));
   auto clamp_in = [&](const Vec2& uv) {
     if (geometry::Inside(poly, uv)) return uv;
@@ -536,6 +458,23 @@ Built Assemble(const SurfaceMap& map, const Polygon2& poly, const Router& router
       rtl = !rtl;
     }
   }
+  out = internal::FinishPath(map, pts, std::move(out.lanes2d), std::move(out.adjacent), o, sigma_max);
+  SweepVariant& var = out.variant;
+  var.direction_rad = d.theta;
+  const Vec2 start_sweep = Rot(pts.front().uv, d.c, d.s);
+  var.name = fmt::format("dir{:.0f}deg-{}", d.theta * 180 / kPi, CornerName(d, start_sweep));
+  return out;
+}
+
+}  // namespace
+
+namespace internal {
+
+Built FinishPath(const SurfaceMap& map, const std::vector<PathStation>& pts, std::vector<std::vector<Vec2>> lanes2d,
+                 std::vector<std::pair<int, int>> adjacent, const SweepOptions& o, double sigma_max) {
+  Built out;
+  out.lanes2d = std::move(lanes2d);
+  out.adjacent = std::move(adjacent);
   // Densify in the plane so consecutive back-projected points are <= w/8 apart, map to 3D.
   const double step2 = o.width_m / 8 / std::max(sigma_max, 1e-9);
   struct P3 {
@@ -576,7 +515,6 @@ Built Assemble(const SurfaceMap& map, const Polygon2& poly, const Router& router
     if (dense[i].lane >= 0) out.lanes3d[dense[i].lane].push_back(dense[i].sp.p);
   }
   SweepVariant& var = out.variant;
-  var.direction_rad = d.theta;
   for (int i : kept) {
     PathPoint pp;
     pp.p = dense[i].sp.p;
@@ -587,12 +525,10 @@ Built Assemble(const SurfaceMap& map, const Polygon2& poly, const Router& router
     var.points.push_back(pp);
   }
   for (std::size_t i = 1; i < var.points.size(); ++i) var.length_m += (var.points[i].p - var.points[i - 1].p).norm();
-  const Vec2 start_sweep = Rot(pts.front().uv, d.c, d.s);
-  var.name = fmt::format("dir{:.0f}deg-{}", d.theta * 180 / kPi, CornerName(d, start_sweep));
   return out;
 }
 
-}  // namespace
+}  // namespace internal
 
 std::vector<std::string> SweepOptions::Validate() const {
   std::vector<std::string> e;

@@ -211,6 +211,32 @@ Combined Combine(const std::vector<coverage::SweepPlan>& plans, int first, const
   return c;
 }
 
+// The chart's geodesic-lane plan when it is shorter than its straight-lane plan and covers the
+// chart as well (both measured on the chart at ~3 mm; within 0.05 percentage points).
+std::optional<coverage::SweepPlan> GeodesicIfShorter(const geometry::SurfaceMap& map,
+                                                     const coverage::SweepOptions& so,
+                                                     const coverage::SweepPlan& straight) {
+  if (!so.correct_distortion) return std::nullopt;  // the paper's pipeline: its own lanes
+  coverage::MeasureOptions mo;
+  mo.width_m = so.width_m;
+  mo.samples_per_m2 = 1e5;
+  mo.min_samples = 4000;
+  mo.max_samples = 200000;
+  mo.keep_uncovered = 0;
+  std::vector<geometry::Vec3> poly;
+  for (const auto& q : straight.variants[0].points) poly.push_back(q.p);
+  const double cs = coverage::MeasureCoverage(map.mesh(), poly, mo).coverage;
+  try {
+    coverage::SweepPlan geo = coverage::PlanGeodesicSweep(map, so, cs - 5e-4);
+    log::Debug("chart: straight lanes {:.3f} m ({:.3f} %), geodesic {} {:.3f} m", straight.variants[0].length_m,
+               100 * cs, geo.variants[0].name, geo.variants[0].length_m);
+    if (geo.variants[0].length_m < straight.variants[0].length_m) return geo;
+  } catch (const Error& e) {
+    log::Debug("chart: straight lanes {:.3f} m ({:.3f} %); {}", straight.variants[0].length_m, 100 * cs, e.what());
+  }
+  return std::nullopt;
+}
+
 // Path, measures and JSON fields from the flattened charts of a surface.
 CoveragePath Finish(const std::vector<const geometry::SurfaceMap*>& maps, const geometry::TriangleMesh& truth,
                     const std::string& name, const std::string& kind, const std::string& flattening,
@@ -220,16 +246,36 @@ CoveragePath Finish(const std::vector<const geometry::SurfaceMap*>& maps, const 
   so.overlap = o.overlap;
   // The paper's pipeline spaces lanes by w in its flattened plane (no distortion correction).
   so.correct_distortion = o.flattening != "paper";
-  std::vector<coverage::SweepPlan> plans;
-  for (const auto* m : maps) plans.push_back(coverage::PlanSweep(*m, so));
+  // Per chart the straight-lane plan and, where shorter at the same coverage, the geodesic one;
+  // charts joined both ways (all straight, or each chart's shorter) and the shorter whole kept,
+  // since a chart's shorter path can have ends that join worse.
+  std::vector<coverage::SweepPlan> straight, plans;
+  bool any_geodesic = false;
+  for (const auto* m : maps) {
+    straight.push_back(coverage::PlanSweep(*m, so));
+    std::optional<coverage::SweepPlan> geo = GeodesicIfShorter(*m, so, straight.back());
+    any_geodesic |= geo.has_value();
+    plans.push_back(geo ? std::move(*geo) : straight.back());
+  }
   const double max_step = so.max_step_fraction * o.width;
   std::optional<SurfaceRouter> router;
   if (plans.size() > 1) router.emplace(truth);
-  std::vector<Combined> combos;
-  for (int v = 0; v < static_cast<int>(plans[0].variants.size()); ++v) {
-    combos.push_back(Combine(plans, v, router ? &*router : nullptr, max_step));
+  auto combine_all = [&](const std::vector<coverage::SweepPlan>& ps) {
+    std::vector<Combined> cs;
+    for (int v = 0; v < static_cast<int>(ps[0].variants.size()); ++v) {
+      cs.push_back(Combine(ps, v, router ? &*router : nullptr, max_step));
+    }
+    std::stable_sort(cs.begin(), cs.end(), [](const Combined& a, const Combined& b) { return a.length < b.length; });
+    return cs;
+  };
+  std::vector<Combined> combos = combine_all(plans);
+  if (any_geodesic && maps.size() > 1) {
+    std::vector<Combined> alt = combine_all(straight);
+    if (alt.front().length < combos.front().length) {
+      combos = std::move(alt);
+      plans = std::move(straight);
+    }
   }
-  std::stable_sort(combos.begin(), combos.end(), [](const Combined& a, const Combined& b) { return a.length < b.length; });
   const Combined& best = combos.front();
 
   CoveragePath out;

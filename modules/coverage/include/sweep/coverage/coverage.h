@@ -76,6 +76,18 @@ struct SweepPlan {
 /// Throws sweep::Error (kInvalidArgument) for invalid options or an empty boundary.
 SweepPlan PlanSweep(const geometry::SurfaceMap& map, const SweepOptions& options);
 
+/// Plans lanes along geodesic offsets instead of straight lines in the plane: the lanes are
+/// level lines of the geodesic distance on the 3D surface (fast marching on the map's mesh,
+/// Kimmel and Sethian, PNAS 1998) from one of the chart's longest boundary sides (split at
+/// corners turning more than 35 degrees) or from its whole boundary, spaced w (1 - overlap) on
+/// the surface itself, so that no distortion correction crowds them; by the coarea formula their
+/// total length is about area / spacing. Pieces are joined nearest end first, routed inside the
+/// boundary as in PlanSweep. Each source's path is measured on the chart (MeasureCoverage, ~3 mm
+/// samples); those covering less than `min_coverage` are dropped, the rest are the variants,
+/// shortest first; cells is 1. Throws sweep::Error (kInvalidArgument) for invalid options, an
+/// empty map, or when no source's path covers min_coverage (the message gives each figure).
+SweepPlan PlanGeodesicSweep(const geometry::SurfaceMap& map, const SweepOptions& options, double min_coverage);
+
 /// Coverage measure settings.
 struct MeasureOptions {
   double width_m = 0.05;
