@@ -11,7 +11,7 @@
 #include "sweep/core/check.h"
 #include "sweep/core/log.h"
 #include "sweep/coverage/coverage.h"
-#include "sweep/geometry/distance.h"
+#include "sweep/geometry/distance.h"  // ClosestPointOnTriangle
 #include "sweep_internal.h"
 
 namespace sweep::coverage {
@@ -462,28 +462,29 @@ Built PlanFromField(const SurfaceMap& map, const Router& router, const BoundaryW
 // the boundary at a slant) get a short out-and-back spur from the nearest waypoint: the
 // uncovered samples of the measure, farthest from the path first, each spur covering those
 // within w/2 of it; measured again after each round (at most 3). Returns the final coverage.
-// The point of the map (its plane coordinates) closest to a 3D point: the nearest triangle's
-// closest point, its barycentric coordinates carried to the plane.
-Vec2 PlanePointOf(const SurfaceMap& map, const Vec3& q) {
+// The chart's point closest to a 3D point: the nearest triangle's closest point, with that
+// triangle's normal and its barycentric coordinates carried to the plane.
+PathPoint ClosestOnChart(const SurfaceMap& map, const Vec3& q) {
   const TriangleMesh& m = map.mesh();
   double best = kInf;
-  Vec2 uv = map.uv()[0];
-  for (const auto& F : m.faces) {
+  PathPoint out;
+  out.lane = -1;
+  for (int f = 0; f < static_cast<int>(m.faces.size()); ++f) {
+    const auto& F = m.faces[f];
     const Vec3 &a = m.vertices[F[0]], &b = m.vertices[F[1]], &c = m.vertices[F[2]];
     const Vec3 p = geometry::ClosestPointOnTriangle(q, a, b, c);
     const double d = (p - q).squaredNorm();
     if (d >= best) continue;
-    best = d;
     const Vec3 n = (b - a).cross(c - a);
     const double nn = n.squaredNorm();
-    if (nn <= 0) {
-      uv = map.uv()[F[0]];
-      continue;
-    }
+    if (nn <= 0) continue;
+    best = d;
     const double wa = (c - b).cross(p - b).dot(n) / nn, wb = (a - c).cross(p - c).dot(n) / nn;
-    uv = wa * map.uv()[F[0]] + wb * map.uv()[F[1]] + (1 - wa - wb) * map.uv()[F[2]];
+    out.p = p;
+    out.n = map.FaceNormal(f);
+    out.uv = wa * map.uv()[F[0]] + wb * map.uv()[F[1]] + (1 - wa - wb) * map.uv()[F[2]];
   }
-  return uv;
+  return out;
 }
 
 double FillGaps(const SurfaceMap& map, const MeasureOptions& mo, const SweepOptions& o, SweepVariant* v) {
@@ -499,7 +500,6 @@ double FillGaps(const SurfaceMap& map, const MeasureOptions& mo, const SweepOpti
   CoverageReport rep = MeasureCoverage(surface, polyline(), m);
   const double r = o.width_m / 2;
   const double step = o.max_step_fraction * o.width_m;
-  const geometry::MeshDistanceTree tree(surface);
   for (int round = 0; round < 3 && !rep.uncovered.empty(); ++round) {
     // Per uncovered sample its nearest waypoint and distance.
     struct Gap {
@@ -544,20 +544,13 @@ double FillGaps(const SurfaceMap& map, const MeasureOptions& mo, const SweepOpti
       for (const Vec3& tip : it->second) {
         // Out and back on the surface: the chord (<= 2 w long) at steps, each point moved to
         // its closest point of the chart (the plane map can fold on noisy charts; the chart
-        // cannot), normals from the base's to the tip's.
-        const Vec2 tip_uv = PlanePointOf(map, tip);
-        const Vec3 tip_n = map.Locate(tip_uv).n;
+        // cannot).
         const int n = std::max(1, static_cast<int>(std::ceil((tip - base.p).norm() / (0.5 * step))));
         std::vector<PathPoint> spur;
         for (int k = 1; k <= n; ++k) {
           const double t = static_cast<double>(k) / n;
-          PathPoint p;
-          p.p = tree.Distance(Vec3(base.p + t * (tip - base.p))).a;
-          const Vec3 nn = (1 - t) * base.n + t * tip_n;
-          p.n = nn.norm() > 1e-12 ? Vec3(nn.normalized()) : base.n;
-          p.uv = base.uv + t * (tip_uv - base.uv);
-          p.lane = -1;
-          spur.push_back(p);
+          spur.push_back(ClosestOnChart(map, base.p + t * (tip - base.p)));
+          if (spur.back().n.dot(base.n) < 0) spur.back().n = -spur.back().n;  // a face seen from behind
         }
         for (const PathPoint& p : spur) out.push_back(p);
         for (std::size_t k = spur.size() - 1; k-- > 0;) out.push_back(spur[k]);

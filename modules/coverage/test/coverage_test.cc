@@ -244,6 +244,115 @@ TEST(Sweep, PipeWithValveHoleIsCoveredAroundTheHole) {
   }
 }
 
+// A cone frustum (radius r0 at z = 0 to r1 at z = h) cut open along one generator, uv by
+// unrolling: an annular sector, on which no family of straight lanes is parallel to the rims.
+SurfaceMap ConeMap(double r0, double r1, double h, int n, int m) {
+  const double slant = std::hypot(r0 - r1, h), k = (r0 - r1) / slant;  // sin of the half angle
+  TriangleMesh t;
+  std::vector<Vec2> uv;
+  for (int j = 0; j <= m; ++j) {
+    const double r = r0 + (r1 - r0) * j / m, rho = r / k;
+    for (int i = 0; i <= n; ++i) {
+      const double a = 2 * kPi * i / n;
+      t.vertices.emplace_back(r * std::cos(a), r * std::sin(a), h * j / m);
+      uv.emplace_back(rho * std::cos(k * a), rho * std::sin(k * a));
+    }
+  }
+  const int row = n + 1;
+  for (int j = 0; j < m; ++j) {
+    for (int i = 0; i < n; ++i) {
+      const int a = j * row + i, b = a + 1, c = a + row, d = b + row;
+      t.faces.push_back({a, b, d});
+      t.faces.push_back({a, d, c});
+    }
+  }
+  return SurfaceMap(t, uv, "unrolled");
+}
+
+TEST(GeodesicSweep, ConeLanesFollowTheRimsAndAreShort) {
+  const SurfaceMap map = ConeMap(0.25, 0.10, 0.5, 96, 30);
+  SweepOptions so;
+  so.width_m = 0.05;
+  const SweepPlan geo = PlanGeodesicSweep(map, so, 0.999);
+  ASSERT_FALSE(geo.variants.empty());
+  const SweepVariant& v = geo.variants.front();
+  EXPECT_TRUE(PathIsWellFormed(map, v, so.width_m));
+  MeasureOptions mo;
+  mo.width_m = so.width_m;
+  const CoverageReport r = MeasureCoverage(map.mesh(), Positions(v), mo);
+  EXPECT_GE(r.coverage, 0.999);
+  EXPECT_LE(r.max_gap_m, 0.5 * so.width_m * 1.05);
+  EXPECT_LE(r.length_ratio, 1.15);
+  // rings round the cone: the slant height 0.52 m over a spacing of 0.96 w is 11 levels
+  EXPECT_EQ(geo.lanes, 11);
+  // the straight lanes of the same map cover it with a much longer path
+  const SweepPlan straight = PlanSweep(map, so);
+  const CoverageReport rs = MeasureCoverage(map.mesh(), Positions(straight.variants.front()), mo);
+  EXPECT_GT(rs.length_ratio, 1.3 * r.length_ratio);
+  for (std::size_t i = 1; i < geo.variants.size(); ++i) {
+    EXPECT_GE(geo.variants[i].length_m, geo.variants[0].length_m - 1e-12);
+    EXPECT_TRUE(PathIsWellFormed(map, geo.variants[i], so.width_m));
+  }
+}
+
+// A 1.0 x 0.6 m plate meshed at 1 cm with a round hole of radius 0.1 m at (0.4, 0.3).
+SurfaceMap PlateWithHole() {
+  TriangleMesh t;
+  std::vector<Vec2> uv;
+  const int n = 100, m = 60;
+  for (int j = 0; j <= m; ++j) {
+    for (int i = 0; i <= n; ++i) {
+      t.vertices.emplace_back(0.01 * i, 0.01 * j, 0);
+      uv.emplace_back(0.01 * i, 0.01 * j);
+    }
+  }
+  for (int j = 0; j < m; ++j) {
+    for (int i = 0; i < n; ++i) {
+      if (std::hypot(0.01 * (i + 0.5) - 0.4, 0.01 * (j + 0.5) - 0.3) < 0.1) continue;
+      const int a = j * (n + 1) + i, b = a + 1, c = a + n + 1, d = c + 1;
+      t.faces.push_back({a, b, d});
+      t.faces.push_back({a, d, c});
+    }
+  }
+  std::vector<int> used(t.vertices.size(), 0);  // drop the vertices inside the hole
+  for (const auto& f : t.faces)
+    for (int v : f) used[v] = 1;
+  TriangleMesh out;
+  std::vector<Vec2> ouv;
+  std::vector<int> id(t.vertices.size(), -1);
+  for (std::size_t v = 0; v < t.vertices.size(); ++v) {
+    if (!used[v]) continue;
+    id[v] = static_cast<int>(out.vertices.size());
+    out.vertices.push_back(t.vertices[v]);
+    ouv.push_back(uv[v]);
+  }
+  for (const auto& f : t.faces) out.faces.push_back({id[f[0]], id[f[1]], id[f[2]]});
+  return SurfaceMap(out, ouv, "plane");
+}
+
+TEST(GeodesicSweep, PlateWithAHoleIsCoveredAroundIt) {
+  const SurfaceMap map = PlateWithHole();
+  ASSERT_EQ(map.boundary().holes.size(), 1u);
+  SweepOptions so;
+  so.width_m = 0.05;
+  const SweepPlan geo = PlanGeodesicSweep(map, so, 0.999);
+  const SweepVariant& v = geo.variants.front();
+  EXPECT_TRUE(PathIsWellFormed(map, v, so.width_m));
+  MeasureOptions mo;
+  mo.width_m = so.width_m;
+  const CoverageReport r = MeasureCoverage(map.mesh(), Positions(v), mo);
+  EXPECT_GE(r.coverage, 0.999);
+  EXPECT_LE(r.length_ratio, 1.25);
+  for (const auto& q : v.points) EXPECT_GT((q.p - Vec3(0.4, 0.3, 0)).norm(), 0.1 - 0.015);  // not over the hole
+  // A coverage no path reaches: an error naming what each source achieved.
+  try {
+    PlanGeodesicSweep(map, so, 1.01);
+    ADD_FAILURE() << "min_coverage 101 % accepted";
+  } catch (const sweep::Error& e) {
+    EXPECT_NE(std::string(e.what()).find("geodesic-side0 covers"), std::string::npos) << e.what();
+  }
+}
+
 TEST(Sweep, BadOptions) {
   const SurfaceMap map = PlaneMap(Rect(1, 1));
   SweepOptions so;
