@@ -55,6 +55,8 @@ std::vector<std::string> PerceptionConfig::Problems() const {
   if (max_planes < 0) p.push_back(fmt::format("max_planes must be >= 0, got {}", max_planes));
   if (ransac_iterations < 1) p.push_back(fmt::format("ransac_iterations must be >= 1, got {}", ransac_iterations));
   positive(cluster_tolerance_m, "cluster_tolerance_m");
+  non_negative(fringe_distance_m, "fringe_distance_m");
+  at_most(fringe_distance_m, 0.5, "fringe_distance_m", "m");
   if (min_cluster_size < 1) p.push_back(fmt::format("min_cluster_size must be >= 1, got {}", min_cluster_size));
   if (max_cluster_size < min_cluster_size)
     p.push_back(fmt::format("max_cluster_size ({}) must be >= min_cluster_size ({})", max_cluster_size,

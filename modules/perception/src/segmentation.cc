@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <map>
 #include <numeric>
 #include <random>
 
@@ -127,6 +128,93 @@ geometry::Rgb SegmentColor(int id) {
 }
 
 std::string ToString(SegmentKind kind) { return kind == SegmentKind::kPlane ? "plane" : "object"; }
+
+namespace {
+
+// Plane fringes (config.h, fringe_distance_m): per plane its segments' points in cells (edge
+// twice the clustering distance) that remember their segment; an object point within the
+// fringe distance of a plane and in or next to one of its cells is over that plane. An object
+// at least 90 % over one plane is a piece of it RANSAC's inlier test missed (noise, a slight
+// bend): its points join the plane's segment they are over most. Otherwise the points over a
+// plane facing like it (within 45 degrees) leave their object, unassigned, and an object left
+// with fewer than min_cluster_size points is unassigned whole.
+void RemovePlaneFringes(const std::vector<Vec3>& P, const std::vector<Vec3>& N, const std::vector<Plane>& planes,
+                        const std::vector<int>& segment_plane, const PerceptionConfig& config, int first_object,
+                        std::vector<std::vector<int>>* segment_points, Segmentation* out) {
+  if (!(config.fringe_distance_m > 0) || planes.empty()) return;
+  const double cell = 2 * config.cluster_tolerance_m, inv = 1 / cell;
+  const double cos_facing = std::cos(45 * M_PI / 180);
+  std::vector<internal::HashIndex> owner;  // per plane: cell -> segment
+  owner.reserve(planes.size());
+  for (std::size_t k = 0; k < planes.size(); ++k) {
+    owner.emplace_back(1024);
+    for (int s = 0; s < first_object; ++s) {
+      if (segment_plane[s] != planes[k].id) continue;
+      for (int i : (*segment_points)[s]) {
+        const internal::CellCoord c = internal::CellOf(P[i], inv);
+        owner[k].FindOrInsert(internal::CellKey(c.x, c.y, c.z), s);
+      }
+    }
+  }
+  auto segment_under = [&](std::size_t k, const Vec3& p) {  // -1: not over plane k
+    const internal::CellCoord c = internal::CellOf(p, inv);
+    for (int dz = -1; dz <= 1; ++dz)
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dx = -1; dx <= 1; ++dx) {
+          const int s = owner[k].Find(internal::CellKey(c.x + dx, c.y + dy, c.z + dz));
+          if (s >= 0) return s;
+        }
+    return -1;
+  };
+  for (std::size_t s = static_cast<std::size_t>(first_object); s < segment_points->size(); ++s) {
+    std::vector<int>& pts = (*segment_points)[s];
+    std::vector<int> keep;
+    keep.reserve(pts.size());
+    std::vector<std::map<int, int>> votes(planes.size());  // per plane: segment -> points over it
+    for (int i : pts) {
+      bool facing = false;
+      for (std::size_t k = 0; k < planes.size(); ++k) {
+        const Plane& pl = planes[k];
+        if (std::abs(pl.normal.dot(P[i]) + pl.offset) > config.fringe_distance_m) continue;
+        const int under = segment_under(k, P[i]);
+        if (under < 0) continue;
+        ++votes[k][under];
+        facing |= std::abs(pl.normal.dot(N[i])) >= cos_facing;
+      }
+      if (!facing) keep.push_back(i);
+    }
+    int best_seg = -1, best_n = 0;
+    for (std::size_t k = 0; k < planes.size(); ++k) {
+      int total = 0, top = 0, top_seg = -1;
+      for (const auto& [seg, n] : votes[k]) {
+        total += n;
+        if (n > top) {
+          top = n;
+          top_seg = seg;
+        }
+      }
+      if (total > best_n) {
+        best_n = total;
+        best_seg = top_seg;
+      }
+    }
+    if (best_seg >= 0 && best_n >= 0.9 * static_cast<double>(pts.size())) {
+      auto& into = (*segment_points)[best_seg];
+      into.insert(into.end(), pts.begin(), pts.end());
+      std::sort(into.begin(), into.end());
+      ++out->merged_objects;
+      pts.clear();
+    } else if (static_cast<int>(keep.size()) < config.min_cluster_size) {
+      out->fringe_points += static_cast<int>(pts.size());
+      pts.clear();
+    } else {
+      out->fringe_points += static_cast<int>(pts.size() - keep.size());
+      pts = std::move(keep);
+    }
+  }
+}
+
+}  // namespace
 
 Segmentation SegmentScene(const PointCloud& cloud, const PerceptionConfig& config) {
   config.Validate();
@@ -266,6 +354,14 @@ Segmentation SegmentScene(const PointCloud& cloud, const PerceptionConfig& confi
   segment_plane.resize(first_object + objects, -1);
   for (std::size_t k = 0; k < rest.size(); ++k)
     if (lab[k] >= 0) segment_points[first_object + lab[k]].push_back(rest[k]);
+
+  RemovePlaneFringes(P, N, out.planes, segment_plane, config, first_object, &segment_points, &out);
+  // Dropped objects leave no gap in the ids.
+  for (std::size_t s = segment_points.size(); s-- > static_cast<std::size_t>(first_object);) {
+    if (!segment_points[s].empty()) continue;
+    segment_points.erase(segment_points.begin() + static_cast<std::ptrdiff_t>(s));
+    segment_plane.erase(segment_plane.begin() + static_cast<std::ptrdiff_t>(s));
+  }
 
   for (std::size_t s = 0; s < segment_points.size(); ++s) {
     const std::vector<int>& idx = segment_points[s];

@@ -215,6 +215,80 @@ TEST(Clustering, ComponentsBySizeAndAgreesWithPcl) {
   }
 }
 
+// A 2 m x 2 m floor at 1 cm, a 0.3 x 0.3 x 0.4 m box on it whose foot is rounded the way a
+// TSDF rounds it (a ring 0-2 cm high with normals 30 degrees off vertical), and a loose slab of
+// noise 2 cm above the floor: the box is one object without its ring, the slab joins the floor.
+TEST(Segmentation, PlaneFringesAreNoObjects) {
+  PointCloud c;
+  auto add = [&](const Vec3& p, const Vec3& n, int tag) {
+    c.points.push_back(p);
+    c.normals.push_back(n.normalized());
+    return tag;
+  };
+  std::vector<int> tag;  // 0 floor, 1 box, 2 ring, 3 slab
+  for (int i = 0; i < 200; ++i)
+    for (int j = 0; j < 200; ++j) {
+      const Vec3 p(-1 + 0.01 * i, -1 + 0.01 * j, 0);
+      if (std::abs(p.x()) < 0.17 && std::abs(p.y()) < 0.17) continue;  // under the box and its ring
+      tag.push_back(add(p, Vec3::UnitZ(), 0));
+    }
+  for (int k = 0; k < 120; ++k)  // box sides from 2 cm up, top
+    for (int h = 2; h <= 40; ++h) {
+      const double t = -0.15 + 0.3 * k / 120, z = 0.01 * h;
+      tag.push_back(add(Vec3(t, -0.15, z), -Vec3::UnitY(), 1));
+      tag.push_back(add(Vec3(t, 0.15, z), Vec3::UnitY(), 1));
+      tag.push_back(add(Vec3(-0.15, t, z), -Vec3::UnitX(), 1));
+      tag.push_back(add(Vec3(0.15, t, z), Vec3::UnitX(), 1));
+    }
+  for (int i = 0; i <= 30; ++i)
+    for (int j = 0; j <= 30; ++j) tag.push_back(add(Vec3(-0.15 + 0.01 * i, -0.15 + 0.01 * j, 0.4), Vec3::UnitZ(), 1));
+  for (int k = 0; k < 120; ++k)  // the rounded foot: 2 cm out from the sides, 0-2 cm high
+    for (int r = 0; r <= 2; ++r) {
+      const double t = -0.15 + 0.3 * k / 120, o = 0.15 + 0.01 * r, z = 0.01 * (2 - r), lean = std::tan(M_PI / 6);
+      tag.push_back(add(Vec3(t, -o, z), Vec3(0, -lean, 1), 2));
+      tag.push_back(add(Vec3(t, o, z), Vec3(0, lean, 1), 2));
+      tag.push_back(add(Vec3(-o, t, z), Vec3(-lean, 0, 1), 2));
+      tag.push_back(add(Vec3(o, t, z), Vec3(lean, 0, 1), 2));
+    }
+  for (int i = 0; i < 50; ++i)
+    for (int j = 0; j < 10; ++j) tag.push_back(add(Vec3(0.4 + 0.01 * i, 0.5 + 0.01 * j, 0.02), Vec3::UnitZ(), 3));
+  PerceptionConfig cfg;
+  cfg.min_plane_inliers = 1000;
+  cfg.max_planes = 1;  // the floor (the box's sides would be planes too)
+  const Segmentation seg = SegmentScene(c, cfg);
+  ASSERT_EQ(seg.planes.size(), 1u);
+  int objects = 0, box = -1;
+  for (const Segment& s : seg.segments) {
+    if (s.kind != SegmentKind::kObject) continue;
+    ++objects;
+    box = s.id;
+  }
+  EXPECT_EQ(objects, 1);
+  EXPECT_EQ(seg.merged_objects, 1);  // the slab, a piece of the floor
+  int box_points = 0, ring_in_box = 0, slab_labelled = 0;
+  for (std::size_t i = 0; i < c.size(); ++i) {
+    box_points += tag[i] == 1 && seg.labels[i] == box;
+    ring_in_box += tag[i] == 2 && seg.labels[i] == box;
+    slab_labelled += tag[i] == 3 && seg.labels[i] >= 0;
+  }
+  EXPECT_EQ(box_points, 4 * 120 * 39 + 31 * 31);
+  EXPECT_EQ(ring_in_box, 0);
+  EXPECT_EQ(slab_labelled, 500);
+  for (std::size_t i = 0; i < c.size(); ++i) {
+    if (tag[i] == 3) {
+      EXPECT_EQ(seg.segments[seg.labels[i]].plane, seg.planes[0].id);
+    }
+  }
+  EXPECT_GE(seg.fringe_points, 4 * 120 * 3);
+  // Off: the ring stays with the box and the slab is an object.
+  cfg.fringe_distance_m = 0;
+  const Segmentation raw = SegmentScene(c, cfg);
+  EXPECT_EQ(raw.fringe_points, 0);
+  int raw_objects = 0;
+  for (const Segment& s : raw.segments) raw_objects += s.kind == SegmentKind::kObject;
+  EXPECT_EQ(raw_objects, 2);
+}
+
 TEST(SynthPipeline, PlanesWithinTwoDegreesAndOneCentimetre) {
   const Pipeline& p = SynthClean();
   ASSERT_GE(p.seg.planes.size(), 2u);
@@ -334,9 +408,41 @@ TEST(SynthPipeline, MadeObjectsAreSeparateSegments) {
   }
 }
 
-TEST(SynthPipeline, NoisyDepthStillFindsObjects) {
+// Object points over a plane, within fringe_distance_m of it and facing like it.
+int FringeInObjects(const Pipeline& p, const Segmentation& seg) {
+  int n = 0;
+  for (std::size_t i = 0; i < p.cloud.size(); ++i) {
+    const int s = seg.labels[i];
+    if (s < 0 || seg.segments[s].kind != SegmentKind::kObject) continue;
+    for (const Plane& pl : seg.planes) {
+      if (std::abs(pl.normal.dot(p.cloud.points[i]) + pl.offset) > p.config.fringe_distance_m) continue;
+      if (std::abs(pl.normal.dot(p.cloud.normals[i])) < std::cos(M_PI / 4)) continue;
+      // over the plane's points: one of them within 5 cm
+      bool over = false;
+      for (std::size_t j = 0; j < p.cloud.size() && !over; j += 3)
+        over = seg.labels[j] >= 0 && seg.segments[seg.labels[j]].plane == pl.id &&
+               (p.cloud.points[j] - p.cloud.points[i]).norm() < 0.05;
+      n += over;
+      if (over) break;
+    }
+  }
+  return n;
+}
+
+TEST(SynthPipeline, NoisyDepthStillFindsObjectsWithoutTheirFringes) {
   const Pipeline p = RunSynth(TmpDir("noisy"), 0.002);  // Kinect-like: 2 mm at 1 m, 8 mm at 2 m
   EXPECT_TRUE(ObjectsFound(p, 0.02, 0.85));
+  // Where the tank, the box and the pipe stand on the floor the fused surface bends into it:
+  // without the fringe rule those points belong to the objects (a tool covering them would
+  // touch the floor), with it they do not, and no object is only a fringe.
+  PerceptionConfig off = p.config;
+  off.fringe_distance_m = 0;
+  const Segmentation raw = SegmentScene(p.cloud, off);
+  EXPECT_GT(FringeInObjects(p, raw), 50);
+  EXPECT_EQ(FringeInObjects(p, p.seg), 0);
+  EXPECT_GT(p.seg.fringe_points, 0);
+  std::printf("noisy scene: %d fringe points left unassigned, %d objects joined to their plane\n",
+              p.seg.fringe_points, p.seg.merged_objects);
 }
 
 TEST(SynthPipeline, DeterministicForAFixedSeed) {

@@ -402,6 +402,7 @@ void ForEachField(PerceptionConfig& c, F&& f) {
   f("cluster_tolerance_m", c.cluster_tolerance_m);
   f("min_cluster_size", c.min_cluster_size);
   f("max_cluster_size", c.max_cluster_size);
+  f("fringe_distance_m", c.fringe_distance_m);
   f("seed", c.seed);
 }
 }  // namespace

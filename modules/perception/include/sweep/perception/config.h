@@ -33,6 +33,12 @@ struct PerceptionConfig {
   double cluster_tolerance_m = 0.025;  ///< Euclidean clustering distance
   int min_cluster_size = 200;        ///< smaller clusters (and plane pieces) stay unlabelled
   int max_cluster_size = 2000000;    ///< larger clusters are split no further but kept
+  /// Plane fringes (0: off): object points within this of a found plane, over that plane's
+  /// points, are its fringe (TSDF rounding where an object meets the floor, noise along a wall's
+  /// foot). An object at least 90 % within it is a piece of the plane and joins its segment;
+  /// otherwise the fringe points facing like the plane (within 45 degrees) leave the object,
+  /// and an object left with fewer than min_cluster_size points is unassigned.
+  double fringe_distance_m = 0.03;
   std::uint64_t seed = 1;            ///< RANSAC sampling seed (fixed seed: same result)
 
   /// Every problem with the values, one message each (empty when valid).

@@ -38,13 +38,16 @@ struct Segmentation {
   std::vector<Plane> planes;
   std::vector<Segment> segments;  ///< ids 0..n-1 in order: plane pieces, then objects
   std::vector<int> labels;        ///< segment id per input point, -1 unassigned
+  int fringe_points = 0;          ///< object points left unassigned as a plane's fringe
+  int merged_objects = 0;         ///< objects that lay on a plane, joined to its segment
 };
 
 /// Segments a cloud with unit normals (required: RANSAC checks normal agreement and the area
 /// estimate uses them). Planes: up to config.max_planes, each with >= min_plane_inliers points
 /// within plane_distance_m and normals within plane_normal_deg; each plane's inliers are split
 /// into connected pieces (cluster_tolerance_m) of >= min_cluster_size points, each a segment.
-/// The remaining points are clustered the same way into objects. Deterministic for a fixed
+/// The remaining points are clustered the same way into objects, and the planes' fringes are
+/// taken out of them (config.fringe_distance_m). Deterministic for a fixed
 /// config.seed. Throws sweep::Error when the cloud has no normals or the config is invalid.
 Segmentation SegmentScene(const geometry::PointCloud& cloud, const PerceptionConfig& config);
 
