@@ -67,25 +67,40 @@ std::vector<int> EuclideanClusters(const std::vector<Vec3>& points, const std::v
   std::vector<int> labels(n, -1);
   if (num_clusters) *num_clusters = 0;
   if (n == 0) return labels;
-  const PointGrid grid(points, &indices, tolerance_m);
+  // Cells of edge tolerance / sqrt(3): any two points of one cell are within the tolerance, so a
+  // cell is one set at once, and two cells need one close pair (cells up to 2 apart per axis),
+  // looked for only while they are still apart.
+  const double cell = tolerance_m / std::sqrt(3.0) * (1 - 1e-12);
+  const PointGrid grid(points, &indices, cell);
   const double t2 = tolerance_m * tolerance_m;
   UnionFind uf(n);
-  std::vector<int> nb;
-  for (std::size_t c = 0; c < grid.num_cells(); ++c) {
-    grid.Neighbors(static_cast<int>(c), &nb);
+  const int cells = static_cast<int>(grid.num_cells());
+  for (int c = 0; c < cells; ++c) {
     const int cb = grid.start[c], ce = grid.start[c + 1];
-    for (int cn : nb) {
-      if (cn < static_cast<int>(c)) continue;  // each unordered pair of cells once
-      const int nbg = grid.start[cn], ne = grid.start[cn + 1];
-      for (int a = cb; a < ce; ++a) {
-        const int i = grid.items[a];
-        const Vec3& p = points[indices[i]];
-        for (int b = (cn == static_cast<int>(c) ? a + 1 : nbg); b < ne; ++b) {
-          const int j = grid.items[b];
-          if ((points[indices[j]] - p).squaredNorm() <= t2) uf.Union(i, j);
+    for (int a = cb + 1; a < ce; ++a) uf.Union(grid.items[cb], grid.items[a]);
+  }
+  for (int c = 0; c < cells; ++c) {
+    const internal::CellCoord& k = grid.coords[c];
+    const int cb = grid.start[c], ce = grid.start[c + 1];
+    for (int dz = -2; dz <= 2; ++dz)
+      for (int dy = -2; dy <= 2; ++dy)
+        for (int dx = -2; dx <= 2; ++dx) {
+          const int cn = grid.index.Find(internal::CellKey(k.x + dx, k.y + dy, k.z + dz));
+          if (cn <= c) continue;  // each unordered pair of cells once
+          if (uf.Find(grid.items[cb]) == uf.Find(grid.items[grid.start[cn]])) continue;
+          const int nbg = grid.start[cn], ne = grid.start[cn + 1];
+          bool joined = false;
+          for (int a = cb; a < ce && !joined; ++a) {
+            const Vec3& p = points[indices[grid.items[a]]];
+            for (int b = nbg; b < ne; ++b) {
+              if ((points[indices[grid.items[b]]] - p).squaredNorm() <= t2) {
+                uf.Union(grid.items[a], grid.items[b]);
+                joined = true;
+                break;
+              }
+            }
+          }
         }
-      }
-    }
   }
   // Components by decreasing size, ties by first position.
   std::vector<int> root_first(n, -1);
