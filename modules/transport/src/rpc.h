@@ -41,10 +41,12 @@ inline void SetReliableQos(dds_qos_t* q, const TopicQos& t) {
   dds_qset_reliability(q, DDS_RELIABILITY_RELIABLE, DDS_SECS(10));
   if (t.history_depth < 0) {
     dds_qset_history(q, DDS_HISTORY_KEEP_ALL, 0);
+    dds_qset_resource_limits(q, t.max_samples, DDS_LENGTH_UNLIMITED, DDS_LENGTH_UNLIMITED);
   } else {
+    // The depth bounds the history; a resource limit as well would reject (and so push back)
+    // instead of replacing the oldest.
     dds_qset_history(q, DDS_HISTORY_KEEP_LAST, t.history_depth);
   }
-  dds_qset_resource_limits(q, t.max_samples, DDS_LENGTH_UNLIMITED, DDS_LENGTH_UNLIMITED);
   dds_qset_durability(q, DDS_DURABILITY_VOLATILE);
 }
 
@@ -408,7 +410,15 @@ class RpcClient {
     rep_topic_ = Entity(CreateTopic<Rep>(env.participant, rr));
     Qos rq_qos, rr_qos;
     SetReliableQos(rq_qos.get(), req_qos);
-    SetReliableQos(rr_qos.get(), rep_qos);
+    // Every client's reply reader receives the replies to all clients of the service. A
+    // KEEP_ALL reader that nobody takes from (a client between calls, or done with them) fills
+    // its resource limit, and Cyclone's receive thread then waits for room, stalling delivery to
+    // every reader of the process until a resend: the random multi-second calls of dds_bench
+    // (issue 17). KEEP_LAST never pushes back; a reply pushed out by a burst of others' is
+    // resent on the client's retry.
+    TopicQos reader_side = rep_qos;
+    if (reader_side.history_depth < 0) reader_side.history_depth = reader_side.max_samples;
+    SetReliableQos(rr_qos.get(), reader_side);
     dds_qset_userdata(rr_qos.get(), env.client_id.data(), env.client_id.size());
     writer_ = Entity(Check(dds_create_writer(env.participant, req_topic_.get(), rq_qos.get(), nullptr),
                            "dds_create_writer(request)"));

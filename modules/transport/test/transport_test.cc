@@ -420,6 +420,30 @@ TEST_F(InProcess, NoServerMeansUnavailable) {
   EXPECT_EQ(r.failure().status, Status::kUnavailable);
 }
 
+TEST_F(InProcess, AnIdleClientDoesNotStallTheOthers) {
+  // Every client's reply reader receives the replies to all clients. An idle client's reader
+  // used to fill its KEEP_ALL limit (256) after as many calls of another client; Cyclone's
+  // receive thread then waited for room and every reply of the process waited for a resend
+  // (issue 17: dds_bench hung in 1 of 4 runs). Here a second client in the same participant sits
+  // matched and idle while the first makes 600 calls: none may wait for a resend (1 s here).
+  host_->OnStatus([](const CallContext&) { return StatusInfo{}; });
+  host_->Start();
+  ClientOptions co = Co();
+  co.retry_s = 1.0;
+  ServiceClient idle(*client_p_, co);
+  ASSERT_TRUE(idle.GetStatus(5).ok());
+  ServiceClient busy(*client_p_, co);
+  double worst = 0;
+  for (int k = 0; k < 600; ++k) {
+    const auto t0 = std::chrono::steady_clock::now();
+    const auto r = busy.GetStatus(10);
+    ASSERT_TRUE(r.ok()) << "call " << k << ": " << r.failure().message;
+    worst = std::max(worst, std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+  }
+  EXPECT_LT(worst, 0.9) << "a call waited for a resend";
+  EXPECT_TRUE(idle.GetStatus(5).ok());  // and the idle one still gets its own reply
+}
+
 TEST_F(InProcess, ControlPlaneAnswersWhileEveryWorkerIsBusy) {
   // Two workers, both held by long jobs, a third queued behind them: Status and Cancel are
   // still answered at once (CONTRACTS.md section 11), and a cancel reaches the queued goal.
