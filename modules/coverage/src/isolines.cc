@@ -26,6 +26,7 @@ using internal::Router;
 constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr double kPi = 3.14159265358979323846;
 constexpr double kLaneMargin = 0.04;
+constexpr int kMaxSpursPerRound = 200;  // the rest are left to the next round (or uncovered)
 
 // The distance at C across triangle (A, B, C) from a planar front through A and B (Kimmel and
 // Sethian, "Computing geodesic paths on manifolds", PNAS 1998: the triangle unfolded, a virtual
@@ -406,8 +407,8 @@ Built PlanFromField(const SurfaceMap& map, const Router& router, const BoundaryW
     std::vector<Vec2> lane;
     if (pc.closed) {
       const int n = static_cast<int>(pc.uv.size());
-      const int step = brev ? n - 1 : 1;  // a closed piece run backwards after a 2-opt reversal
-      for (int k = 0; k <= n; ++k) lane.push_back(pc.uv[(bk + step * k) % n]);
+      for (int k = 0; k <= n; ++k)  // backwards after a 2-opt reversal
+        lane.push_back(pc.uv[brev ? ((bk - k) % n + n) % n : (bk + k) % n]);
     } else {
       lane = pc.uv;
       if (brev) std::reverse(lane.begin(), lane.end());
@@ -523,8 +524,10 @@ double FillGaps(const SurfaceMap& map, const MeasureOptions& mo, const SweepOpti
     std::sort(gaps.begin(), gaps.end(), [](const Gap& a, const Gap& b) { return a.dist > b.dist; });
     std::vector<char> covered(gaps.size(), 0);
     std::map<int, std::vector<Vec3>> spurs;  // waypoint -> spur tips
-    for (std::size_t g = 0; g < gaps.size(); ++g) {
+    int made = 0;
+    for (std::size_t g = 0; g < gaps.size() && made < kMaxSpursPerRound; ++g) {
       if (covered[g]) continue;
+      ++made;
       const Vec3 a = v->points[gaps[g].at].p, tip = gaps[g].q;
       spurs[gaps[g].at].push_back(tip);
       for (std::size_t h = g; h < gaps.size(); ++h) {  // samples within r of the segment a -> tip
@@ -545,13 +548,20 @@ double FillGaps(const SurfaceMap& map, const MeasureOptions& mo, const SweepOpti
         // Out and back on the surface: the chord (<= 2 w long) at steps, each point moved to
         // its closest point of the chart (the plane map can fold on noisy charts; the chart
         // cannot).
+        // A spur whose points jump (the chord crosses a slot or a fold of the chart and snaps to
+        // its other side) is not made.
         const int n = std::max(1, static_cast<int>(std::ceil((tip - base.p).norm() / (0.5 * step))));
         std::vector<PathPoint> spur;
-        for (int k = 1; k <= n; ++k) {
+        bool jumps = false;
+        for (int k = 1; k <= n && !jumps; ++k) {
           const double t = static_cast<double>(k) / n;
-          spur.push_back(ClosestOnChart(map, base.p + t * (tip - base.p)));
+          const Vec3 on_chord = base.p + t * (tip - base.p);
+          spur.push_back(ClosestOnChart(map, on_chord));
           if (spur.back().n.dot(base.n) < 0) spur.back().n = -spur.back().n;  // a face seen from behind
+          const Vec3& prev = k == 1 ? base.p : spur[spur.size() - 2].p;
+          jumps = (spur.back().p - prev).norm() > step || (spur.back().p - on_chord).norm() > r;
         }
+        if (jumps) continue;
         for (const PathPoint& p : spur) out.push_back(p);
         for (std::size_t k = spur.size() - 1; k-- > 0;) out.push_back(spur[k]);
         out.push_back(base);

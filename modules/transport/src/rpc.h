@@ -410,26 +410,27 @@ class RpcClient {
     rep_topic_ = Entity(CreateTopic<Rep>(env.participant, rr));
     Qos rq_qos, rr_qos;
     SetReliableQos(rq_qos.get(), req_qos);
-    // Every client's reply reader receives the replies to all clients of the service. A
-    // KEEP_ALL reader that nobody takes from (a client between calls, or done with them) fills
-    // its resource limit, and Cyclone's receive thread then waits for room, stalling delivery to
-    // every reader of the process until a resend: the random multi-second calls of dds_bench
-    // (issue 17). KEEP_LAST never pushes back; a reply pushed out by a burst of others' is
-    // resent on the client's retry.
+    // Every client's reply reader receives the replies to all clients of the service (one
+    // instance per client id). A reader that nobody takes from (a client between calls, or done
+    // with them) used to fill its KEEP_ALL limit, and Cyclone's receive thread then waited for
+    // room, stalling delivery to every reader of the process (issue 17). The reader is drained
+    // by a data-available listener as samples arrive, keeping only replies to calls still
+    // waited for, and KEEP_LAST (per client id) never pushes back even if the listener lags.
     TopicQos reader_side = rep_qos;
-    if (reader_side.history_depth < 0) reader_side.history_depth = reader_side.max_samples;
+    if (reader_side.history_depth < 0) reader_side.history_depth = kReplyDepth;
     SetReliableQos(rr_qos.get(), reader_side);
     dds_qset_userdata(rr_qos.get(), env.client_id.data(), env.client_id.size());
     writer_ = Entity(Check(dds_create_writer(env.participant, req_topic_.get(), rq_qos.get(), nullptr),
                            "dds_create_writer(request)"));
-    reader_ = Entity(Check(dds_create_reader(env.participant, rep_topic_.get(), rr_qos.get(), nullptr),
-                           "dds_create_reader(reply)"));
-    waitset_ = Entity(Check(dds_create_waitset(env.participant), "dds_create_waitset"));
-    rcond_ = Entity(Check(dds_create_readcondition(reader_.get(), DDS_ANY_STATE), "dds_create_readcondition"));
-    Check(dds_waitset_attach(waitset_.get(), rcond_.get(), 0), "dds_waitset_attach");
+    dds_listener_t* l = dds_create_listener(this);
+    dds_lset_data_available(l, &RpcClient::OnDataAvailable);
+    const dds_entity_t rd = dds_create_reader(env.participant, rep_topic_.get(), rr_qos.get(), l);
+    dds_delete_listener(l);  // the reader keeps its own copy
+    reader_ = Entity(Check(rd, "dds_create_reader(reply)"));
   }
 
   ~RpcClient() {
+    reader_.Reset();  // no listener call after this returns; then the replies are freed
     std::lock_guard<std::mutex> lk(mu_);
     for (auto& [s, r] : arrived_) dds_sample_free(r, TypeTraits<Rep>::desc(), DDS_FREE_ALL);
   }
@@ -454,6 +455,10 @@ class RpcClient {
   /// Fills header and writes; returns the seq to wait for.
   std::uint64_t Send(Req& req, const Deadline& deadline) {
     const std::uint64_t seq = next_seq_.fetch_add(1);
+    {
+      std::lock_guard<std::mutex> lk(mu_);
+      waiting_.insert(seq);
+    }
     SWEEP_SET_BOUNDED(req.header.client_id, env_.client_id);
     req.header.seq = seq;
     Write(req, deadline);
@@ -469,45 +474,40 @@ class RpcClient {
   }
 
   /// Waits for the reply to `seq`. Resends `req` every `retry_s` (same seq: the server answers
-  /// from its cache). Null at the deadline.
+  /// from its cache). Null at the deadline. The listener files replies as they arrive and wakes
+  /// the waiters; each slice also takes from the reader itself, in case a notification is missed.
   /// `on_tick` runs at least every `slice_s` (actions: a cancel is noticed that fast).
   Rep* Wait(std::uint64_t seq, Req* req, const Deadline& deadline, double retry_s = 1.0,
             const std::function<void()>& on_tick = {}, double slice_s = 0.05) {
     auto next_retry = Deadline::In(retry_s);
+    auto next_tick = Deadline::In(slice_s);
+    std::unique_lock<std::mutex> lk(mu_);
     for (;;) {
-      {
-        std::unique_lock<std::mutex> lk(mu_);
-        auto it = arrived_.find(seq);
-        if (it != arrived_.end()) {
-          Rep* r = it->second;
-          arrived_.erase(it);
-          return r;
-        }
-        if (taker_) {
-          cv_.wait_for(lk, std::chrono::duration<double>(std::min(slice_s, 0.02)));
-          continue;
-        }
-        taker_ = true;
+      auto it = arrived_.find(seq);
+      if (it != arrived_.end()) {
+        Rep* r = it->second;
+        arrived_.erase(it);
+        waiting_.erase(seq);
+        return r;
       }
-      dds_attach_t trig;
-      const double rem = std::min(deadline.remaining_s(), slice_s);
-      dds_waitset_wait(waitset_.get(), &trig, 1, rem > 0 ? DDS_SECS(rem) : 0);
+      if (deadline.expired()) {
+        waiting_.erase(seq);
+        return nullptr;
+      }
+      if (!next_tick.expired()) {  // woken by another call's reply, or not yet time: wait on
+        const double rem = std::max(0.0, std::min(deadline.remaining_s(), next_tick.remaining_s()));
+        cv_.wait_for(lk, std::chrono::duration<double>(rem));
+        continue;
+      }
+      lk.unlock();
       TakeAll();
-      {
-        std::lock_guard<std::mutex> lk(mu_);
-        taker_ = false;
-      }
-      cv_.notify_all();
       if (on_tick) on_tick();
-      {
-        std::lock_guard<std::mutex> lk(mu_);
-        if (arrived_.count(seq)) continue;
-      }
-      if (deadline.expired()) return nullptr;
-      if (req && next_retry.expired()) {
+      if (req && next_retry.expired() && !deadline.expired()) {
         Write(*req, deadline);
         next_retry = Deadline::In(retry_s);
       }
+      next_tick = Deadline::In(std::min(slice_s, std::max(next_retry.remaining_s(), 1e-3)));
+      lk.lock();
     }
   }
 
@@ -516,6 +516,10 @@ class RpcClient {
   }
 
  private:
+  static void OnDataAvailable(dds_entity_t, void* arg) { static_cast<RpcClient*>(arg)->TakeAll(); }
+
+  // Takes every sample: replies to this client's calls still waited for are filed, the rest
+  // (other clients' replies, late duplicates of resent requests) freed.
   void TakeAll() {
     constexpr int kBatch = 16;
     for (;;) {
@@ -527,32 +531,37 @@ class RpcClient {
       }
       const dds_return_t n = dds_take(reader_.get(), bufs, infos, kBatch, kBatch);
       const int got = n > 0 ? n : 0;
-      std::lock_guard<std::mutex> lk(mu_);
-      for (int i = 0; i < kBatch; ++i) {
-        Rep* r = static_cast<Rep*>(bufs[i]);
-        const bool mine = i < got && infos[i].valid_data &&
-                          env_.client_id == r->header.client_id && !arrived_.count(r->header.seq) &&
-                          r->header.seq < next_seq_.load();
-        if (mine) {
-          arrived_[r->header.seq] = r;
-        } else {
-          dds_sample_free(r, TypeTraits<Rep>::desc(), DDS_FREE_ALL);
+      bool filed = false;
+      {
+        std::lock_guard<std::mutex> lk(mu_);
+        for (int i = 0; i < kBatch; ++i) {
+          Rep* r = static_cast<Rep*>(bufs[i]);
+          const bool mine = i < got && infos[i].valid_data && env_.client_id == r->header.client_id &&
+                            waiting_.count(r->header.seq) && !arrived_.count(r->header.seq);
+          if (mine) {
+            arrived_[r->header.seq] = r;
+            filed = true;
+          } else {
+            dds_sample_free(r, TypeTraits<Rep>::desc(), DDS_FREE_ALL);
+          }
         }
       }
+      if (filed) cv_.notify_all();
       if (got < kBatch) return;
     }
   }
 
   ClientEnv env_;
   std::string service_;
-  Entity req_topic_, rep_topic_, writer_, reader_, waitset_, rcond_;
+  static constexpr int kReplyDepth = 16;  ///< per client id; the listener keeps it near empty
+  Entity req_topic_, rep_topic_, writer_, reader_;
   std::atomic<std::uint64_t> next_seq_{1};
   std::atomic<bool> matched_{false};
   std::mutex write_mu_;
   std::mutex mu_;
   std::condition_variable cv_;
-  bool taker_ = false;
-  std::map<std::uint64_t, Rep*> arrived_;
+  std::set<std::uint64_t> waiting_;        ///< calls sent and not yet returned from Wait
+  std::map<std::uint64_t, Rep*> arrived_;  ///< their replies, until Wait takes them
 };
 
 }  // namespace sweep::transport::detail
