@@ -145,6 +145,9 @@ Expected<std::string> ServiceClient::Upload(const std::vector<std::uint8_t>& bun
     flight.pop_front();
     const Deadline d = Deadline::In(patience);
     ReplyGuard<sweep_v1_UploadReply> rep{c.Wait(f.seq, f.req.get(), d, impl_->options.retry_s)};
+    if (!rep.r || rep.r->result.code != sweep_v1_STATUS_OK) {
+      for (const InFlight& g : flight) c.Forget(g.seq);  // their replies are not kept
+    }
     if (!rep.r) return impl_->Unavailable("Upload", timeout_s);
     if (rep.r->result.code != sweep_v1_STATUS_OK) return fail_of(rep.r);
     done_bytes += f.req->data._length;

@@ -479,8 +479,9 @@ class RpcClient {
   /// `on_tick` runs at least every `slice_s` (actions: a cancel is noticed that fast).
   Rep* Wait(std::uint64_t seq, Req* req, const Deadline& deadline, double retry_s = 1.0,
             const std::function<void()>& on_tick = {}, double slice_s = 0.05) {
+    retry_s = std::max(retry_s, 0.01);
     auto next_retry = Deadline::In(retry_s);
-    auto next_tick = Deadline::In(slice_s);
+    auto next_tick = Deadline::In(req ? std::min(slice_s, retry_s) : slice_s);
     std::unique_lock<std::mutex> lk(mu_);
     for (;;) {
       auto it = arrived_.find(seq);
@@ -500,15 +501,25 @@ class RpcClient {
         continue;
       }
       lk.unlock();
-      TakeAll();
+      TakeAll(reader_.get());
       if (on_tick) on_tick();
       if (req && next_retry.expired() && !deadline.expired()) {
         Write(*req, deadline);
         next_retry = Deadline::In(retry_s);
       }
-      next_tick = Deadline::In(std::min(slice_s, std::max(next_retry.remaining_s(), 1e-3)));
+      next_tick = Deadline::In(req ? std::min(slice_s, std::max(next_retry.remaining_s(), 1e-3)) : slice_s);
       lk.lock();
     }
+  }
+
+  /// Gives up on a call sent and not waited for: its reply is not kept when it comes.
+  void Forget(std::uint64_t seq) {
+    std::lock_guard<std::mutex> lk(mu_);
+    waiting_.erase(seq);
+    auto it = arrived_.find(seq);
+    if (it == arrived_.end()) return;
+    dds_sample_free(it->second, TypeTraits<Rep>::desc(), DDS_FREE_ALL);
+    arrived_.erase(it);
   }
 
   static void Free(Rep* r) {
@@ -516,11 +527,13 @@ class RpcClient {
   }
 
  private:
-  static void OnDataAvailable(dds_entity_t, void* arg) { static_cast<RpcClient*>(arg)->TakeAll(); }
+  // The reader Cyclone passes in: reader_ is set only after dds_create_reader returns, and a
+  // reply to another client can arrive while it runs.
+  static void OnDataAvailable(dds_entity_t rd, void* arg) { static_cast<RpcClient*>(arg)->TakeAll(rd); }
 
   // Takes every sample: replies to this client's calls still waited for are filed, the rest
   // (other clients' replies, late duplicates of resent requests) freed.
-  void TakeAll() {
+  void TakeAll(dds_entity_t rd) {
     constexpr int kBatch = 16;
     for (;;) {
       void* bufs[kBatch];
@@ -529,7 +542,7 @@ class RpcClient {
         bufs[i] = dds_alloc(sizeof(Rep));
         std::memset(bufs[i], 0, sizeof(Rep));
       }
-      const dds_return_t n = dds_take(reader_.get(), bufs, infos, kBatch, kBatch);
+      const dds_return_t n = dds_take(rd, bufs, infos, kBatch, kBatch);
       const int got = n > 0 ? n : 0;
       bool filed = false;
       {
