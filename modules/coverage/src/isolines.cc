@@ -577,6 +577,16 @@ double FillGaps(const SurfaceMap& map, const MeasureOptions& mo, const SweepOpti
 
 }  // namespace
 
+MeasureOptions ChartCheckOptions(double width_m) {
+  MeasureOptions mo;
+  mo.width_m = width_m;
+  mo.samples_per_m2 = 1e5;
+  mo.min_samples = 4000;
+  mo.max_samples = 200000;
+  mo.keep_uncovered = 0;
+  return mo;
+}
+
 SweepPlan PlanGeodesicSweep(const SurfaceMap& map, const SweepOptions& o, double min_coverage) {
   const auto problems = o.Validate();
   SWEEP_THROW_UNLESS(problems.empty(), "coverage options: {}", fmt::join(problems, "; "));
@@ -616,12 +626,7 @@ SweepPlan PlanGeodesicSweep(const SurfaceMap& map, const SweepOptions& o, double
     if (!all.vertices.empty()) sources.push_back(std::move(all));
   }
   // Each source's plan, measured on the chart (~3 mm samples); those below min_coverage dropped.
-  MeasureOptions mo;
-  mo.width_m = o.width_m;
-  mo.samples_per_m2 = 1e5;
-  mo.min_samples = 4000;
-  mo.max_samples = 200000;
-  mo.keep_uncovered = 0;
+  const MeasureOptions mo = ChartCheckOptions(o.width_m);
   std::vector<Built> built;
   std::string refused;
   for (const Source& src : sources) {

@@ -3,7 +3,9 @@
 
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
+#include <functional>
 #include <random>
 
 #include "sweep/core/check.h"
@@ -39,19 +41,18 @@ SurfaceMap PlaneMap(const Polygon2& poly) {
 
 Polygon2 Rect(double a, double b) { return Polygon2{{{0, 0}, {a, 0}, {a, b}, {0, b}}, {}}; }
 
-// A (partial) cylinder of radius r about the z axis, angles [0, span], cut open along the
-// first and last generator, uv by exact unrolling of the facets (chord per column). Faces
-// whose centroid is within `hole_r` of `hole_c` are left out (a valve on the pipe).
-SurfaceMap CylinderMap(double r, double h, double span, int n, int m, const Vec3& hole_c = Vec3::Zero(),
-                       double hole_r = 0) {
+// A map on an (n + 1) x (m + 1) grid of vertices: `at(i, j)` gives a vertex and its plane
+// point, each grid cell two triangles; faces for which `keep(centroid)` is false are left out,
+// and so are the vertices no face uses.
+SurfaceMap GridMap(int n, int m, const std::function<std::pair<Vec3, Vec2>(int, int)>& at,
+                   const std::function<bool(const Vec3&)>& keep, const std::string& method) {
   TriangleMesh t;
   std::vector<Vec2> uv;
-  const double chord = 2 * r * std::sin(span / n / 2);
   for (int j = 0; j <= m; ++j) {
     for (int i = 0; i <= n; ++i) {
-      const double a = span * i / n;
-      t.vertices.emplace_back(r * std::cos(a), r * std::sin(a), h * j / m);
-      uv.emplace_back(chord * i, h * j / m);
+      const auto [p, q] = at(i, j);
+      t.vertices.push_back(p);
+      uv.push_back(q);
     }
   }
   const int row = n + 1;
@@ -59,13 +60,10 @@ SurfaceMap CylinderMap(double r, double h, double span, int n, int m, const Vec3
     for (int i = 0; i < n; ++i) {
       const int a = j * row + i, b = a + 1, c = a + row, d = b + row;
       for (const std::array<int, 3>& f : {std::array<int, 3>{a, b, d}, std::array<int, 3>{a, d, c}}) {
-        const Vec3 ctr = (t.vertices[f[0]] + t.vertices[f[1]] + t.vertices[f[2]]) / 3.0;
-        if (hole_r > 0 && (ctr - hole_c).norm() < hole_r) continue;
-        t.faces.push_back(f);
+        if (keep((t.vertices[f[0]] + t.vertices[f[1]] + t.vertices[f[2]]) / 3.0)) t.faces.push_back(f);
       }
     }
   }
-  // drop unused vertices
   std::vector<int> map(t.vertices.size(), -1);
   TriangleMesh out;
   std::vector<Vec2> ouv;
@@ -80,7 +78,22 @@ SurfaceMap CylinderMap(double r, double h, double span, int n, int m, const Vec3
     }
     out.faces.push_back(f);
   }
-  return SurfaceMap(out, ouv, "hinge");
+  return SurfaceMap(out, ouv, method);
+}
+
+// A (partial) cylinder of radius r about the z axis, angles [0, span], cut open along the
+// first and last generator, uv by exact unrolling of the facets (chord per column). Faces
+// whose centroid is within `hole_r` of `hole_c` are left out (a valve on the pipe).
+SurfaceMap CylinderMap(double r, double h, double span, int n, int m, const Vec3& hole_c = Vec3::Zero(),
+                       double hole_r = 0) {
+  const double chord = 2 * r * std::sin(span / n / 2);
+  return GridMap(
+      n, m,
+      [&](int i, int j) {
+        const double a = span * i / n;
+        return std::make_pair(Vec3(r * std::cos(a), r * std::sin(a), h * j / m), Vec2(chord * i, h * j / m));
+      },
+      [&](const Vec3& c) { return !(hole_r > 0 && (c - hole_c).norm() < hole_r); }, "hinge");
 }
 
 std::vector<Vec3> Positions(const SweepVariant& v) {
@@ -248,25 +261,14 @@ TEST(Sweep, PipeWithValveHoleIsCoveredAroundTheHole) {
 // unrolling: an annular sector, on which no family of straight lanes is parallel to the rims.
 SurfaceMap ConeMap(double r0, double r1, double h, int n, int m) {
   const double slant = std::hypot(r0 - r1, h), k = (r0 - r1) / slant;  // sin of the half angle
-  TriangleMesh t;
-  std::vector<Vec2> uv;
-  for (int j = 0; j <= m; ++j) {
-    const double r = r0 + (r1 - r0) * j / m, rho = r / k;
-    for (int i = 0; i <= n; ++i) {
-      const double a = 2 * kPi * i / n;
-      t.vertices.emplace_back(r * std::cos(a), r * std::sin(a), h * j / m);
-      uv.emplace_back(rho * std::cos(k * a), rho * std::sin(k * a));
-    }
-  }
-  const int row = n + 1;
-  for (int j = 0; j < m; ++j) {
-    for (int i = 0; i < n; ++i) {
-      const int a = j * row + i, b = a + 1, c = a + row, d = b + row;
-      t.faces.push_back({a, b, d});
-      t.faces.push_back({a, d, c});
-    }
-  }
-  return SurfaceMap(t, uv, "unrolled");
+  return GridMap(
+      n, m,
+      [&](int i, int j) {
+        const double r = r0 + (r1 - r0) * j / m, rho = r / k, a = 2 * kPi * i / n;
+        return std::make_pair(Vec3(r * std::cos(a), r * std::sin(a), h * j / m),
+                              Vec2(rho * std::cos(k * a), rho * std::sin(k * a)));
+      },
+      [](const Vec3&) { return true; }, "unrolled");
 }
 
 TEST(GeodesicSweep, ConeLanesFollowTheRimsAndAreShort) {
@@ -297,37 +299,9 @@ TEST(GeodesicSweep, ConeLanesFollowTheRimsAndAreShort) {
 
 // A 1.0 x 0.6 m plate meshed at 1 cm with a round hole of radius 0.1 m at (0.4, 0.3).
 SurfaceMap PlateWithHole() {
-  TriangleMesh t;
-  std::vector<Vec2> uv;
-  const int n = 100, m = 60;
-  for (int j = 0; j <= m; ++j) {
-    for (int i = 0; i <= n; ++i) {
-      t.vertices.emplace_back(0.01 * i, 0.01 * j, 0);
-      uv.emplace_back(0.01 * i, 0.01 * j);
-    }
-  }
-  for (int j = 0; j < m; ++j) {
-    for (int i = 0; i < n; ++i) {
-      if (std::hypot(0.01 * (i + 0.5) - 0.4, 0.01 * (j + 0.5) - 0.3) < 0.1) continue;
-      const int a = j * (n + 1) + i, b = a + 1, c = a + n + 1, d = c + 1;
-      t.faces.push_back({a, b, d});
-      t.faces.push_back({a, d, c});
-    }
-  }
-  std::vector<int> used(t.vertices.size(), 0);  // drop the vertices inside the hole
-  for (const auto& f : t.faces)
-    for (int v : f) used[v] = 1;
-  TriangleMesh out;
-  std::vector<Vec2> ouv;
-  std::vector<int> id(t.vertices.size(), -1);
-  for (std::size_t v = 0; v < t.vertices.size(); ++v) {
-    if (!used[v]) continue;
-    id[v] = static_cast<int>(out.vertices.size());
-    out.vertices.push_back(t.vertices[v]);
-    ouv.push_back(uv[v]);
-  }
-  for (const auto& f : t.faces) out.faces.push_back({id[f[0]], id[f[1]], id[f[2]]});
-  return SurfaceMap(out, ouv, "plane");
+  return GridMap(
+      100, 60, [](int i, int j) { return std::make_pair(Vec3(0.01 * i, 0.01 * j, 0), Vec2(0.01 * i, 0.01 * j)); },
+      [](const Vec3& c) { return std::hypot(c.x() - 0.4, c.y() - 0.3) >= 0.1; }, "plane");
 }
 
 TEST(GeodesicSweep, PlateWithAHoleIsCoveredAroundIt) {

@@ -217,12 +217,7 @@ std::optional<coverage::SweepPlan> GeodesicIfShorter(const geometry::SurfaceMap&
                                                      const coverage::SweepOptions& so,
                                                      const coverage::SweepPlan& straight) {
   if (!so.correct_distortion) return std::nullopt;  // the paper's pipeline: its own lanes
-  coverage::MeasureOptions mo;
-  mo.width_m = so.width_m;
-  mo.samples_per_m2 = 1e5;
-  mo.min_samples = 4000;
-  mo.max_samples = 200000;
-  mo.keep_uncovered = 0;
+  const coverage::MeasureOptions mo = coverage::ChartCheckOptions(so.width_m);
   std::vector<geometry::Vec3> poly;
   for (const auto& q : straight.variants[0].points) poly.push_back(q.p);
   const double cs = coverage::MeasureCoverage(map.mesh(), poly, mo).coverage;

@@ -99,6 +99,11 @@ struct MeasureOptions {
   std::vector<std::string> Validate() const;
 };
 
+/// The settings with which a chart's candidate paths are compared (~3 mm samples, 4000 to
+/// 200000 of them, no uncovered samples kept): coarser than the final measure, fine enough to
+/// tell 0.05 percentage points apart.
+MeasureOptions ChartCheckOptions(double width_m);
+
 /// The project's coverage measure on the TRUE 3D surface.
 struct CoverageReport {
   double coverage = 0;          ///< fraction of samples within w/2 of the path polyline
