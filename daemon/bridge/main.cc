@@ -77,7 +77,7 @@ int Run(int argc, char** argv) {
       "A restarted bridge starts idle (or latched in e-stop), holding still.",
       "sweep-bridge"};
   daemon::BridgeConfig c;
-  std::string config_file, backend, robot, log_level, state_dir, ros2_ns;
+  std::string config_file, backend, robot, log_level, state_dir, ros2_ns, keystore, enclave;
   int domain = -1;
   double time_scale = -1, rate = -1, heartbeat = -1;
   app.set_version_flag("--version", std::string(Version()));
@@ -93,6 +93,10 @@ int Run(int argc, char** argv) {
                  "Where the latched e-stop is kept (default $STATE_DIRECTORY, else ~/.local/state/sweep/bridge-<robot>)");
   app.add_option("--ros2-namespace", ros2_ns, "ros2 backend: the robot's ROS namespace (topics rt/<ns>/...)");
   app.add_option("--log-level", log_level, "trace|debug|info|warn|error|off");
+  app.add_option("--keystore", keystore,
+                 "DDS Security keystore made by scripts/sweep-keys (or SWEEP_KEYSTORE); with --enclave, "
+                 "only the operator's enclave may engage or release the e-stop");
+  app.add_option("--enclave", enclave, "Enclave to run as (or SWEEP_ENCLAVE), e.g. /sweep/robot1/bridge");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -159,7 +163,16 @@ int Run(int argc, char** argv) {
   transport::ParticipantOptions po;
   po.domain = c.domain;
   po.config = c.dds_config;
-  transport::Participant participant(po);
+  po.keystore = keystore;
+  po.enclave = enclave;
+  std::unique_ptr<transport::Participant> participant_owner;
+  try {
+    participant_owner = std::make_unique<transport::Participant>(po);
+  } catch (const Error& e) {
+    std::cerr << "sweep-bridge: " << e.what() << "\n";
+    return e.status() == Status::kInvalidArgument ? 2 : 1;
+  }
+  transport::Participant& participant = *participant_owner;
 
   std::unique_ptr<bridge::RobotBackend> backend_impl;
   if (c.backend == "sim") {

@@ -29,7 +29,7 @@ int Run(int argc, char** argv) {
       "READY, pings the watchdog while healthy, and drains on SIGTERM.",
       "sweepd"};
   std::string config_file;
-  std::string robot, store_dir, log_level;
+  std::string robot, store_dir, log_level, keystore, enclave;
   int domain = -1, workers = 0;
   bool check_only = false;
   app.set_version_flag("--version", std::string(Version()));
@@ -39,6 +39,10 @@ int Run(int argc, char** argv) {
   app.add_option("--store", store_dir, "Store directory (overrides the config)");
   app.add_option("--workers", workers, "Request handler threads (overrides the config)");
   app.add_option("--log-level", log_level, "trace|debug|info|warn|error|off");
+  app.add_option("--keystore", keystore,
+                 "DDS Security keystore made by scripts/sweep-keys (or SWEEP_KEYSTORE); with --enclave, "
+                 "only participants with an identity from its CA see or command this daemon");
+  app.add_option("--enclave", enclave, "Enclave to run as (or SWEEP_ENCLAVE), e.g. /sweep/robot1/sweepd");
   app.add_flag("--check-config", check_only, "Validate the configuration, print it, and exit");
   try {
     app.parse(argc, argv);
@@ -91,12 +95,15 @@ int Run(int argc, char** argv) {
   transport::ParticipantOptions po;
   po.domain = cfg.domain;
   po.config = cfg.dds_config;
+  po.keystore = keystore;
+  po.enclave = enclave;
   std::unique_ptr<transport::Participant> participant;
   try {
     participant = std::make_unique<transport::Participant>(po);
   } catch (const Error& e) {
     log::Error("{}", e.what());
-    return 1;
+    std::cerr << "sweepd: " << e.what() << "\n";
+    return e.status() == Status::kInvalidArgument ? 2 : 1;
   }
 
   d.participant = participant.get();

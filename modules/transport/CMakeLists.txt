@@ -8,3 +8,6 @@ if(TARGET transport_test)
   target_include_directories(transport_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
   target_link_libraries(transport_test PRIVATE sweep::idl sweep::ros2_idl)
 endif()
+# The security module reads the signed documents itself to say which one is wrong.
+find_package(OpenSSL REQUIRED)
+target_link_libraries(sweep_transport PRIVATE OpenSSL::Crypto)

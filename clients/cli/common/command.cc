@@ -40,6 +40,10 @@ int Main(int argc, char** argv, const std::string& name, const std::string& desc
     app.add_option("--timeout", globals.timeout_s, "Seconds to wait for the daemon")
         ->capture_default_str()
         ->check(CLI::PositiveNumber);
+    app.add_option("--keystore", globals.keystore,
+                   "DDS Security keystore made by scripts/sweep-keys (default: SWEEP_KEYSTORE)");
+    app.add_option("--enclave", globals.enclave,
+                   "Enclave to run as, /sweep/operator or /sweep/viewer (default: SWEEP_ENCLAVE)");
   }
   auto& reg = Registry();
   std::stable_sort(reg.begin(), reg.end(),

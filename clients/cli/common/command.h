@@ -24,6 +24,8 @@ struct GlobalOptions {
   std::string robot = "robot1";
   double timeout_s = 10.0;
   std::string config;
+  std::string keystore;        ///< DDS Security keystore ("" = SWEEP_KEYSTORE)
+  std::string enclave;         ///< enclave to run as ("" = SWEEP_ENCLAVE)
 };
 
 using Registrar = std::function<Registered(CLI::App& root, const GlobalOptions& globals)>;

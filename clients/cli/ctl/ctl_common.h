@@ -18,6 +18,8 @@ inline std::unique_ptr<client::Client> MakeClient(const GlobalOptions& g) {
   o.domain = g.domain;
   o.robot = g.robot;
   o.timeout_s = g.timeout_s;
+  o.keystore = g.keystore;
+  o.enclave = g.enclave;
   return std::make_unique<client::Client>(o);
 }
 

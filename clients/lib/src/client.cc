@@ -12,6 +12,8 @@ Client::Client(const Options& options) : options_(options) {
   transport::ParticipantOptions po;
   po.domain = options_.domain;
   po.config = options_.dds_config;
+  po.keystore = options_.keystore;
+  po.enclave = options_.enclave;
   participant_ = std::make_unique<transport::Participant>(po);
   transport::ClientOptions co;
   co.robot = options_.robot;

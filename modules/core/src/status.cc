@@ -5,7 +5,7 @@
 
 namespace sweep {
 namespace {
-constexpr std::array<std::pair<Status, std::string_view>, 10> kNames{{
+constexpr std::array<std::pair<Status, std::string_view>, 11> kNames{{
     {Status::kOk, "ok"},
     {Status::kInvalidArgument, "invalid_argument"},
     {Status::kNotFound, "not_found"},
@@ -16,6 +16,7 @@ constexpr std::array<std::pair<Status, std::string_view>, 10> kNames{{
     {Status::kDeadlineExceeded, "deadline_exceeded"},
     {Status::kUnavailable, "unavailable"},
     {Status::kInternal, "internal"},
+    {Status::kPermissionDenied, "permission_denied"},
 }};
 }  // namespace
 
@@ -43,6 +44,7 @@ int ExitCode(Status s) {
     case Status::kDeadlineExceeded:
     case Status::kUnavailable: return 5;
     case Status::kInternal: return 1;
+    case Status::kPermissionDenied: return 6;
   }
   return 1;
 }

@@ -14,6 +14,10 @@ namespace sweep::transport::detail {
 
 /// Throws sweep::Error naming the call when a DDS return code is negative.
 inline dds_return_t Check(dds_return_t rc, const char* what) {
+  if (rc == DDS_RETCODE_NOT_ALLOWED_BY_SECURITY) {
+    SWEEP_THROW(Status::kPermissionDenied, "{}: not allowed by DDS Security: the enclave's permissions "
+                "do not grant it", what);
+  }
   if (rc < 0) {
     SWEEP_THROW(rc == DDS_RETCODE_TIMEOUT ? Status::kDeadlineExceeded : Status::kInternal,
                 "{} failed: {} ({})", what, dds_strretcode(rc), rc);

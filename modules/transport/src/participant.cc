@@ -10,6 +10,7 @@
 #include <set>
 
 #include "dds_util.h"
+#include "security.h"
 #include "sweep/core/log.h"
 
 namespace sweep::transport {
@@ -42,6 +43,14 @@ Participant::Participant(const ParticipantOptions& options) : domain_(options.do
       }
       g_domains.insert(options.domain);
     }
+  }
+  ParticipantOptions o = options;
+  SecurityFromEnv(o);
+  if (!o.keystore.empty() || !o.enclave.empty()) {
+    const EnclaveFiles files = ResolveEnclave(o.keystore, o.enclave);
+    handle_ = detail::CreateSecureParticipant(options.domain, files, o.enclave);
+    enclave_ = o.enclave;
+    return;
   }
   handle_ = dds_create_participant(static_cast<dds_domainid_t>(options.domain), nullptr, nullptr);
   if (handle_ < 0) {

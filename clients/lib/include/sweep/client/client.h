@@ -25,6 +25,10 @@ struct Options {
   std::string robot = "robot1";
   double timeout_s = 10.0;     ///< default patience of a call
   std::string dds_config;      ///< Cyclone config (file URI or XML); "" = CYCLONEDDS_URI
+  /// DDS Security: keystore (scripts/sweep-keys) and enclave (/sweep/operator, /sweep/viewer);
+  /// "" = SWEEP_KEYSTORE / SWEEP_ENCLAVE, and without those no security.
+  std::string keystore;
+  std::string enclave;
 };
 
 class Client {

@@ -17,13 +17,14 @@ enum class Status : std::int32_t {
   kDeadlineExceeded = 7,  ///< a request's deadline passed before an answer
   kUnavailable = 8,       ///< the peer (daemon, bridge) is not there
   kInternal = 9,          ///< anything else: a bug or an environment failure
+  kPermissionDenied = 10, ///< DDS Security: the caller's enclave may not make this call
 };
 
 /// Stable lower-case name ("ok", "invalid_argument", ...), used in JSON and logs.
 std::string_view ToString(Status s);
 /// Parses the name produced by ToString; kInternal for an unknown name.
 Status StatusFromString(std::string_view name);
-/// Process exit code for a CLI (CONTRACTS.md section 1): 0, 2, 3, 4, 5 or 1.
+/// Process exit code for a CLI (CONTRACTS.md sections 1 and 12): 0, 2, 3, 4, 5, 6 or 1.
 int ExitCode(Status s);
 
 }  // namespace sweep
