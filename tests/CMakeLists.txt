@@ -35,3 +35,13 @@ if(TARGET sweepd AND TARGET sweepctl AND TARGET sweep-bridge)
   add_dependencies(execution_safety_test sweepd sweepctl sweep-bridge sweep-fake-robot)
 endif()
 add_subdirectory(fuzz)
+
+# DDS Security (CONTRACTS.md section 12): a keystore from scripts/sweep-keys, secured daemons,
+# sweepctl under each enclave and with broken identities; needs openssl (installed by install-deps).
+if(TARGET sweepd AND TARGET sweepctl AND TARGET sweep-bridge)
+  sweep_add_test(NAME security_test
+    SOURCES security_test.cc
+    LIBS sweep::core nlohmann_json::nlohmann_json
+    LABELS integration TIMEOUT 300)
+  add_dependencies(security_test sweepd sweepctl sweep-bridge)
+endif()

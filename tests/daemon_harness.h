@@ -2,7 +2,9 @@
 // Starts the real sweepd (and sweep-bridge) as child processes on a private DDS domain with
 // the loopback-only profile, each test in its own domain and store directory.
 
+#include <fcntl.h>
 #include <signal.h>
+#include <sys/file.h>
 #include <sys/wait.h>
 #include <time.h>
 #include <unistd.h>
@@ -154,5 +156,31 @@ inline bool WaitFor(const std::function<bool()>& f, double timeout_s) {
   }
   return f();
 }
+
+/// A DDS domain of its own for this test process (a lock file per domain id, so tests running
+/// at once never share one).
+class DomainLock {
+ public:
+  DomainLock() {
+    for (int d = 210; d <= 229; ++d) {
+      const std::string p = "/tmp/sweep_test_domain_" + std::to_string(d) + ".lock";
+      const int fd = ::open(p.c_str(), O_CREAT | O_RDWR | O_CLOEXEC, 0666);
+      if (fd < 0) continue;
+      if (::flock(fd, LOCK_EX | LOCK_NB) == 0) {
+        fd_ = fd;
+        domain_ = d;
+        return;
+      }
+      ::close(fd);
+    }
+  }
+  ~DomainLock() {
+    if (fd_ >= 0) ::close(fd_);
+  }
+  int domain() const { return domain_; }
+
+ private:
+  int fd_ = -1, domain_ = -1;
+};
 
 }  // namespace sweep::testing

@@ -38,32 +38,6 @@ const robot::RobotModel& Model() {
   return m;
 }
 
-/// A DDS domain of its own for this test process (a lock file per domain id, so tests running
-/// at once never share one).
-class DomainLock {
- public:
-  DomainLock() {
-    for (int d = 210; d <= 229; ++d) {
-      const std::string p = "/tmp/sweep_test_domain_" + std::to_string(d) + ".lock";
-      const int fd = ::open(p.c_str(), O_CREAT | O_RDWR | O_CLOEXEC, 0666);
-      if (fd < 0) continue;
-      if (::flock(fd, LOCK_EX | LOCK_NB) == 0) {
-        fd_ = fd;
-        domain_ = d;
-        return;
-      }
-      ::close(fd);
-    }
-  }
-  ~DomainLock() {
-    if (fd_ >= 0) ::close(fd_);
-  }
-  int domain() const { return domain_; }
-
- private:
-  int fd_ = -1, domain_ = -1;
-};
-
 /// One command line of the fake robot's log.
 struct Logged {
   char kind = 0;
