@@ -13,6 +13,13 @@ if(TARGET sweepd AND TARGET sweep-plan AND TARGET sweepctl)
     LIBS sweep::core nlohmann_json::nlohmann_json
     LABELS integration TIMEOUT 1200)
   add_dependencies(pipeline_integration_test sweepd sweepctl sweep-plan sweep-bridge)
+  # The pipeline once more under DDS Security (every process in its enclave): scan to trajectory,
+  # execution with the e-stop, and bad requests (the TUM run is left to the plain pass: 3 min).
+  add_test(NAME PipelineTest.Secured
+    COMMAND pipeline_integration_test
+      "--gtest_filter=PipelineTest.ScanToTrajectoryThroughTheDaemon:PipelineTest.ExecuteThroughTheBridgeMeasuresPerformedCoverageAndObeysTheEstop:PipelineTest.BadRequestsGetClearErrorsAndTheDaemonKeepsServing:PipelineTest.SweepctlPrintsWhatSweepPlanPrints")
+  set_tests_properties(PipelineTest.Secured PROPERTIES
+    ENVIRONMENT "SWEEP_IT_SECURE=1" LABELS integration TIMEOUT 1200)
   # Random field values in every request through the real sweepd (the hardening issue).
   sweep_add_test(NAME request_fuzz_test
     SOURCES request_fuzz_test.cc

@@ -21,18 +21,40 @@ class PipelineTest : public ::testing::Test {
     UseLoopback();
     dir_ = TempDir("pipeline");
     domain_ = 150 + static_cast<int>(::getpid() % 60);  // 150..209: apart from the daemon tests (101..108)
+    // SWEEP_IT_SECURE=1: the same pipeline under DDS Security (a keystore of its own, each
+    // process in its enclave: sweepd, the bridge, sweepctl as the operator).
+    const char* sec = std::getenv("SWEEP_IT_SECURE");
+    if (sec && std::string(sec) == "1") {
+      keys_ = dir_ + "/keys";
+      const int rc = RunCommand(std::string(SWEEP_SOURCE_DIR) + "/scripts/sweep-keys --out " + keys_ +
+                                " --robot robot1 >/dev/null 2>&1");
+      ASSERT_EQ(rc, 0) << "sweep-keys failed";
+    }
     Start();
+  }
+  /// The flags that put a process into `enclave` when the test runs secured.
+  std::vector<std::string> Enclave(const std::string& enclave) const {
+    if (keys_.empty()) return {};
+    return {"--keystore", keys_, "--enclave", enclave};
+  }
+  std::string CtlFlags() const {
+    return keys_.empty() ? std::string() : " --keystore " + keys_ + " --enclave /sweep/operator";
+  }
+  static std::vector<std::string> Cat(std::vector<std::string> a, const std::vector<std::string>& b) {
+    a.insert(a.end(), b.begin(), b.end());
+    return a;
   }
   void TearDown() override { daemon_.Signal(SIGTERM); }
   void Start() {
-    daemon_.Start(Bin("sweepd"), {"--domain", std::to_string(domain_), "--store", dir_ + "/store"}, {},
-                  dir_ + "/sweepd.log");
+    daemon_.Start(Bin("sweepd"),
+                  Cat({"--domain", std::to_string(domain_), "--store", dir_ + "/store"}, Enclave("/sweep/robot1/sweepd")),
+                  {}, dir_ + "/sweepd.log");
   }
   /// Runs sweepctl --json ARGS; returns the exit code, `out` the parsed JSON when rc == 0.
   int Ctl(const std::string& args, json* out, std::string* err = nullptr, int timeout_s = 60) {
     std::string text;
-    const int rc = RunCommand(fmt("{} --domain {} --timeout {} --json {} 2>{}/ctl.err", Bin("sweepctl"),
-                                  domain_, timeout_s, args, dir_), &text);
+    const int rc = RunCommand(fmt("{}{} --domain {} --timeout {} --json {} 2>{}/ctl.err", Bin("sweepctl"),
+                                  CtlFlags(), domain_, timeout_s, args, dir_), &text);
     if (err) *err = ReadAll(dir_ + "/ctl.err");
     if (rc == 0 && out) *out = json::parse(text);
     return rc;
@@ -54,7 +76,7 @@ class PipelineTest : public ::testing::Test {
     o << v;
     s.replace(at, 2, o.str());
   }
-  std::string dir_;
+  std::string dir_, keys_;
   int domain_ = 0;
   Process daemon_;
 };
@@ -66,6 +88,9 @@ TEST_F(PipelineTest, ScanToTrajectoryThroughTheDaemon) {
   ASSERT_EQ(Ctl("scan upload --rgbd " + dir_ + "/scan", &scene, &err), 0) << err;
   EXPECT_EQ(scene["format"], "sweep.scene.v1");
   const std::string scene_id = scene["scene"];
+  if (!keys_.empty()) {  // secured: a participant without the keystore does not see the daemon
+    EXPECT_EQ(RunCommand(Bin("sweepctl") + " --domain " + std::to_string(domain_) + " --timeout 1 status 2>/dev/null"), 5);
+  }
   // A wall panel (the second largest plane piece; the largest is the floor), a pipe (the
   // second largest object) and the domed tank (the largest object).
   std::vector<int> objects, planes;
@@ -267,8 +292,9 @@ TEST_F(PipelineTest, BadRequestsGetClearErrorsAndTheDaemonKeepsServing) {
 TEST_F(PipelineTest, ExecuteThroughTheBridgeMeasuresPerformedCoverageAndObeysTheEstop) {
   Process bridge;
   bridge.Start(Bin("sweep-bridge"),
-               {"--domain", std::to_string(domain_), "--time-scale", "20", "--state-dir", dir_ + "/bridge-state"}, {},
-               dir_ + "/bridge.log");
+               Cat({"--domain", std::to_string(domain_), "--time-scale", "20", "--state-dir", dir_ + "/bridge-state"},
+                   Enclave("/sweep/robot1/bridge")),
+               {}, dir_ + "/bridge.log");
   const std::string inst = dir_ + "/wall.json";
   // A 0.3 m x 0.3 m wall panel in front of the robot, facing it.
   std::ofstream(inst) << R"({"format": "sweep.mission.v1", "start": [0.5, 0, 0.8], "sensor_width": 0.05,
@@ -299,7 +325,7 @@ TEST_F(PipelineTest, ExecuteThroughTheBridgeMeasuresPerformedCoverageAndObeysThe
   EXPECT_NE(err.find("start state"), std::string::npos) << err;
   ASSERT_EQ(Ctl("trajectory --plan " + plan["plan"].get<std::string>(), &traj, &err), 0) << err;
   const std::string traj2 = traj["trajectory"];
-  FILE* p = ::popen((Bin("sweepctl") + " --domain " + std::to_string(domain_) + " --json execute --trajectory " +
+  FILE* p = ::popen((Bin("sweepctl") + CtlFlags() + " --domain " + std::to_string(domain_) + " --json execute --trajectory " +
                      traj2 + " 2>/dev/null").c_str(), "r");
   ASSERT_NE(p, nullptr);
   std::this_thread::sleep_for(std::chrono::milliseconds(1500));

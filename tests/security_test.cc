@@ -222,7 +222,7 @@ TEST_F(Secured, TheOperatorCanDoEverything) {
 TEST_F(Secured, AParticipantWithoutSecuritySeesNothing) {
   Outcome r = Ctl("", "status", "", 2);
   EXPECT_EQ(r.rc, 5) << r.out << r.err;
-  EXPECT_LT(r.seconds, 6);
+  EXPECT_LT(r.seconds, 6 * SWEEP_TIME_SCALE);
   r = Ctl("", "--json fleet", "", 2);
   ASSERT_EQ(r.rc, 0) << r.err;
   EXPECT_EQ(r.out.find("robot1"), std::string::npos) << r.out;
@@ -260,7 +260,7 @@ TEST_F(Secured, TheViewerReadsButCannotChangeAnything) {
     EXPECT_EQ(r.rc, 6) << args << ": " << r.err;
     EXPECT_NE(r.err.find("/sweep/viewer"), std::string::npos) << r.err;
     EXPECT_NE(r.err.find(topic), std::string::npos) << r.err;
-    EXPECT_LT(r.seconds, 5) << args;  // at once, not after a timeout
+    EXPECT_LT(r.seconds, 5 * SWEEP_TIME_SCALE) << args;  // at once, not after a timeout
   }
 }
 
