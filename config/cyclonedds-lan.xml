@@ -2,7 +2,10 @@
 <!-- Field profile: the robot's LAN, large messages (10-30 MB scans in 1 MiB chunks).
      Needs net.core.rmem_max >= 16 MiB (systemd/sysctl.d/60-sweep-dds.conf); sweepd logs
      both numbers at start-up when the participant cannot be created.
-     Set the interface to the robot's LAN interface (or "auto"). -->
+     Set the interface to the robot's LAN interface (or "auto").
+     On a shared LAN run secured: DDS Security is not configured here but per participant, from
+     the keystore given by --keystore/--enclave or SWEEP_KEYSTORE/SWEEP_ENCLAVE (scripts/sweep-keys,
+     systemd/README.md "DDS Security"); a plain participant then sees nothing of the robots. -->
 <CycloneDDS xmlns="https://cdds.io/config">
   <Domain Id="any">
     <General>

@@ -52,3 +52,8 @@ if(TARGET sweepd AND TARGET sweepctl AND TARGET sweep-bridge)
     LABELS integration TIMEOUT 300)
   add_dependencies(security_test sweepd sweepctl sweep-bridge)
 endif()
+
+# The hardened units as systemd-analyze judges them (security exposure and verify).
+add_test(NAME systemd.units
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/systemd/check_units.sh ${PROJECT_SOURCE_DIR} ${CMAKE_RUNTIME_OUTPUT_DIRECTORY})
+set_tests_properties(systemd.units PROPERTIES SKIP_RETURN_CODE 77 LABELS unit TIMEOUT 120)

@@ -96,7 +96,7 @@ int Run(int argc, char** argv) {
   app.add_option("--keystore", keystore,
                  "DDS Security keystore made by scripts/sweep-keys (or SWEEP_KEYSTORE); with --enclave, "
                  "only the operator's enclave may engage or release the e-stop");
-  app.add_option("--enclave", enclave, "Enclave to run as (or SWEEP_ENCLAVE), e.g. /sweep/robot1/bridge");
+  app.add_option("--enclave", enclave, "Enclave to run as (or SWEEP_ENCLAVE; default with a keystore: /sweep/<robot>/bridge)");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -165,6 +165,8 @@ int Run(int argc, char** argv) {
   po.config = c.dds_config;
   po.keystore = keystore;
   po.enclave = enclave;
+  transport::SecurityFromEnv(po);
+  if (!po.keystore.empty() && po.enclave.empty()) po.enclave = "/sweep/" + c.robot + "/bridge";
   std::unique_ptr<transport::Participant> participant_owner;
   try {
     participant_owner = std::make_unique<transport::Participant>(po);

@@ -42,7 +42,7 @@ int Run(int argc, char** argv) {
   app.add_option("--keystore", keystore,
                  "DDS Security keystore made by scripts/sweep-keys (or SWEEP_KEYSTORE); with --enclave, "
                  "only participants with an identity from its CA see or command this daemon");
-  app.add_option("--enclave", enclave, "Enclave to run as (or SWEEP_ENCLAVE), e.g. /sweep/robot1/sweepd");
+  app.add_option("--enclave", enclave, "Enclave to run as (or SWEEP_ENCLAVE; default with a keystore: /sweep/<robot>/sweepd)");
   app.add_flag("--check-config", check_only, "Validate the configuration, print it, and exit");
   try {
     app.parse(argc, argv);
@@ -97,6 +97,9 @@ int Run(int argc, char** argv) {
   po.config = cfg.dds_config;
   po.keystore = keystore;
   po.enclave = enclave;
+  transport::SecurityFromEnv(po);
+  // Secured without a named enclave: this robot's daemon enclave.
+  if (!po.keystore.empty() && po.enclave.empty()) po.enclave = "/sweep/" + cfg.robot + "/sweepd";
   std::unique_ptr<transport::Participant> participant;
   try {
     participant = std::make_unique<transport::Participant>(po);
