@@ -42,12 +42,18 @@ Lat Summarise(std::vector<double> v, int lost) {
   return l;
 }
 
+std::string g_keystore;  // set for the secured stage: every client runs as /sweep/operator
+
 client::Options Opts(int domain, const std::string& uri) {
   client::Options o;
   o.domain = domain;
   o.robot = "bench";
   o.timeout_s = 10;
   o.dds_config = uri;
+  if (!g_keystore.empty()) {
+    o.keystore = g_keystore;
+    o.enclave = "/sweep/operator";
+  }
   return o;
 }
 
@@ -125,9 +131,12 @@ int main(int argc, char** argv) {
   const auto dir = testing::TempDir("dds_bench");
 
   auto start = [&](testing::Process& p, int domain, const std::string& uri, const std::string& store) {
-    p.Start(g_bin_dir + "/sweepd", {"--domain", std::to_string(domain), "--robot", "bench", "--store", store,
-                                    "--log-level", "warn"},
-            {"CYCLONEDDS_URI=" + uri});
+    std::vector<std::string> args = {"--domain", std::to_string(domain), "--robot", "bench", "--store", store,
+                                     "--log-level", "warn"};
+    if (!g_keystore.empty()) {
+      args.insert(args.end(), {"--keystore", g_keystore, "--enclave", "/sweep/bench/sweepd"});
+    }
+    p.Start(g_bin_dir + "/sweepd", args, {"CYCLONEDDS_URI=" + uri});
     client::Client c(Opts(domain, uri));
     for (int i = 0; i < 50 && !c.Status().ok(); ++i) {}
   };
@@ -153,6 +162,24 @@ int main(int argc, char** argv) {
   const double up_default = UploadSeconds(dom + 1, dflt, file);
   d2.Signal(SIGTERM);
 
+  // The same round trips and upload under DDS Security (authenticated, access-controlled,
+  // RTPS signed, data and metadata encrypted: the governance of scripts/sweep-keys).
+  std::cerr << "dds_bench: secured (1 client x 3000, 30 MB upload best of 3) ...\n";
+  Lat sec_one{};
+  double up_sec = -1;
+  if (testing::RunCommand(std::string(SWEEP_SOURCE_DIR) + "/scripts/sweep-keys --out " + dir +
+                          "/keys --robot bench >/dev/null 2>&1") == 0) {
+    g_keystore = dir + "/keys";
+    testing::Process d3;
+    start(d3, dom + 3, ours, dir + "/s3");
+    sec_one = RoundTrips(dom + 3, ours, 1, 3000);
+    up_sec = UploadSeconds(dom + 3, ours, file);
+    d3.Signal(SIGTERM);
+    g_keystore.clear();
+  } else {
+    std::cerr << "dds_bench: scripts/sweep-keys failed: no secured figures\n";
+  }
+
   std::cerr << "dds_bench: ddsperf ping/pong (3 s) ...\n";
   const auto [perf_med, perf_p99] = DdsPerf(dom + 2, ours, 3);
 
@@ -166,7 +193,14 @@ int main(int argc, char** argv) {
                            fmt::format("{}/{}", sixteen.lost, sixteen.total));
   std::cout << fmt::format("{:<34} {:>10.3f} s {:>12} {:>8}   default-size profile here {:.3f} s (DESIGN.md 2.5 s); goal <= 0.2 s\n",
                            "30 MB upload, our profile", up_ours, "", "", up_default);
-  nlohmann::json j = {{"rtt_1_client_us", {{"median", one.median_us}, {"p99", one.p99_us}, {"lost", one.lost}}},
+  std::cout << fmt::format("{:<34} {:>9.1f} us {:>9.1f} us {:>8}   plain, same run: {:.1f} / {:.1f} us\n",
+                           "Status round trip, 1 client, secured", sec_one.median_us, sec_one.p99_us,
+                           fmt::format("{}/{}", sec_one.lost, sec_one.total), one.median_us, one.p99_us);
+  std::cout << fmt::format("{:<34} {:>10.3f} s {:>12} {:>8}   plain, same run: {:.3f} s\n",
+                           "30 MB upload, secured", up_sec, "", "", up_ours);
+  nlohmann::json j = {{"secured", {{"rtt_1_client_us", {{"median", sec_one.median_us}, {"p99", sec_one.p99_us},
+                                                         {"lost", sec_one.lost}}},
+                                   {"upload_30mb_s", up_sec}}},{"rtt_1_client_us", {{"median", one.median_us}, {"p99", one.p99_us}, {"lost", one.lost}}},
                       {"rtt_16_clients_us", {{"median", sixteen.median_us}, {"p99", sixteen.p99_us}, {"lost", sixteen.lost}}},
                       {"ddsperf_ping_us", {{"median", perf_med}, {"p99", perf_p99}}},
                       {"upload_30mb_s", {{"ours", up_ours}, {"default_profile", up_default}}}};
