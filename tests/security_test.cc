@@ -124,7 +124,7 @@ TEST_F(Secured, TheKeystoreHasTheSros2LayoutAndOpensslVerifiesIt) {
   for (const char* f : {"public/identity_ca.cert.pem", "public/permissions_ca.cert.pem", "private/identity_ca.key.pem",
                         "private/permissions_ca.key.pem", "enclaves/governance.p7s"})
     EXPECT_TRUE(fs::exists(ks + "/" + f)) << f;
-  for (const char* e : {"/sweep/robot1/sweepd", "/sweep/robot1/bridge", "/sweep/robot2/sweepd", "/sweep/robot2/bridge",
+  for (const char* e : {"/sweep/robot1/sweepd", "/sweep/robot1/bridge", "/sweep/robot1/robot", "/sweep/robot2/sweepd", "/sweep/robot2/bridge",
                         "/sweep/operator", "/sweep/viewer"}) {
     const std::string d = ks + "/enclaves" + e;
     for (const char* f : {"identity_ca.cert.pem", "cert.pem", "key.pem", "permissions_ca.cert.pem", "governance.p7s",

@@ -69,7 +69,7 @@ int main(int argc, char** argv) {
       "position controller for the arm, a velocity-controlled base with odometry).",
       "sweep-fake-robot"};
   int domain = 0;
-  std::string ns, controller = "forward_position_controller", log_file, silent_topic = "all";
+  std::string ns, controller = "forward_position_controller", log_file, silent_topic = "all", keystore, enclave;
   std::vector<std::string> joints;
   std::vector<double> initial, base{0, 0, 0};
   double rate_hz = 100, odom_rate_hz = 50, tau = 0.02, silent_after = -1, nan_after = -1, drop = 0, duration = -1;
@@ -93,6 +93,8 @@ int main(int argc, char** argv) {
   app.add_option("--seed", seed, "Seed of the drop generator");
   app.add_option("--log", log_file, "Log every command received to this file");
   app.add_option("--duration", duration, "Exit after this many seconds (< 0: on SIGTERM/SIGINT)");
+  app.add_option("--keystore", keystore, "DDS Security: an SROS2-layout keystore (with --enclave)");
+  app.add_option("--enclave", enclave, "DDS Security: the enclave to run as, e.g. /sweep/robot2/robot");
   CLI11_PARSE(app, argc, argv);
   const std::size_t n = joints.size();
   if (initial.empty()) initial.assign(n, 0.0);
@@ -111,7 +113,28 @@ int main(int argc, char** argv) {
     return 2;
   }
   const std::string p = ns.empty() ? "rt/" : "rt/" + ns + "/";
-  const dds_entity_t dp = Must(dds_create_participant(static_cast<dds_domainid_t>(domain), nullptr, nullptr), "participant");
+  // DDS Security as any ROS 2 node would set it (the spec's participant properties), if asked.
+  dds_qos_t* pq = dds_create_qos();
+  if (!keystore.empty()) {
+    const std::string e = "file:" + keystore + "/enclaves" + enclave + "/";
+    const char* plugins[][3] = {{"auth", "dds_security_auth", "authentication"},
+                                {"crypto", "dds_security_crypto", "crypto"},
+                                {"access", "dds_security_ac", "access_control"}};
+    for (const auto& pl : plugins) {
+      const std::string k = std::string("dds.sec.") + pl[0] + ".library.";
+      dds_qset_prop(pq, (k + "path").c_str(), pl[1]);
+      dds_qset_prop(pq, (k + "init").c_str(), (std::string("init_") + pl[2]).c_str());
+      dds_qset_prop(pq, (k + "finalize").c_str(), (std::string("finalize_") + pl[2]).c_str());
+    }
+    dds_qset_prop(pq, "dds.sec.auth.identity_ca", (e + "identity_ca.cert.pem").c_str());
+    dds_qset_prop(pq, "dds.sec.auth.identity_certificate", (e + "cert.pem").c_str());
+    dds_qset_prop(pq, "dds.sec.auth.private_key", (e + "key.pem").c_str());
+    dds_qset_prop(pq, "dds.sec.access.permissions_ca", (e + "permissions_ca.cert.pem").c_str());
+    dds_qset_prop(pq, "dds.sec.access.governance", (e + "governance.p7s").c_str());
+    dds_qset_prop(pq, "dds.sec.access.permissions", (e + "permissions.p7s").c_str());
+  }
+  const dds_entity_t dp = Must(dds_create_participant(static_cast<dds_domainid_t>(domain), pq, nullptr), "participant");
+  dds_delete_qos(pq);
   dds_qos_t* rq = RosQos(true, 64);  // commands: keep all we can, to log every one
   dds_qos_t* wq = RosQos(true, 10);  // ROS 2 default publisher QoS
   const dds_entity_t t_cmd = Must(dds_create_topic(dp, &std_msgs_msg_dds__Float64MultiArray__desc,
