@@ -16,6 +16,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
+#include <map>
 #include <mutex>
 #include <regex>
 
@@ -28,6 +29,7 @@ namespace sweep::transport {
 namespace {
 std::mutex g_enclave_mu;
 std::string g_enclave;
+std::map<int, std::string> g_domain_enclaves;  // domain -> the enclave directory it runs as
 
 std::string EnvOr(const char* name) {
   const char* v = std::getenv(name);
@@ -193,6 +195,15 @@ std::string CurrentEnclave() {
 namespace detail {
 
 dds_entity_t CreateSecureParticipant(int domain, const EnclaveFiles& f, const std::string& enclave) {
+  {
+    // Cyclone 0.10 keeps one security configuration per domain in a process: a second
+    // participant with other files would silently run with the first one's identity.
+    std::lock_guard<std::mutex> lk(g_enclave_mu);
+    auto it = g_domain_enclaves.find(domain);
+    if (it != g_domain_enclaves.end() && it->second != f.dir)
+      SWEEP_THROW(Status::kInvalidArgument, "security: this process already runs DDS domain {} as {}; one "
+                  "enclave per process and domain (asked for {})", domain, it->second, f.dir);
+  }
   Qos q;
   dds_qset_prop(q.get(), "dds.sec.auth.library.path", "dds_security_auth");
   dds_qset_prop(q.get(), "dds.sec.auth.library.init", "init_authentication");
@@ -233,6 +244,7 @@ dds_entity_t CreateSecureParticipant(int domain, const EnclaveFiles& f, const st
   {
     std::lock_guard<std::mutex> lk(g_enclave_mu);
     g_enclave = enclave;
+    g_domain_enclaves[domain] = f.dir;
   }
   log::Info("DDS Security on: enclave {} ({})", enclave, f.dir);
   return h;

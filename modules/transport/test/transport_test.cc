@@ -548,3 +548,100 @@ TEST_F(InProcess, HeartbeatBeatsUntilEndAndStopsByItselfAfterACancel) {
   beats.End();
   EXPECT_GT(max_age("exec-3", 0.3), 0.2);
 }
+
+// DDS Security in one process: a keystore from scripts/sweep-keys (openssl), a secured server
+// and clients in their enclaves, and the refusals' messages.
+class Secured : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    dir_ = new std::string(TempDir("security"));
+    const std::string cmd = std::string(SWEEP_SOURCE_DIR) + "/scripts/sweep-keys --out " + *dir_ +
+                            "/keys --robot rt1 --days 2 >/dev/null 2>&1";
+    ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
+  }
+  static void TearDownTestSuite() {
+    fs::remove_all(*dir_);
+    delete dir_;
+  }
+  static ParticipantOptions Po(const std::string& enclave, const std::string& keystore = "") {
+    ParticipantOptions po;
+    po.domain = 140 + static_cast<int>(::getpid() % 10);  // 140..149
+    po.config = "file://" SWEEP_SOURCE_DIR "/config/cyclonedds-loopback.xml";
+    po.keystore = keystore.empty() ? *dir_ + "/keys" : keystore;
+    po.enclave = enclave;
+    return po;
+  }
+  static Failure Refusal(const ParticipantOptions& po) {
+    try {
+      Participant p(po);
+    } catch (const Error& e) {
+      return Failure{e.status(), e.what()};
+    }
+    return Failure{Status::kOk, ""};
+  }
+  static std::string* dir_;
+};
+std::string* Secured::dir_ = nullptr;
+
+// One enclave per process: Cyclone 0.10 does not keep several identities apart within one
+// process (a second secured participant's topics are checked against the first's grant), so
+// the reads, the operator and the daemon are tested across processes (tests/security_test.cc).
+TEST_F(Secured, AViewerIsRefusedAtOnce) {
+  if (!CurrentEnclave().empty()) GTEST_SKIP() << "needs a process of its own (ctest runs each test alone)";
+  Participant viewer(Po("/sweep/viewer"));
+  EXPECT_EQ(viewer.enclave(), "/sweep/viewer");
+  ClientOptions co;
+  co.robot = "rt1";
+  co.timeout_s = 10;
+  ServiceClient c(viewer, co);
+  const auto t0 = std::chrono::steady_clock::now();
+  try {
+    (void)c.Coverage({"x", 0.05, 0, 0});
+    ADD_FAILURE() << "the viewer's Coverage call was not refused";
+  } catch (const Error& e) {
+    EXPECT_EQ(e.status(), Status::kPermissionDenied) << e.what();
+    EXPECT_EQ(ExitCode(e.status()), 6);
+    EXPECT_NE(std::string(e.what()).find("rq/rt1/CoverageRequest"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("/sweep/viewer"), std::string::npos) << e.what();
+  }
+  EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), 2.0 * SWEEP_TIME_SCALE);
+}
+
+TEST_F(Secured, RefusalsNameTheFileAndTheReason) {
+  if (!CurrentEnclave().empty()) GTEST_SKIP() << "needs a process of its own (ctest runs each test alone)";
+  const std::string ks = *dir_ + "/keys";
+  Failure f = Refusal(Po("/sweep/nobody"));
+  EXPECT_EQ(f.status, Status::kInvalidArgument);
+  EXPECT_NE(f.message.find("/sweep/nobody"), std::string::npos) << f.message;
+  f = Refusal(Po("sweep/operator"));
+  EXPECT_NE(f.message.find("absolute name"), std::string::npos) << f.message;
+  f = Refusal(Po("/sweep/operator", *dir_ + "/nowhere"));
+  EXPECT_NE(f.message.find("is not a directory"), std::string::npos) << f.message;
+  f = Refusal(Po("", ks));
+  EXPECT_NE(f.message.find("--enclave"), std::string::npos) << f.message;
+  // A keystore copy with one file missing, then with a changed grant.
+  const std::string bad = *dir_ + "/bad";
+  fs::copy(ks, bad, fs::copy_options::recursive | fs::copy_options::copy_symlinks);
+  const std::string grant = bad + "/enclaves/sweep/operator/permissions.p7s";
+  const std::string text = [&] {
+    std::ifstream i(grant);
+    return std::string(std::istreambuf_iterator<char>(i), {});
+  }();
+  fs::remove(grant);
+  f = Refusal(Po("/sweep/operator", bad));
+  EXPECT_EQ(f.status, Status::kInvalidArgument);
+  EXPECT_NE(f.message.find(grant), std::string::npos) << f.message;
+  std::string changed = text;
+  changed.replace(changed.find("rq/*"), 4, "rq/?");
+  std::ofstream(grant) << changed;
+  f = Refusal(Po("/sweep/operator", bad));
+  EXPECT_EQ(f.status, Status::kInvalidArgument);
+  EXPECT_NE(f.message.find("changed after it was signed"), std::string::npos) << f.message;
+  EXPECT_NE(f.message.find(grant), std::string::npos) << f.message;
+  // The good keystore works, and a second, different enclave in this process is refused.
+  Participant op(Po("/sweep/operator"));
+  EXPECT_EQ(op.enclave(), "/sweep/operator");
+  f = Refusal(Po("/sweep/viewer"));
+  EXPECT_EQ(f.status, Status::kInvalidArgument);
+  EXPECT_NE(f.message.find("one enclave per process"), std::string::npos) << f.message;
+}

@@ -15,7 +15,8 @@ struct ParticipantOptions {
   /// DDS Security (CONTRACTS.md section 12): a keystore made by `scripts/sweep-keys` and the
   /// enclave to run as ("/sweep/robot1/sweepd"). Both empty: SWEEP_KEYSTORE / SWEEP_ENCLAVE
   /// from the environment, and if those are unset too, no security. One without the other is
-  /// an error.
+  /// an error. One enclave per process and domain (Cyclone keeps one security configuration
+  /// per domain in a process): asking for another one is an error.
   std::string keystore;
   std::string enclave;
 };
