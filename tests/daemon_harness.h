@@ -161,8 +161,8 @@ inline bool WaitFor(const std::function<bool()>& f, double timeout_s) {
 /// at once never share one).
 class DomainLock {
  public:
-  DomainLock() {
-    for (int d = 210; d <= 229; ++d) {
+  explicit DomainLock(int first = 210, int last = 229) {
+    for (int d = first; d <= last; ++d) {
       const std::string p = "/tmp/sweep_test_domain_" + std::to_string(d) + ".lock";
       const int fd = ::open(p.c_str(), O_CREAT | O_RDWR | O_CLOEXEC, 0666);
       if (fd < 0) continue;

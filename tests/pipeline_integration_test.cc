@@ -20,7 +20,8 @@ class PipelineTest : public ::testing::Test {
   void SetUp() override {
     UseLoopback();
     dir_ = TempDir("pipeline");
-    domain_ = 150 + static_cast<int>(::getpid() % 60);  // 150..209: apart from the daemon tests (101..108)
+    domain_ = lock_.domain();  // 150..209, locked: plain and secured runs never share a domain
+    ASSERT_GE(domain_, 0) << "no free test domain";
     // SWEEP_IT_SECURE=1: the same pipeline under DDS Security (a keystore of its own, each
     // process in its enclave: sweepd, the bridge, sweepctl as the operator).
     const char* sec = std::getenv("SWEEP_IT_SECURE");
@@ -77,6 +78,7 @@ class PipelineTest : public ::testing::Test {
     s.replace(at, 2, o.str());
   }
   std::string dir_, keys_;
+  DomainLock lock_{150, 209};
   int domain_ = 0;
   Process daemon_;
 };

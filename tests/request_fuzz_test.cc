@@ -139,7 +139,8 @@ class RequestFuzzTest : public ::testing::Test {
   void SetUp() override {
     UseLoopback();
     dir_ = TempDir("request_fuzz");
-    domain_ = 210 + static_cast<int>(::getpid() % 20);  // 210..229: apart from the other integration tests
+    domain_ = lock_.domain();  // 210..229, locked: apart from every other test running now
+    ASSERT_GE(domain_, 0) << "no free test domain";
     daemon_.Start(Bin("sweepd"), {"--domain", std::to_string(domain_), "--store", dir_ + "/store"}, {},
                   dir_ + "/sweepd.log");
   }
@@ -153,6 +154,7 @@ class RequestFuzzTest : public ::testing::Test {
     return rc;
   }
   std::string dir_;
+  DomainLock lock_;
   int domain_ = 0;
   Process daemon_;
 };

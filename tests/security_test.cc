@@ -50,7 +50,7 @@ class Secured : public ::testing::Test {
     lock_ = new DomainLock();
     ASSERT_GE(lock_->domain(), 0) << "no free test domain";
     dir_ = TempDir("security");
-    const Outcome k = Sh(Keys() + " --out " + dir_ + "/keys --robot robot1 --robot robot2 --days 30", dir_);
+    const Outcome k = Sh(Keys() + " --out " + dir_ + "/keys --robot robot1 --robot robot2 --ros2 robot2 --days 30", dir_);
     ASSERT_EQ(k.rc, 0) << k.err;
     const Outcome rogue = Sh(Keys() + " --out " + dir_ + "/rogue --robot robot1", dir_);
     ASSERT_EQ(rogue.rc, 0) << rogue.err;
@@ -124,7 +124,7 @@ TEST_F(Secured, TheKeystoreHasTheSros2LayoutAndOpensslVerifiesIt) {
   for (const char* f : {"public/identity_ca.cert.pem", "public/permissions_ca.cert.pem", "private/identity_ca.key.pem",
                         "private/permissions_ca.key.pem", "enclaves/governance.p7s"})
     EXPECT_TRUE(fs::exists(ks + "/" + f)) << f;
-  for (const char* e : {"/sweep/robot1/sweepd", "/sweep/robot1/bridge", "/sweep/robot1/robot", "/sweep/robot2/sweepd", "/sweep/robot2/bridge",
+  for (const char* e : {"/sweep/robot1/sweepd", "/sweep/robot1/bridge", "/sweep/robot2/robot", "/sweep/robot2/sweepd", "/sweep/robot2/bridge",
                         "/sweep/operator", "/sweep/viewer"}) {
     const std::string d = ks + "/enclaves" + e;
     for (const char* f : {"identity_ca.cert.pem", "cert.pem", "key.pem", "permissions_ca.cert.pem", "governance.p7s",
@@ -147,6 +147,13 @@ TEST_F(Secured, TheKeystoreHasTheSros2LayoutAndOpensslVerifiesIt) {
     EXPECT_EQ(subject, std::string("CN=") + e);
     EXPECT_NE(ReadAll(d + "/permissions.p7s").find("<subject_name>" + subject + "</subject_name>"), std::string::npos);
   }
+  // Only a robot given with --ros2 has a ROS 2 side, and only its bridge may use ROS topics,
+  // those of its own namespace.
+  EXPECT_FALSE(fs::exists(ks + "/enclaves/sweep/robot1/robot"));
+  EXPECT_EQ(ReadAll(ks + "/enclaves/sweep/robot1/bridge/permissions.xml").find("cmd_vel"), std::string::npos);
+  const std::string b2 = ReadAll(ks + "/enclaves/sweep/robot2/bridge/permissions.xml");
+  EXPECT_NE(b2.find("<topic>rt/robot2/cmd_vel</topic>"), std::string::npos) << b2;
+  EXPECT_EQ(b2.find("<topic>rt/*"), std::string::npos) << b2;
   struct stat st {};
   ASSERT_EQ(::stat((ks + "/private/identity_ca.key.pem").c_str(), &st), 0);
   EXPECT_EQ(st.st_mode & 0777, 0600u);
@@ -162,7 +169,7 @@ TEST_F(Secured, SweepKeysIsIdempotentAddsRobotsAndRefusesToOverwriteSilently) {
   const std::string ks = CopyKeys("idem");
   const std::string key = ks + "/enclaves/sweep/operator/key.pem";
   const std::string before = Sha(key), ca = Sha(ks + "/private/identity_ca.key.pem");
-  Outcome r = Sh(Keys() + " --out " + ks + " --robot robot1 --robot robot2", dir_);
+  Outcome r = Sh(Keys() + " --out " + ks + " --robot robot1 --robot robot2 --ros2 robot2", dir_);
   ASSERT_EQ(r.rc, 0) << r.err;
   EXPECT_EQ(Sha(key), before);
   EXPECT_EQ(Sha(ks + "/private/identity_ca.key.pem"), ca);
@@ -186,6 +193,20 @@ TEST_F(Secured, SweepKeysIsIdempotentAddsRobotsAndRefusesToOverwriteSilently) {
   EXPECT_NE(r.err.find("'a b'"), std::string::npos) << r.err;
   r = Sh(Keys() + " --out " + ks + " --robot r --days 0", dir_);
   EXPECT_EQ(r.rc, 2);
+  r = Sh(Keys() + " --out " + ks + " --robot robot1 --ros2 robot9", dir_);
+  EXPECT_EQ(r.rc, 2);
+  EXPECT_NE(r.err.find("robot9"), std::string::npos) << r.err;
+  // Another domain range than the keystore's governance is refused, not silently mixed.
+  r = Sh(Keys() + " --out " + ks + " --robot robot1 --domains 0-9", dir_);
+  EXPECT_EQ(r.rc, 2);
+  EXPECT_NE(r.err.find("--domains"), std::string::npos) << r.err;
+  // An enclave removed is made again with the same CAs (renewing one identity).
+  const std::string ca_now = Sha(ks + "/private/identity_ca.key.pem");
+  fs::remove_all(ks + "/enclaves/sweep/viewer");
+  r = Sh(Keys() + " --out " + ks + " --robot robot1", dir_);
+  ASSERT_EQ(r.rc, 0) << r.err;
+  EXPECT_TRUE(fs::exists(ks + "/enclaves/sweep/viewer/permissions.p7s"));
+  EXPECT_EQ(Sha(ks + "/private/identity_ca.key.pem"), ca_now);
 }
 
 TEST_F(Secured, TheOperatorCanDoEverything) {

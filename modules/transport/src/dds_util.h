@@ -9,14 +9,15 @@
 #include <utility>
 
 #include "sweep/core/check.h"
+#include "sweep/transport/participant.h"
 
 namespace sweep::transport::detail {
 
 /// Throws sweep::Error naming the call when a DDS return code is negative.
 inline dds_return_t Check(dds_return_t rc, const char* what) {
   if (rc == DDS_RETCODE_NOT_ALLOWED_BY_SECURITY) {
-    SWEEP_THROW(Status::kPermissionDenied, "{}: not allowed by DDS Security: the enclave's permissions "
-                "do not grant it", what);
+    SWEEP_THROW(Status::kPermissionDenied, "{}: enclave '{}' may not do this: its permissions.p7s grant "
+                "it no such access (ask for an enclave that may, e.g. /sweep/operator)", what, CurrentEnclave());
   }
   if (rc < 0) {
     SWEEP_THROW(rc == DDS_RETCODE_TIMEOUT ? Status::kDeadlineExceeded : Status::kInternal,

@@ -19,6 +19,9 @@
 #include <map>
 #include <mutex>
 #include <regex>
+#include <thread>
+#include <ctime>
+#include <cstdio>
 
 #include "dds_util.h"
 #include "sweep/core/check.h"
@@ -48,15 +51,55 @@ void CheckReadable(const std::string& path, const std::string& what) {
 
 // Cyclone reports a refused participant on its log ("... (code: 146)"); the code says which
 // document or certificate is wrong.
+// Only the creating thread's messages are kept (creation is synchronous); every message still
+// goes to stderr as Cyclone's own sink would write it, so nothing is swallowed.
 struct Captured {
   std::mutex mu;
+  std::thread::id creator;
   std::string text;
 };
 
 extern "C" void CaptureLog(void* ptr, const dds_log_data_t* data) {
   auto* c = static_cast<Captured*>(ptr);
+  std::size_t n = data->size;
+  while (n > 0 && data->message[n - 1] == '\n') --n;
+  std::fprintf(stderr, "cyclonedds: %.*s\n", static_cast<int>(n), data->message);
+  if (std::this_thread::get_id() != c->creator) return;
   std::lock_guard<std::mutex> lk(c->mu);
-  if (c->text.size() < 8192) c->text.append(data->message, data->size);
+  if (c->text.size() < 16384) {
+    c->text.append(data->message, n);
+    c->text.push_back('\n');
+  }
+}
+
+// Does Cyclone's text say that security refused the participant (rather than, say, the
+// network configuration)?
+bool IsSecurityRefusal(const std::string& t) {
+  for (const char* k : {"(code: ", "ermission", "ertificate", "overnance", "PKCS7", "dentity", "ecurity"})
+    if (t.find(k) != std::string::npos) return true;
+  return false;
+}
+
+// The certificate's notAfter as "2027-12-22 11:54:54 UTC" and the seconds left (< 0 expired);
+// {"", 0} when it cannot be read.
+std::pair<std::string, long> CertificateExpiry(const std::string& pem) {
+  BIO* in = BIO_new_file(pem.c_str(), "r");
+  if (!in) return {"", 0};
+  X509* x = PEM_read_bio_X509(in, nullptr, nullptr, nullptr);
+  BIO_free(in);
+  if (!x) return {"", 0};
+  int days = 0, secs = 0;
+  std::string when;
+  if (ASN1_TIME_diff(&days, &secs, nullptr, X509_get0_notAfter(x)) == 1) {
+    struct tm tm {};
+    if (ASN1_TIME_to_tm(X509_get0_notAfter(x), &tm) == 1) {
+      char buf[64];
+      std::strftime(buf, sizeof buf, "%Y-%m-%d %H:%M:%S UTC", &tm);
+      when = buf;
+    }
+  }
+  X509_free(x);
+  return {when, static_cast<long>(days) * 86400 + secs};
 }
 
 // Verifies an S/MIME signed document against the permissions CA as the access-control plugin
@@ -86,7 +129,7 @@ std::string VerifySigned(const std::string& p7s, const std::string& ca_file) {
       else if (reason == PKCS7_R_DIGEST_FAILURE || reason == PKCS7_R_SIGNATURE_FAILURE)
         why = "has been changed after it was signed (its signature does not match its content)";
       else
-        why = std::string("does not verify: ") + ERR_reason_error_string(e);
+        why = std::string("does not verify: ") + (ERR_reason_error_string(e) ? ERR_reason_error_string(e) : "unknown reason");
     }
     BIO_free(out);
   }
@@ -98,9 +141,9 @@ std::string VerifySigned(const std::string& p7s, const std::string& ca_file) {
 }
 
 std::string Explain(const std::string& cyclone, const EnclaveFiles& f, int domain) {
-  std::smatch m;
-  int code = 0;
-  if (std::regex_search(cyclone, m, std::regex(R"(\(code: ([0-9]+)\))"))) code = std::stoi(m[1]);
+  int code = 0;  // the last code Cyclone gave
+  const std::regex re(R"(\(code: ([0-9]+)\))");
+  for (std::sregex_iterator it(cyclone.begin(), cyclone.end(), re), end; it != end; ++it) code = std::stoi((*it)[1]);
   auto has = [&](const char* s) { return cyclone.find(s) != std::string::npos; };
   switch (code) {
     case 117: return "a file of the enclave cannot be opened (" + cyclone + ")";
@@ -195,9 +238,12 @@ std::string CurrentEnclave() {
 namespace detail {
 
 dds_entity_t CreateSecureParticipant(int domain, const EnclaveFiles& f, const std::string& enclave) {
+  // One lock across check, creation and record: Cyclone 0.10 keeps one security configuration
+  // per domain in a process, so a second participant with other files would silently run with
+  // the first one's identity; and the log sink is process-wide.
+  static std::mutex create_mu;
+  std::lock_guard<std::mutex> create_lock(create_mu);
   {
-    // Cyclone 0.10 keeps one security configuration per domain in a process: a second
-    // participant with other files would silently run with the first one's identity.
     std::lock_guard<std::mutex> lk(g_enclave_mu);
     auto it = g_domain_enclaves.find(domain);
     if (it != g_domain_enclaves.end() && it->second != f.dir)
@@ -222,14 +268,10 @@ dds_entity_t CreateSecureParticipant(int domain, const EnclaveFiles& f, const st
   dds_qset_prop(q.get(), "dds.sec.access.permissions", FileUri(f.permissions).c_str());
 
   Captured cap;
-  static std::mutex create_mu;  // the log sink is process-wide
-  dds_entity_t h;
-  {
-    std::lock_guard<std::mutex> lk(create_mu);
-    dds_set_log_sink(&CaptureLog, &cap);
-    h = dds_create_participant(static_cast<dds_domainid_t>(domain), q.get(), nullptr);
-    dds_set_log_sink(nullptr, nullptr);
-  }
+  cap.creator = std::this_thread::get_id();
+  dds_set_log_sink(&CaptureLog, &cap);
+  const dds_entity_t h = dds_create_participant(static_cast<dds_domainid_t>(domain), q.get(), nullptr);
+  dds_set_log_sink(nullptr, nullptr);
   if (h < 0) {
     std::string text;
     {
@@ -237,7 +279,12 @@ dds_entity_t CreateSecureParticipant(int domain, const EnclaveFiles& f, const st
       text = cap.text;
     }
     while (!text.empty() && (text.back() == '\n' || text.back() == ' ')) text.pop_back();
-    log::Debug("security: Cyclone said: {}", text);
+    if (!IsSecurityRefusal(text)) {
+      const char* uri = std::getenv("CYCLONEDDS_URI");
+      SWEEP_THROW(Status::kUnavailable, "cannot join DDS domain {} (secured as {}): {}{} (CYCLONEDDS_URI={}; a "
+                  "SocketReceiveBufferSize min above net.core.rmem_max makes this fail)", domain, enclave,
+                  dds_strretcode(h), text.empty() ? "" : ": " + text, uri ? uri : "(unset)");
+    }
     SWEEP_THROW(Status::kInvalidArgument, "security: enclave '{}' refused on DDS domain {}: {}", enclave,
                 domain, Explain(text, f, domain));
   }
@@ -246,7 +293,12 @@ dds_entity_t CreateSecureParticipant(int domain, const EnclaveFiles& f, const st
     g_enclave = enclave;
     g_domain_enclaves[domain] = f.dir;
   }
-  log::Info("DDS Security on: enclave {} ({})", enclave, f.dir);
+  const auto [until, left] = CertificateExpiry(f.certificate);
+  log::Info("DDS Security on: enclave {} ({}), certificate valid until {}", enclave, f.dir,
+            until.empty() ? "(unreadable)" : until);
+  if (!until.empty() && left < 14L * 86400)
+    log::Warn("security: the certificate {} expires in {:.1f} days ({}): when it does, this program is cut off "
+              "from every peer; renew the enclave with scripts/sweep-keys", f.certificate, left / 86400.0, until);
   return h;
 }
 

@@ -15,6 +15,7 @@
 #include "sweep/core/check.h"
 #include "sweep/core/crc32.h"
 #include "sweep/transport/bundle.h"
+#include "sweep/transport/fleet.h"
 #include "sweep/transport/client.h"
 #include "sweep/transport/host.h"
 #include "sweep/transport/participant.h"
@@ -644,4 +645,58 @@ TEST_F(Secured, RefusalsNameTheFileAndTheReason) {
   f = Refusal(Po("/sweep/viewer"));
   EXPECT_EQ(f.status, Status::kInvalidArgument);
   EXPECT_NE(f.message.find("one enclave per process"), std::string::npos) << f.message;
+}
+
+// The one-way grants: each enclave reads what it must and may not write it (Cyclone checks a
+// reader or writer with its partition; sweep-keys grants the other direction only in a
+// partition nobody uses). One enclave per test: ctest runs each test in its own process.
+template <typename F>
+Status StatusOf(F&& f) {
+  try {
+    f();
+  } catch (const Error& e) {
+    return e.status();
+  }
+  return Status::kOk;
+}
+
+TEST_F(Secured, TheViewerMayNotWriteTheFleetOrServeReplies) {
+  if (!CurrentEnclave().empty()) GTEST_SKIP() << "needs a process of its own (ctest runs each test alone)";
+  Participant viewer(Po("/sweep/viewer"));
+  EXPECT_EQ(StatusOf([&] { FleetMonitor m(viewer); }), Status::kOk);
+  EXPECT_EQ(StatusOf([&] { StatusPublisher p(viewer, "rt1", "sweepd", 3.0); }), Status::kPermissionDenied);
+  // Serving Status means reading requests and writing replies: refused.
+  EXPECT_EQ(StatusOf([&] {
+              HostOptions ho;
+              ho.robot = "rt1";
+              ho.workers = 1;
+              ServiceHost host(viewer, ho);
+              host.OnStatus([](const CallContext&) { return StatusInfo{}; });
+              host.Start();
+            }),
+            Status::kPermissionDenied);
+}
+
+TEST_F(Secured, TheBridgeReadsTheEstopAndMayNotWriteIt) {
+  if (!CurrentEnclave().empty()) GTEST_SKIP() << "needs a process of its own (ctest runs each test alone)";
+  Participant bridge(Po("/sweep/rt1/bridge"));
+  EXPECT_EQ(StatusOf([&] { EstopMonitor m(bridge, "rt1"); }), Status::kOk);
+  EXPECT_EQ(StatusOf([&] { EstopAckPublisher p(bridge, "rt1"); }), Status::kOk);
+  EXPECT_EQ(StatusOf([&] { HeartbeatMonitor m(bridge, "rt1"); }), Status::kOk);
+  EXPECT_EQ(StatusOf([&] { JointStatePublisher p(bridge, "rt1"); }), Status::kOk);
+  EXPECT_EQ(StatusOf([&] { EstopPublisher p(bridge, "rt1"); }), Status::kPermissionDenied);
+  EXPECT_EQ(StatusOf([&] { HeartbeatPublisher p(bridge, "rt1"); }), Status::kPermissionDenied);
+  EXPECT_EQ(StatusOf([&] { JointStateMonitor m(bridge, "rt2"); }), Status::kPermissionDenied);
+}
+
+TEST_F(Secured, TheDaemonReadsJointStatesAndNeverTouchesTheEstop) {
+  if (!CurrentEnclave().empty()) GTEST_SKIP() << "needs a process of its own (ctest runs each test alone)";
+  Participant d(Po("/sweep/rt1/sweepd"));
+  EXPECT_EQ(StatusOf([&] { JointStateMonitor m(d, "rt1"); }), Status::kOk);
+  EXPECT_EQ(StatusOf([&] { HeartbeatPublisher p(d, "rt1"); }), Status::kOk);
+  EXPECT_EQ(StatusOf([&] { StatusPublisher p(d, "rt1", "sweepd", 3.0); }), Status::kOk);
+  EXPECT_EQ(StatusOf([&] { JointStatePublisher p(d, "rt1"); }), Status::kPermissionDenied);
+  EXPECT_EQ(StatusOf([&] { EstopPublisher p(d, "rt1"); }), Status::kPermissionDenied);
+  EXPECT_EQ(StatusOf([&] { EstopMonitor m(d, "rt1"); }), Status::kPermissionDenied);
+  EXPECT_EQ(StatusOf([&] { StatusPublisher p(d, "rt2", "sweepd", 3.0); }), Status::kPermissionDenied);
 }
