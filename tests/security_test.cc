@@ -207,6 +207,19 @@ TEST_F(Secured, SweepKeysIsIdempotentAddsRobotsAndRefusesToOverwriteSilently) {
   ASSERT_EQ(r.rc, 0) << r.err;
   EXPECT_TRUE(fs::exists(ks + "/enclaves/sweep/viewer/permissions.p7s"));
   EXPECT_EQ(Sha(ks + "/private/identity_ca.key.pem"), ca_now);
+  // A grant whose topics changed (here: robot1 now drives a ROS 2 robot) is signed anew with the
+  // same key and certificate, and openssl verifies it.
+  const std::string b1 = ks + "/enclaves/sweep/robot1/bridge";
+  const std::string key1 = Sha(b1 + "/key.pem"), cert1 = Sha(b1 + "/cert.pem");
+  r = Sh(Keys() + " --out " + ks + " --robot robot1 --ros2 robot1=arm1", dir_);
+  ASSERT_EQ(r.rc, 0) << r.err;
+  EXPECT_NE(r.err.find("updated the grant of enclave /sweep/robot1/bridge"), std::string::npos) << r.err;
+  EXPECT_NE(ReadAll(b1 + "/permissions.xml").find("<topic>rt/arm1/cmd_vel</topic>"), std::string::npos);
+  EXPECT_EQ(Sha(b1 + "/key.pem"), key1);
+  EXPECT_EQ(Sha(b1 + "/cert.pem"), cert1);
+  r = Sh("openssl smime -verify -in " + b1 + "/permissions.p7s -CAfile " + ks + "/public/permissions_ca.cert.pem -out /dev/null", dir_);
+  EXPECT_EQ(r.rc, 0) << r.err;
+  EXPECT_TRUE(fs::exists(ks + "/enclaves/sweep/robot1/robot/cert.pem"));
 }
 
 TEST_F(Secured, TheOperatorCanDoEverything) {
