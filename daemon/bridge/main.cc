@@ -165,11 +165,7 @@ int Run(int argc, char** argv) {
   po.config = c.dds_config;
   po.keystore = keystore;
   po.enclave = enclave;
-  transport::SecurityFromEnv(po);
-  if (!po.keystore.empty() && po.enclave.empty()) po.enclave = "/sweep/" + c.robot + "/bridge";
-  if (!po.enclave.empty() && po.enclave != "/sweep/" + c.robot + "/bridge")
-    log::Warn("security: running as enclave {}, not this robot's /sweep/{}/bridge (SWEEP_ENCLAVE or --enclave): "
-              "it has that enclave's rights, not a bridge's", po.enclave, c.robot);
+  transport::UseServiceEnclave(po, c.robot, "bridge");
   std::unique_ptr<transport::Participant> participant_owner;
   try {
     participant_owner = std::make_unique<transport::Participant>(po);

@@ -97,12 +97,7 @@ int Run(int argc, char** argv) {
   po.config = cfg.dds_config;
   po.keystore = keystore;
   po.enclave = enclave;
-  transport::SecurityFromEnv(po);
-  // Secured without a named enclave: this robot's daemon enclave.
-  if (!po.keystore.empty() && po.enclave.empty()) po.enclave = "/sweep/" + cfg.robot + "/sweepd";
-  if (!po.enclave.empty() && po.enclave != "/sweep/" + cfg.robot + "/sweepd")
-    log::Warn("security: running as enclave {}, not this robot's /sweep/{}/sweepd (SWEEP_ENCLAVE or --enclave): "
-              "it has that enclave's rights, not a sweepd's", po.enclave, cfg.robot);
+  transport::UseServiceEnclave(po, cfg.robot, "sweepd");
   std::unique_ptr<transport::Participant> participant;
   try {
     participant = std::make_unique<transport::Participant>(po);

@@ -16,8 +16,8 @@ namespace sweep::transport::detail {
 /// Throws sweep::Error naming the call when a DDS return code is negative.
 inline dds_return_t Check(dds_return_t rc, const char* what) {
   if (rc == DDS_RETCODE_NOT_ALLOWED_BY_SECURITY) {
-    SWEEP_THROW(Status::kPermissionDenied, "{}: enclave '{}' may not do this: its permissions.p7s grant "
-                "it no such access (ask for an enclave that may, e.g. /sweep/operator)", what, CurrentEnclave());
+    SWEEP_THROW(Status::kPermissionDenied, "enclave '{}' may not use {}: its permissions.p7s do not grant "
+                "it (ask for an enclave that may, e.g. /sweep/operator)", CurrentEnclave(), what);
   }
   if (rc < 0) {
     SWEEP_THROW(rc == DDS_RETCODE_TIMEOUT ? Status::kDeadlineExceeded : Status::kInternal,

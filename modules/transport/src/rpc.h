@@ -28,7 +28,6 @@
 #include "sweep/core/cancel.h"
 #include "sweep/core/log.h"
 #include "sweep/transport/host.h"
-#include "sweep/transport/participant.h"
 #include "sweep/v1/common.h"
 
 namespace sweep::transport::detail {
@@ -53,14 +52,10 @@ inline void SetReliableQos(dds_qos_t* q, const TopicQos& t) {
 
 template <typename T>
 dds_entity_t CreateTopic(dds_entity_t participant, const std::string& name) {
-  const dds_entity_t t = dds_create_topic(participant, TypeTraits<T>::desc(), name.c_str(), nullptr, nullptr);
-  if (t == DDS_RETCODE_NOT_ALLOWED_BY_SECURITY) {
-    // Cyclone 0.10 checks a topic against both the publish and the subscribe rules of the grant.
-    SWEEP_THROW(Status::kPermissionDenied,
-                "enclave '{}' may not use DDS topic '{}': its permissions.p7s grant no publish and "
-                "subscribe on it (ask for an enclave that may, e.g. /sweep/operator)", CurrentEnclave(), name);
-  }
-  return Check(t, ("dds_create_topic(" + name + ")").c_str());
+  // Cyclone 0.10 checks a topic against both the publish and the subscribe rules of the grant;
+  // a refusal becomes kPermissionDenied naming the topic and the enclave (Check).
+  return Check(dds_create_topic(participant, TypeTraits<T>::desc(), name.c_str(), nullptr, nullptr),
+               ("DDS topic '" + name + "'").c_str());
 }
 
 inline std::string GoalId(const char* client_id, std::uint64_t seq) {

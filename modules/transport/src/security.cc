@@ -145,6 +145,10 @@ std::string Explain(const std::string& cyclone, const EnclaveFiles& f, int domai
   const std::regex re(R"(\(code: ([0-9]+)\))");
   for (std::sregex_iterator it(cyclone.begin(), cyclone.end(), re), end; it != end; ++it) code = std::stoi((*it)[1]);
   auto has = [&](const char* s) { return cyclone.find(s) != std::string::npos; };
+  // Certificate checks come with code 200 ("undefined") and OpenSSL's text: give them theirs.
+  if (has("certificate has expired")) code = 123;
+  else if (has("certificate is not yet valid")) code = 122;
+  else if (has("unable to get local issuer certificate") || has("certificate signature failure")) code = 121;
   switch (code) {
     case 117: return "a file of the enclave cannot be opened (" + cyclone + ")";
     case 121:
@@ -176,12 +180,6 @@ std::string Explain(const std::string& cyclone, const EnclaveFiles& f, int domai
     case 149: return fmt::format("the permissions {} have no grant for this certificate's subject", f.permissions);
     default: break;
   }
-  if (has("certificate has expired"))
-    return fmt::format("the certificate {} has expired (make a new one with scripts/sweep-keys)", f.certificate);
-  if (has("certificate is not yet valid"))
-    return fmt::format("the certificate {} is not valid yet (its start date is in the future)", f.certificate);
-  if (has("unable to get local issuer certificate") || has("certificate signature failure"))
-    return fmt::format("the certificate {} is not signed by the identity CA {}", f.certificate, f.identity_ca);
   if (has("PKCS7") || has("smime") || has("SMIME"))
     return fmt::format("a signed document does not verify against the permissions CA {} (tampered, or "
                        "signed by another CA): {} or {}", f.permissions_ca, f.permissions, f.governance);
@@ -228,6 +226,15 @@ EnclaveFiles ResolveEnclave(const std::string& keystore, const std::string& encl
 void SecurityFromEnv(ParticipantOptions& o) {
   if (o.keystore.empty()) o.keystore = EnvOr("SWEEP_KEYSTORE");
   if (o.enclave.empty()) o.enclave = EnvOr("SWEEP_ENCLAVE");
+}
+
+void UseServiceEnclave(ParticipantOptions& o, const std::string& robot, const std::string& service) {
+  SecurityFromEnv(o);
+  const std::string own = "/sweep/" + robot + "/" + service;
+  if (!o.keystore.empty() && o.enclave.empty()) o.enclave = own;
+  if (!o.enclave.empty() && o.enclave != own)
+    log::Warn("security: running as enclave {}, not this robot's {} (SWEEP_ENCLAVE or --enclave): it has that "
+              "enclave's rights, not a {}'s", o.enclave, own, service);
 }
 
 std::string CurrentEnclave() {

@@ -32,6 +32,10 @@ EnclaveFiles ResolveEnclave(const std::string& keystore, const std::string& encl
 /// Fills keystore/enclave from SWEEP_KEYSTORE/SWEEP_ENCLAVE where they are empty.
 void SecurityFromEnv(ParticipantOptions& options);
 
+/// For a robot's service ("sweepd", "bridge"): SecurityFromEnv, then with a keystore but no
+/// enclave the robot's own /sweep/<robot>/<service>; warns when asked to run as another one.
+void UseServiceEnclave(ParticipantOptions& options, const std::string& robot, const std::string& service);
+
 /// The enclave this process's secured participants run as ("" without security).
 std::string CurrentEnclave();
 
