@@ -57,7 +57,7 @@ set(SWEEP_SHARED_DATA "${CMAKE_CURRENT_SOURCE_DIR}/../shared/data" CACHE PATH "E
 # The wire contract (generated C types), used by transport only.
 add_subdirectory(idl)
 
-# Modules in layer order (STYLE.md). A module folder that does not exist yet is skipped.
+# Modules in layer order (docs/design.md#layers). A module folder that does not exist yet is skipped.
 set(SWEEP_MODULES core geometry robot perception surface coverage mission motion planner
                   store transport bridge)
 foreach(m IN LISTS SWEEP_MODULES)
@@ -78,7 +78,7 @@ foreach(d daemon clients tests bench)
   endif()
 endforeach()
 
-# The layer check: fails the build when an include breaks the layering of STYLE.md.
+# The layer check: fails the build when an include breaks the layering of docs/design.md#layers.
 add_custom_target(layer_check ALL
   COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR}
           -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/LayerCheck.cmake

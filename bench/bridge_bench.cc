@@ -1,8 +1,9 @@
 // Bridge benchmark: period jitter of the streaming loop at 500 Hz and 1 kHz on the simulator
 // backend (the default robot, a 5 s whole-body move), and the loop's compute cost per tick,
-// beside the anchor of DESIGN.md: ros2_control's joint trajectory controller runs 500 Hz-1 kHz
-// (ROS 2 is not installed here, so the anchor is its documented rate, not a measured figure).
-// Then the stop latencies of CONTRACTS.md section 11 end to end, through the real processes on
+// beside the anchor of docs/design.md#figures: ros2_control's joint trajectory controller runs
+// 500 Hz-1 kHz (ROS 2 is not installed here, so the anchor is its documented rate, not a
+// measured figure). Then the stop latencies of docs/interfaces.md#safety end to end, through the
+// real processes on
 // loopback (sweepd, sweep-bridge with the sim and the ros2 backend, sweepctl, sweep-fake-robot):
 // Ctrl-C -> start of the controlled stop, SIGKILL of sweepd -> heartbeat stop, the robot's
 // state going silent -> stop (ros2), and the ros2 backend's loop jitter. Goals: cancel <= 50 ms,

@@ -1,8 +1,8 @@
 // DDS transport figures against the real sweepd on loopback, beside ddsperf measured in the
-// same run and DESIGN.md's goals:
+// same run and the goals of docs/design.md#figures:
 //   small request round trip (Status), 1 client and 16 concurrent clients: median, p99, lost;
 //   30 MB chunked scan upload: our large-message profile vs. a profile with Cyclone's default
-//   message sizes (the anchor of DESIGN.md: "Cyclone default config 2.5 s").
+//   message sizes (the anchor of docs/design.md#figures: Cyclone's default configuration, 2.5 s).
 // Usage: dds_bench [OUT.json]   (sweepd is taken from this binary's directory)
 #include <fmt/format.h>
 #include <unistd.h>
@@ -191,7 +191,7 @@ int main(int argc, char** argv) {
   std::cout << fmt::format("{:<34} {:>9.1f} us {:>9.1f} us {:>8}   rclcpp services 0.2-1 ms; none lost\n",
                            "Status round trip, 16 clients", sixteen.median_us, sixteen.p99_us,
                            fmt::format("{}/{}", sixteen.lost, sixteen.total));
-  std::cout << fmt::format("{:<34} {:>10.3f} s {:>12} {:>8}   default-size profile here {:.3f} s (DESIGN.md 2.5 s); goal <= 0.2 s\n",
+  std::cout << fmt::format("{:<34} {:>10.3f} s {:>12} {:>8}   default-size profile here {:.3f} s (docs/design.md 2.5 s); goal <= 0.2 s\n",
                            "30 MB upload, our profile", up_ours, "", "", up_default);
   std::cout << fmt::format("{:<34} {:>9.1f} us {:>9.1f} us {:>8}   plain, same run: {:.1f} / {:.1f} us\n",
                            "Status round trip, 1 client, secured", sec_one.median_us, sec_one.p99_us,

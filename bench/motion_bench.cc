@@ -1,5 +1,5 @@
 // Motion benchmark: FK + Jacobian, warm and cold IK, Ipopt on the same IK problems, and both
-// trajectory modes on the same 500-waypoint path, beside the anchors of DESIGN.md.
+// trajectory modes on the same 500-waypoint path, beside the anchors of docs/design.md#figures.
 // Usage: motion_bench [OUT.json]
 #include <algorithm>
 #include <chrono>
@@ -186,7 +186,7 @@ int main(int argc, char** argv) {
               "TRAC-IK 99.8 % (publ.)", ">= 99.8 %");
   std::printf("%-44s %11.1f us %24s %16s\n", "IK cold median", cold_med, "-", "-");
   std::printf("%-44s %11.3f ms %24s %16s\n", "Ipopt same IK, warm median (100)", Percentile(ip_warm_ms, 0.5),
-              "~6 ms (DESIGN.md)", "-");
+              "~6 ms (docs/design.md)", "-");
   std::printf("%-44s %12.1f %% %24s %16s\n", "Ipopt warm reached", 1.0 * ip_warm_ok, "-", "-");
   std::printf("%-44s %11.3f ms %24s %16s\n", "DLS warm median on the same 100 (for scale)",
               Percentile(std::vector<double>(warm_us.begin(), warm_us.begin() + 100), 0.5) / 1e3, "-", "-");

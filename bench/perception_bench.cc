@@ -1,6 +1,6 @@
 // Perception: TSDF integration, extraction, filters and segmentation, with PCL's Euclidean
-// clustering run on the same cloud in the same process as the anchor (DESIGN.md "Figures to
-// beat": Open3D CPU TSDF 26-42 ms/frame at 1 cm (Open3D is not installed here, so its figure is
+// clustering run on the same cloud in the same process as the anchor (docs/design.md#figures:
+// Open3D CPU TSDF 26-42 ms/frame at 1 cm (Open3D is not installed here, so its figure is
 // the published one); PCL Euclidean clustering 1.15 s on 196k points (measured here)).
 //
 // Inputs: the built-in synthetic scene rendered at 640x480 from 30 views (always), the real

@@ -1,5 +1,5 @@
 cmake_minimum_required(VERSION 3.22)
-# Fails when an #include "sweep/<m>/..." breaks the layering of STYLE.md:
+# Fails when an #include "sweep/<m>/..." breaks the layering of docs/design.md#layers:
 #   core < geometry < {robot, perception} < {surface, coverage, mission, motion}
 #        < planner < {store, transport, bridge} < {daemon, clients}
 # A module may include only modules of a lower layer that it lists in DEPS of its
@@ -48,7 +48,7 @@ foreach(_dir IN LISTS _modules)
       endif()
       file(RELATIVE_PATH _rel ${SOURCE_DIR} ${_f})
       if(_t STREQUAL "v1")
-        # The generated wire types: conversions live in transport only (STYLE.md).
+        # The generated wire types: conversions live in transport only (docs/design.md#layers).
         if(NOT _m STREQUAL "transport")
           list(APPEND _errors "${_rel}: only modules/transport may include the IDL types (sweep/v1/...)")
         endif()
@@ -65,7 +65,7 @@ foreach(_dir IN LISTS _modules)
   endforeach()
 endforeach()
 
-# Algorithm modules must know nothing of DDS (STYLE.md).
+# Algorithm modules must know nothing of DDS (docs/design.md#layers).
 foreach(_m core geometry robot perception surface coverage mission motion planner store)
   file(GLOB_RECURSE _files ${SOURCE_DIR}/modules/${_m}/*.h ${SOURCE_DIR}/modules/${_m}/*.cc)
   foreach(_f IN LISTS _files)

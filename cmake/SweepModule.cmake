@@ -2,7 +2,7 @@
 #
 # One library per folder under modules/: include/sweep/<m>/*.h, src/*.cc, test/*_test.cc.
 # DEPS lists the sweep modules this one includes directly (the layer check reads it).
-# PRIVATE_LIBS keeps heavy libraries out of the public interface (STYLE.md).
+# PRIVATE_LIBS keeps heavy libraries out of the public interface (docs/design.md#layers).
 function(sweep_add_module)
   cmake_parse_arguments(M "" "NAME" "DEPS;PUBLIC_LIBS;PRIVATE_LIBS;TEST_LIBS" ${ARGN})
   file(GLOB _srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cc)

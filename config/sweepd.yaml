@@ -30,5 +30,7 @@ mission_time_limit_s: 10    # default time limit of mission requests that give n
 robot_urdf: ""              # whole-body robot model; "" = config/robots default
 robot_ee: ""                # its end-effector link; "" = the model default (probe_tip)
 robot_body_dofs: false      # a legged base that also moves its body: base_z, base_pitch, base_roll
-                            # (CONTRACTS.md section 6); sweep-bridge must be configured the same
+                            # (docs/formats.md#trajectory); sweep-bridge must be configured the same
 robot_body_pivot_height: 0.5  # the body's pivot (trunk centre) above the floor, m
+coverage_floor_clearance_m: 0  # the floor is z = 0: coverage paths on steep surfaces keep this
+                            # high above it (the tool's radius), m; 0: off (scans in a camera frame)

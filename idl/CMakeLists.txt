@@ -9,7 +9,7 @@ add_library(sweep_idl INTERFACE)
 target_link_libraries(sweep_idl INTERFACE sweep_idl_gen CycloneDDS::ddsc)
 add_library(sweep::idl ALIAS sweep_idl)
 
-# The ROS 2 messages of the ros2 backend (CONTRACTS.md section 10): private to transport and to
+# The ROS 2 messages of the ros2 backend (docs/interfaces.md#ros2): private to transport and to
 # the test robot (tests/fake_robot), which speak them over plain Cyclone DDS.
 idlc_generate(TARGET sweep_ros2_idl_gen FILES ${CMAKE_CURRENT_SOURCE_DIR}/ros2/ros2_interfaces.idl
   BASE_DIR ${CMAKE_CURRENT_SOURCE_DIR}

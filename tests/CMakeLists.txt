@@ -43,7 +43,7 @@ if(TARGET sweepd AND TARGET sweepctl AND TARGET sweep-bridge)
 endif()
 add_subdirectory(fuzz)
 
-# DDS Security (CONTRACTS.md section 12): a keystore from scripts/sweep-keys, secured daemons,
+# DDS Security (docs/interfaces.md#security): a keystore from scripts/sweep-keys, secured daemons,
 # sweepctl under each enclave and with broken identities; needs openssl (installed by install-deps).
 if(TARGET sweepd AND TARGET sweepctl AND TARGET sweep-bridge)
   sweep_add_test(NAME security_test

@@ -1,4 +1,4 @@
-// The bridge's safety rules (CONTRACTS.md sections 10 and 11) through real processes on
+// The bridge's safety rules (docs/interfaces.md#ros2 and #safety) through real processes on
 // loopback: sweepd, sweep-bridge (sim and ros2 backends), sweepctl, and for ros2 the test robot
 // sweep-fake-robot (plain Cyclone DDS + the ROS 2 message types, no sweep transport code),
 // whose log of every command it received is checked against the URDF's limits.

@@ -115,7 +115,7 @@ TEST_F(PipelineTest, ScanToTrajectoryThroughTheDaemon) {
   EXPECT_EQ(path["surface"], s0);
   EXPECT_GT(path["coverage"].get<double>(), 0.9);
   EXPECT_FALSE(path["waypoints"].empty());
-  // A stored selection is judged on its points (CONTRACTS.md section 5).
+  // A stored selection is judged on its points (docs/formats.md#path).
   ASSERT_TRUE(path.contains("model_fraction")) << path.dump().substr(0, 300);
   EXPECT_GT(path["model_fraction"].get<double>(), 0.9);
   EXPECT_EQ(path["input_points"], sel["surfaces"][0]["points"]);
@@ -162,7 +162,7 @@ TEST_F(PipelineTest, ScanToTrajectoryThroughTheDaemon) {
   for (const auto& p : traj["points"]) {
     EXPECT_GT(p["t"].get<double>(), t_prev);
     t_prev = p["t"];
-    // Planned against the stored scan's cloud (CONTRACTS.md section 8): never inside it.
+    // Planned against the stored scan's cloud (docs/formats.md#obstacle-scene): never inside it.
     ASSERT_TRUE(p.contains("clearance")) << p.dump();
     EXPECT_GE(p["clearance"].get<double>(), 0.0) << p.dump();
   }
@@ -233,7 +233,7 @@ TEST_F(PipelineTest, EveryTumSegmentIsPlannedThroughTheDaemon) {
 
 TEST_F(PipelineTest, OrganisedCloudWithNaNPixelsUploadsAndCountsThem) {
   // A 120 x 100 organised cloud as PCL writes one (a plane patch 1.2 m x 1 m, every 7th pixel
-  // invalid = NaN): normal input (CONTRACTS.md section 3), the NaNs dropped and counted.
+  // invalid = NaN): normal input (docs/formats.md#cloud), the NaNs dropped and counted.
   const std::string pcd = dir_ + "/organised.pcd";
   {
     std::ofstream o(pcd);

@@ -1,4 +1,4 @@
-// DDS Security (CONTRACTS.md section 12) through real processes on loopback: a keystore made by
+// DDS Security (docs/interfaces.md#security) through real processes on loopback: a keystore made by
 // scripts/sweep-keys (openssl only), checked with openssl itself; a secured sweepd and
 // sweep-bridge; sweepctl as the operator, the viewer, the daemon's own enclave, without security,
 // with an identity from another CA, and with broken identities (expired, wrong subject, domain

@@ -1,5 +1,5 @@
 #pragma once
-// The bridge's latched emergency stop (CONTRACTS.md section 11): kept on disk in the bridge's
+// The bridge's latched emergency stop (docs/interfaces.md#safety): kept on disk in the bridge's
 // state directory (systemd StateDirectory=), so it survives restarts of the bridge and of
 // sweepd; released only by a release command newer than the engage it releases. Engaging sets
 // the in-memory flag first (the loop stops at once) and then writes the file; releasing writes

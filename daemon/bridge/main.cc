@@ -3,9 +3,10 @@
 // backend at a fixed rate through bridge::Streamer: per-joint limits, controlled stop on cancel
 // or when sweepd's heartbeat stops, the latched e-stop, no non-finite number to a motor),
 // publishes joint_states at 100 Hz and its status on the fleet topic. Cancel and the e-stop
-// are served on threads of their own, never behind a running execution (CONTRACTS.md
-// section 11). A (re)started bridge is "idle" with the robot holding still, or "estop" when the
-// latched e-stop in its state directory is engaged; nothing moves unless sweepd asks.
+// are served on threads of their own, never behind a running execution
+// (docs/interfaces.md#safety). A (re)started bridge is "idle" with the robot holding still,
+// or "estop" when the latched e-stop in its state directory is engaged; nothing moves unless
+// sweepd asks.
 #include <CLI/CLI.hpp>
 
 #include <atomic>
@@ -73,7 +74,7 @@ int Run(int argc, char** argv) {
       "(heartbeat_timeout_s), a latched emergency stop kept in --state-dir (survives restarts;\n"
       "released only by `sweepctl estop --release`), and a stop on any non-finite number.\n"
       "Backends: sim (kinematic simulator) or ros2 (a ROS 2 robot over DDS: forward position\n"
-      "controller commands, cmd_vel, joint_states, odom; see CONTRACTS.md section 10).\n"
+      "controller commands, cmd_vel, joint_states, odom; see docs/interfaces.md#ros2).\n"
       "A restarted bridge starts idle (or latched in e-stop), holding still.",
       "sweep-bridge"};
   daemon::BridgeConfig c;

@@ -132,7 +132,7 @@ bool Ros2Backend::Read(bridge::JointStateSample& out) {
 void Ros2Backend::Write(const bridge::JointCommandSample& cmd) {
   std::lock_guard<std::mutex> lk(mu_);
   // Arm: the command; on a hold because the state went silent, the last measured position
-  // (CONTRACTS.md section 10).
+  // (docs/interfaces.md#ros2).
   for (std::size_t a = 0; a < arm_index_.size(); ++a) {
     const int i = arm_index_[a];
     arm_cmd_[a] = cmd.hold && stale_ && have_last_ && std::isfinite(last_.position[i]) ? last_.position[i]

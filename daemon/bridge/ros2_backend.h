@@ -1,5 +1,5 @@
 #pragma once
-// The ros2 backend of sweep-bridge (CONTRACTS.md section 10): a ROS 2 robot on the same DDS
+// The ros2 backend of sweep-bridge (docs/interfaces.md#ros2): a ROS 2 robot on the same DDS
 // domain, driven without any ROS 2 on this side. Arm joints: position commands to a
 // ros2_control forward position controller, measured from joint_states. Planar base
 // (base_x, base_y, base_yaw): the planned motion becomes a body-frame cmd_vel by

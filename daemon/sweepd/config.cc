@@ -39,6 +39,7 @@ void Apply(const YAML::Node& n, const std::string& where, SweepdConfig& c,
   r.Read("robot_ee", c.robot_ee);
   r.Read("robot_body_dofs", c.robot_body_dofs);
   r.Read("robot_body_pivot_height", c.robot_body_pivot_height);
+  r.Read("coverage_floor_clearance_m", c.coverage_floor_clearance_m);
   r.Finish();
   for (auto& p : r.problems()) problems.push_back(std::move(p));
 }
@@ -67,6 +68,8 @@ std::vector<std::string> SweepdConfig::Validate() const {
     p.push_back("max_upload_file_mb must be in [1, max_upload_mb], got " + std::to_string(max_upload_file_mb));
   if (reply_cache < 16) p.push_back("reply_cache must be >= 16, got " + std::to_string(reply_cache));
   if (!(mission_time_limit_s > 0)) p.push_back("mission_time_limit_s must be > 0, got " + std::to_string(mission_time_limit_s));
+  if (!(coverage_floor_clearance_m >= 0 && coverage_floor_clearance_m <= 1))
+    p.push_back("coverage_floor_clearance_m must be in [0, 1] m, got " + std::to_string(coverage_floor_clearance_m));
   return p;
 }
 
@@ -121,6 +124,7 @@ std::string ToYaml(const SweepdConfig& c) {
   e << YAML::Key << "robot_ee" << YAML::Value << c.robot_ee;
   e << YAML::Key << "robot_body_dofs" << YAML::Value << c.robot_body_dofs;
   e << YAML::Key << "robot_body_pivot_height" << YAML::Value << c.robot_body_pivot_height;
+  e << YAML::Key << "coverage_floor_clearance_m" << YAML::Value << c.coverage_floor_clearance_m;
   e << YAML::EndMap;
   return e.c_str();
 }

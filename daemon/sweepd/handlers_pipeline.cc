@@ -228,7 +228,7 @@ struct Pipeline {
       doc["scene"] = a.scene;
       it.meta = doc.dump();
       it.doc = doc.dump();
-      // The selected points too: coverage is judged on them, not on the mesh (CONTRACTS.md section 5).
+      // The selected points too: coverage is judged on them, not on the mesh (docs/formats.md#path).
       const std::string pts = s.path() + "/" + id + ".points.ply";
       geometry::SavePointsPly(pts, sf.points);
       store::Item pi;
@@ -254,6 +254,7 @@ struct Pipeline {
     o.width = a.width;
     o.overlap = a.overlap;
     o.standoff = a.standoff;
+    o.floor_clearance = d.config.coverage_floor_clearance_m;
     const auto problems = o.Validate();
     SWEEP_THROW_UNLESS(problems.empty(), "coverage options: {}", fmt::join(problems, "; "));
     JobScope job(d, "coverage " + a.surface);
@@ -300,6 +301,7 @@ struct Pipeline {
       }
       inst.start = a.has_start ? a.start : CurrentEndEffector();
       inst.sensor_width = a.sensor_width > 0 ? a.sensor_width : 0.05;
+      inst.floor_clearance = d.config.coverage_floor_clearance_m;
     }
     if (!a.objective.empty()) inst.objective = planner::ObjectiveFromString(a.objective);
     planner::ValidateMissionInstance(inst);
@@ -368,7 +370,7 @@ struct Pipeline {
     return js->position;
   }
 
-  /// The scene a plan's robot must not touch (CONTRACTS.md section 8): the stored clouds of
+  /// The scene a plan's robot must not touch (docs/formats.md#obstacle-scene): the stored clouds of
   /// the scans its surfaces were selected from, as a distance field (kept for the next call).
   /// Null when no surface names a stored scene (a plan from an uploaded instance).
   std::shared_ptr<const motion::DistanceField> PlanScene(const planner::MissionInstance& inst) {
@@ -436,6 +438,7 @@ struct Pipeline {
       SWEEP_CHECK(it != inst.surfaces.end());
       planner::CoverageOptions co;
       co.width = inst.sensor_width;
+      co.floor_clearance = inst.floor_clearance;
       co.measure = false;
       const auto path = it->is_mesh ? planner::PlanCoverage(it->mesh, it->id, co)
                                     : planner::PlanCoverage(it->polygon, it->id, co);

@@ -109,7 +109,7 @@ int Run(int argc, char** argv) {
 
   d.participant = participant.get();
   // One long-lived heartbeat writer: the bridge matches it at start-up, so the first beat of
-  // an execution is never lost to discovery (CONTRACTS.md section 11).
+  // an execution is never lost to discovery (docs/interfaces.md#safety).
   transport::HeartbeatPublisher heartbeat(*participant, cfg.robot);
   d.heartbeat = &heartbeat;
   transport::HostOptions ho;

@@ -1,6 +1,6 @@
 # TSDF reconstruction, filters, segmentation and selection (paper section II-A).
 # PCL is private and only used by src/pcl_reference.cc (the side-by-side reference for bench/).
-find_package(MPI COMPONENTS C QUIET)  # some PCL/VTK setups need it before PCL (DESIGN.md)
+find_package(MPI COMPONENTS C QUIET)  # some PCL/VTK setups need it before PCL (docs/design.md#facts)
 find_package(PCL 1.13 QUIET COMPONENTS common kdtree search segmentation)
 set(_pcl_libs "")
 if(PCL_FOUND)

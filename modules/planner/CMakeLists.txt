@@ -1,4 +1,4 @@
 # The stages wired into one pipeline; plain C++, no DDS. Also the JSON formats of
-# CONTRACTS.md, so that sweepctl and sweep-plan print exactly the same documents.
+# docs/formats.md, so that sweepctl and sweep-plan print exactly the same documents.
 sweep_add_module(NAME planner
   DEPS core geometry robot perception surface coverage mission motion)

@@ -1,7 +1,8 @@
-// sweep-fake-robot: plays a ROS 2 robot on DDS for the bridge's ros2 backend (CONTRACTS.md
-// section 10), the way a ros2_control robot with a forward position controller and a mobile
-// base driver would, written against the plain Cyclone DDS C API and the ROS 2 message types
-// only (no sweep transport code: it is a second, independent implementation of the wire side).
+// sweep-fake-robot: plays a ROS 2 robot on DDS for the bridge's ros2 backend
+// (docs/interfaces.md#ros2), the way a ros2_control robot with a forward position controller
+// and a mobile base driver would, written against the plain Cyclone DDS C API and the ROS 2
+// message types only (no sweep transport code: it is a second, independent implementation of
+// the wire side).
 //
 // Subscribes rt/<ns>/<controller>/commands (std_msgs/Float64MultiArray), rt/<ns>/cmd_vel
 // (geometry_msgs/Twist) and rt/<ns>/body_pose; simulates the arm joints as first-order lags to

@@ -11,7 +11,7 @@
 namespace sweep::cli {
 
 /// What a registered subcommand returns to main: its CLI11 node and the function that runs
-/// it after parsing (returns the process exit code, CONTRACTS.md section 1).
+/// it after parsing (returns the process exit code, docs/interfaces.md#exit-codes).
 struct Registered {
   CLI::App* sub = nullptr;
   std::function<int()> run;

@@ -2,7 +2,7 @@
 // to the bridge on rt/<robot>/estop and wins over everything there; the bridge latches it on
 // disk (it survives restarts of the bridge and of sweepd) and acknowledges on
 // rt/<robot>/estop_ack. This command exits 0 only once that acknowledgement arrived
-// (CONTRACTS.md section 11), 5 when no bridge acknowledged in time.
+// (docs/interfaces.md#safety), 5 when no bridge acknowledged in time.
 #include <fmt/format.h>
 #include <unistd.h>
 

@@ -1,4 +1,4 @@
-// sweep-plan coverage: the coverage path of one surface (CONTRACTS.md section 5).
+// sweep-plan coverage: the coverage path of one surface (docs/formats.md#path).
 
 #include <Eigen/Geometry>
 
@@ -21,6 +21,7 @@ struct Args {
   long max_waypoints = sweep::planner::CoverageOptions{}.max_waypoints;
   double overlap = 0.0;
   double standoff = 0.0;
+  double floor_clearance = 0.0;
   std::string flattening = "default";
   std::string out_ply;
   std::string out_svg;
@@ -135,6 +136,11 @@ const bool kRegistered = sweep::cli::Register(30, [](CLI::App& root, const sweep
   sub->add_option("--standoff", args->standoff, "tool tip distance from the surface along the normal, m")
       ->capture_default_str();
   sub->add_option("--flattening", args->flattening, "default|paper")->capture_default_str();
+  sub->add_option("--floor-clearance", args->floor_clearance,
+                  "the floor is z = 0: on steep surfaces keep waypoints at least this high above it, m (a tool "
+                  "held along the normal cannot reach lower without touching the floor; its footprint still "
+                  "covers below). 0: off, for frames without a floor at z = 0")
+      ->capture_default_str();
   sub->add_option("--max-waypoints", args->max_waypoints,
                   "refuse a surface whose path would need more waypoints than this (estimated from its area "
                   "and the width before any work; catches meshes in millimetres)")
@@ -147,6 +153,7 @@ const bool kRegistered = sweep::cli::Register(30, [](CLI::App& root, const sweep
     o.width = args->width;
     o.overlap = args->overlap;
     o.standoff = args->standoff;
+    o.floor_clearance = args->floor_clearance;
     o.flattening = args->flattening;
     o.max_waypoints = args->max_waypoints;
     sweep::planner::CoverageDiagnostics diag;

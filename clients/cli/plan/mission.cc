@@ -1,4 +1,4 @@
-// sweep-plan mission: surface sequencing offline (CONTRACTS.md section 4).
+// sweep-plan mission: surface sequencing offline (docs/formats.md#mission).
 #include <fmt/format.h>
 
 #include <iostream>
@@ -19,6 +19,8 @@ Input: a sweep.mission.v1 JSON file, e.g.
                                       motion costs twice as much per metre
    "objective": "transit",            or "total"
    "sensor_width": 0.05,              m, lane spacing of the coverage paths ("total")
+   "floor_clearance": 0.06,           optional, m: on steep surfaces the paths keep this
+                                      high above the floor z = 0 (0 or absent: off)
    "surfaces": [
      {"id": "w01", "polygon": [[1,0,0.5], [2,0,0.5], [2,0,1.5], [1,0,1.5]]},
      {"id": "pipe", "mesh": "pipe.obj"}]}     mesh path relative to the instance file

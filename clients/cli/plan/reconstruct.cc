@@ -26,7 +26,7 @@ const bool kRegistered = sweep::cli::Register(20, [](CLI::App& root, const sweep
       "Fuse an RGB-D scan into a TSDF volume (1 cm voxels by default), extract the surface cloud\n"
       "with normals, down-sample it, remove radius outliers, find the dominant planes by RANSAC\n"
       "(each split into connected pieces: a wall panel is its own segment) and cluster the rest\n"
-      "into objects. Prints sweep.scene.v1 (CONTRACTS.md section 3); progress goes to stderr.\n"
+      "into objects. Prints sweep.scene.v1 (docs/formats.md#scene); progress goes to stderr.\n"
       "Exactly one input: --tum DIR (TUM RGB-D layout), --rgbd DIR (intrinsics.json + frames.txt),\n"
       "--cloud FILE (.pcd/.ply in world frame).");
   auto* tum = sub->add_option("--tum", a->source.tum_dir, "TUM RGB-D directory");

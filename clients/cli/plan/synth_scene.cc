@@ -1,4 +1,4 @@
-// sweep-plan synth-scene: the built-in synthetic RGB-D scan (CONTRACTS.md section 3).
+// sweep-plan synth-scene: the built-in synthetic RGB-D scan (docs/formats.md#rgbd).
 #include <iostream>
 
 #include "command.h"

@@ -1,5 +1,5 @@
 // sweep-plan trajectory: the whole-body joint trajectory that follows one or several coverage
-// paths (CONTRACTS.md section 6).
+// paths (docs/formats.md#trajectory).
 
 #include <iostream>
 #include <memory>
@@ -49,7 +49,7 @@ const bool kRegistered = sweep::cli::Register(50, [](CLI::App& root, const sweep
       "onestep: a warm-started damped least-squares IK per waypoint, the base kept still while the arm "
       "reaches and re-placed behind the next stretch of path otherwise; trajopt: the one-step result "
       "refined over all steps at once (smoothness, base-motion penalty, position and velocity limits). "
-      "With --scene the robot keeps clear of everything in the scene (CONTRACTS.md section 8): every "
+      "With --scene the robot keeps clear of everything in the scene (docs/formats.md#obstacle-scene): every "
       "point carries its clearance, transfers are collision-free paths (OMPL), and a waypoint that "
       "could only be reached inside the scene is held at the last free configuration and reported. "
       "Prints sweep.trajectory.v1 JSON; exit 3 when a waypoint cannot be reached (the JSON still "
@@ -68,8 +68,8 @@ const bool kRegistered = sweep::cli::Register(50, [](CLI::App& root, const sweep
   sub->add_flag("--planar-base", args->planar_base,
                 "add base_x, base_y, base_yaw in front of a fixed-base arm URDF");
   sub->add_flag("--body-dofs", args->body_dofs,
-                "a legged base: add base_z, base_pitch, base_roll after the planar base (CONTRACTS.md "
-                "section 6; limits +-0.12 m, +-20 deg pitch, +-11 deg roll)");
+                "a legged base: add base_z, base_pitch, base_roll after the planar base (docs/formats.md#trajectory; "
+                "limits +-0.12 m, +-20 deg pitch, +-11 deg roll)");
   sub->add_option("--body-pivot-height", args->body_pivot,
                   "with --body-dofs: height of the body's pivot (trunk centre) above the floor, m")
       ->capture_default_str();

@@ -346,7 +346,7 @@ TEST(SurfaceMap, LocateAndStretchOfAScaledMap) {
 }
 
 TEST(CloudIo, OrganisedCloudsLoadWithTheirInvalidPixelsDroppedAndCounted) {
-  // An organised 3 x 2 PCD as PCL writes it: missing pixels are NaN (CONTRACTS.md section 3).
+  // An organised 3 x 2 PCD as PCL writes it: missing pixels are NaN (docs/formats.md#cloud).
   const std::string pcd = TmpPath("organised.pcd");
   WriteText(pcd,
             "# .PCD v0.7\nVERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 3\nHEIGHT 2\n"

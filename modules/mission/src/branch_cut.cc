@@ -12,7 +12,7 @@
 //   depot leaves once                    sum_{v} x_{d v} = 1
 //   GSEC for every site set S            x(delta^-(S)) >= 1      (lazy)
 //   x binary.
-// CBC setup for lazy constraints (DESIGN.md, "Library facts"): OsiBabSolver solver type 4,
+// CBC setup for lazy constraints (docs/design.md#facts): OsiBabSolver solver type 4,
 // the cut generator runs normally and at every new solution and must be called again, a
 // feasibility object that returns `mode`, special option 4, no strong branching. Every
 // solution CBC returns is re-checked here (CheckArcSolution).

@@ -114,7 +114,7 @@ IkResult IkSolver::Solve(const ToolTarget& target, double* q, JointMask active,
   // Within this of the scene the merit already counts: a solution converging onto the scene's
   // surface would otherwise end a fraction of a millimetre inside it, and be refused.
   constexpr double kContactBand = 0.002;
-  // The tool is in the merit too, away from the waypoint it serves (CONTRACTS.md section 8).
+  // The tool is in the merit too, away from the waypoint it serves (docs/formats.md#obstacle-scene).
   auto penalty = [&]() {
     return clearance_ ? clearance_->Penalty(ws_, kContactBand) + clearance_->ToolPenalty(ws_, &target.p_W, 1) : 0.0;
   };
@@ -138,7 +138,7 @@ IkResult IkSolver::Solve(const ToolTarget& target, double* q, JointMask active,
     for (int c = 0; c < m; ++c) {
       const int i = idx[c];
       J.block<3, 1>(0, c) = config_.position_weight * ws_.J.block<3, 1>(0, i);
-      // d(z)/dq = w x z for the tool axis z (DESIGN.md: the 3-vector residual keeps a gradient).
+      // d(z)/dq = w x z for the tool axis z (docs/design.md#facts: the 3-vector residual keeps a gradient).
       J.block<3, 1>(3, c) = config_.axis_weight * ws_.J.block<3, 1>(3, i).cross(z);
       blocked[c] = false;
     }

@@ -233,6 +233,35 @@ std::optional<coverage::SweepPlan> GeodesicIfShorter(const geometry::SurfaceMap&
 }
 
 // Path, measures and JSON fields from the flattened charts of a surface.
+// Waypoints on steep parts of the surface lower than `h` above the floor (z = 0) move up along
+// the surface (its tangent of steepest ascent) to z = h; points that then coincide with the one
+// before are dropped (a spur along the floor becomes a stretch at h, or nothing). Returns how
+// many moved.
+int KeepOffTheFloor(std::vector<coverage::PathPoint>& pts, double h) {
+  if (!(h > 0)) return 0;
+  int moved = 0;
+  std::vector<coverage::PathPoint> out;
+  out.reserve(pts.size());
+  for (coverage::PathPoint q : pts) {
+    if (q.p.z() < h) {
+      const geometry::Vec3 up(0, 0, 1);
+      geometry::Vec3 t = up - q.n.dot(up) * q.n;  // steepest ascent on the tangent plane
+      const double tn = t.norm();
+      // Only steep surfaces: a tool pointing down at a floor-level patch does not meet the floor.
+      if (tn > 0.5) {
+        t /= tn;
+        q.p += ((h - q.p.z()) / t.z()) * t;
+        q.lane = -1;
+        ++moved;
+      }
+    }
+    if (!out.empty() && (q.p - out.back().p).norm() < 1e-4) continue;
+    out.push_back(q);
+  }
+  pts = std::move(out);
+  return moved;
+}
+
 CoveragePath Finish(const std::vector<const geometry::SurfaceMap*>& maps, const geometry::TriangleMesh& truth,
                     const std::string& name, const std::string& kind, const std::string& flattening,
                     const CoverageOptions& o, Clock::time_point t0, CoverageDiagnostics* diag) {
@@ -271,6 +300,10 @@ CoveragePath Finish(const std::vector<const geometry::SurfaceMap*>& maps, const 
       plans = std::move(straight);
     }
   }
+  for (auto& c : combos) {
+    if (KeepOffTheFloor(c.points, o.floor_clearance) > 0) c.length = PolylineLength(c.points);
+  }
+  std::stable_sort(combos.begin(), combos.end(), [](const Combined& a, const Combined& b) { return a.length < b.length; });
   const Combined& best = combos.front();
 
   CoveragePath out;
@@ -347,6 +380,8 @@ std::vector<std::string> CoverageOptions::Validate() const {
   if (max_samples < 100) e.push_back(fmt::format("max_samples must be >= 100, got {}", max_samples));
   if (max_waypoints < 1) e.push_back(fmt::format("max_waypoints must be >= 1, got {}", max_waypoints));
   if (viewpoint && !viewpoint->allFinite()) e.push_back("viewpoint must be finite");
+  if (!(floor_clearance >= 0 && floor_clearance <= 1))
+    e.push_back(fmt::format("floor_clearance must be in [0, 1] m, got {}", floor_clearance));
   return e;
 }
 

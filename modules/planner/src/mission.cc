@@ -43,7 +43,7 @@ std::vector<std::unique_ptr<geometry::MeshDistanceTree>> BuildTrees(const Missio
   return trees;
 }
 
-// The final re-check of CONTRACTS.md section 4: every surface once, entry/exit on their
+// The final re-check of docs/formats.md#mission-result: every surface once, entry/exit on their
 // surfaces, cost = objective recomputed from the sequence.
 std::string RecheckResult(const MissionInstance& in, const std::vector<std::unique_ptr<geometry::MeshDistanceTree>>& trees,
                           MissionResult& r) {
@@ -146,6 +146,7 @@ Expected<MissionResult> PlanExactTotal(const MissionInstance& in, const MissionO
   const int N = static_cast<int>(in.surfaces.size());
   CoverageOptions co;
   co.width = in.sensor_width;
+  co.floor_clearance = in.floor_clearance;
   co.measure = false;
   mission::ModelData data;
   data.num_sites = N;

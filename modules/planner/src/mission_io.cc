@@ -1,4 +1,4 @@
-// JSON formats sweep.mission.v1 and sweep.mission_result.v1 (CONTRACTS.md section 4).
+// JSON formats sweep.mission.v1 and sweep.mission_result.v1 (docs/formats.md#mission, #mission-result).
 #include <cmath>
 #include <filesystem>
 #include <set>
@@ -89,6 +89,8 @@ void ValidateMissionInstance(const MissionInstance& in) {
                        in.weights[k]);
   SWEEP_THROW_UNLESS(std::isfinite(in.sensor_width) && in.sensor_width > 0, "sensor_width must be > 0, got {}",
                      in.sensor_width);
+  SWEEP_THROW_UNLESS(in.floor_clearance >= 0 && in.floor_clearance <= 1, "floor_clearance must be in [0, 1] m, got {}",
+                     in.floor_clearance);
   SWEEP_THROW_UNLESS(!in.surfaces.empty(), "surfaces must not be empty");
   SWEEP_THROW_UNLESS(in.surfaces.size() <= kMaxMissionSurfaces,
                      "{} surfaces; a mission takes at most {} (split the work into several missions)",
@@ -140,6 +142,7 @@ MissionInstance MissionInstanceFromJson(const Json& j, const std::string& base_d
     in.objective = ObjectiveFromString(j["objective"].get<std::string>());
   }
   in.sensor_width = NumberField(j, "sensor_width", "instance", 0.05);
+  in.floor_clearance = NumberField(j, "floor_clearance", "instance", 0.0);
   SWEEP_THROW_UNLESS(j.contains("surfaces") && j["surfaces"].is_array(), "surfaces must be an array");
   const Json& ss = j["surfaces"];
   for (std::size_t i = 0; i < ss.size(); ++i) {
@@ -222,8 +225,10 @@ Json ToJson(const MissionInstance& in) {
     }
     ss.push_back(o);
   }
-  return {{"format", "sweep.mission.v1"}, {"start", ToJson(in.start)}, {"weights", ToJson(in.weights)},
-          {"objective", ToString(in.objective)}, {"sensor_width", in.sensor_width}, {"surfaces", ss}};
+  Json out{{"format", "sweep.mission.v1"}, {"start", ToJson(in.start)}, {"weights", ToJson(in.weights)},
+           {"objective", ToString(in.objective)}, {"sensor_width", in.sensor_width}, {"surfaces", ss}};
+  if (in.floor_clearance > 0) out["floor_clearance"] = in.floor_clearance;
+  return out;
 }
 
 Json ToJson(const MissionResult& r) {

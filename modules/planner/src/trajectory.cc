@@ -140,9 +140,15 @@ std::string DescribeCollision(const motion::SceneClearance& clr, const Eigen::Ve
   const motion::ClearanceResult c = clr.Evaluate(q.data(), ws);
   if (served) {
     const double tool = clr.ToolClearance(ws, served, 1);
-    if (tool < 0 && tool < c.clearance)
-      return fmt::format("in collision: the tool is {:.3f} m inside the scene more than {:.2f} m from the waypoint",
-                         -tool, clr.tool_exempt_m());
+    if (tool < 0 && tool < c.clearance) {
+      // Near the floor (z = 0) on a wall, the usual cause is a path lower than the tool's radius.
+      const std::string hint =
+          served->z() < 0.15 ? fmt::format(" (the waypoint is {:.3f} m above the floor: plan coverage with a floor "
+                                           "clearance, e.g. coverage_floor_clearance_m)", served->z())
+                             : std::string();
+      return fmt::format("in collision: the tool is {:.3f} m inside the scene more than {:.2f} m from the waypoint{}",
+                         -tool, clr.tool_exempt_m(), hint);
+    }
   }
   const int near = clr.field().NearestPoint(c.at);
   const Vec3 o = near >= 0 ? clr.field().points()[static_cast<std::size_t>(near)] : c.at;
@@ -364,7 +370,7 @@ Expected<Trajectory> PlanTrajectory(const robot::RobotModel& model,
             const std::size_t before = plan.size();
             AppendTransit(model, vertices, first ? std::string() : paths[s].surface, plan, t);
             // Between two waypoints of one surface with the base still: the arm reconfigures
-            // (CONTRACTS.md section 8), the tool having left the surface first when it could.
+            // (docs/formats.md#obstacle-scene), the tool having left the surface first when it could.
             if (!first && !sk.base_moved)
               for (std::size_t i = before; i < plan.size(); ++i) plan[i].point.why = "reconfigure";
           }
@@ -429,7 +435,7 @@ Expected<Trajectory> PlanTrajectory(const robot::RobotModel& model,
                r.iterations, r.initial_cost, r.final_cost, r.retimed);
   }
 
-  // The project's own errors for every point (CONTRACTS.md section 6).
+  // The project's own errors for every point (docs/formats.md#trajectory).
   Trajectory traj;
   traj.robot = model.name();
   traj.mode = options.mode;

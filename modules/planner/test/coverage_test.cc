@@ -217,7 +217,7 @@ TEST(CoveragePlan, TiltedPolygonWithHolesJsonContract) {
   EXPECT_NEAR(cp.max_gap, ind.max_gap, 0.003);
   const Vec3 n = R * Vec3::UnitZ();  // right-hand rule of the outer ring
   for (const auto& w : cp.waypoints) EXPECT_NEAR(w.n.dot(n), 1, 1e-9);
-  // sweep.path.v1 (CONTRACTS.md section 5)
+  // sweep.path.v1 (docs/formats.md#path)
   const Json j = ToJson(cp);
   EXPECT_EQ(j.at("format"), "sweep.path.v1");
   EXPECT_EQ(j.at("surface"), "panel");
@@ -242,6 +242,47 @@ TEST(CoveragePlan, TiltedPolygonWithHolesJsonContract) {
     EXPECT_LT(tree.Distance(v.start).distance, 1e-6);
     EXPECT_LT(tree.Distance(v.end).distance, 1e-6);
   }
+}
+
+TEST(CoveragePlan, FloorClearanceKeepsTheToolOffTheFloorAndTheFootprintCoversBelow) {
+  // A wall standing on the floor (x = 0.3, 1.2 m wide, 0.6 m high) and a floor patch.
+  Polygon3 wall;
+  wall.outer = {Vec3(0.3, 0, 0), Vec3(0.3, 1.2, 0), Vec3(0.3, 1.2, 0.6), Vec3(0.3, 0, 0.6)};
+  Polygon3 floor;
+  floor.outer = {Vec3(1, 0, 0), Vec3(1.8, 0, 0), Vec3(1.8, 0.8, 0), Vec3(1, 0.8, 0)};
+  CoverageOptions o;
+  o.width = 0.1;
+  const CoveragePath plain = PlanCoverage(wall, "wall", o);
+  double low = 1e9;
+  for (const auto& w : plain.waypoints) low = std::min(low, w.p.z());
+  ASSERT_LT(low, 0.07);  // without the rule the lowest lane and its turns run lower: the test can fail
+  // Above what the footprint (w/2 = 0.05) reaches from the lowest lane: every waypoint at least
+  // that high, still on the wall, and the strip left at the foot shows in the figure, which an
+  // independent measure confirms.
+  o.floor_clearance = 0.08;
+  CoverageDiagnostics d;
+  const CoveragePath high = PlanCoverage(wall, "wall", o, &d);
+  for (const auto& w : high.waypoints) {
+    EXPECT_GE(w.p.z(), 0.08 - 1e-9);
+    EXPECT_NEAR(w.p.x(), 0.3, 1e-9);
+  }
+  const Independent ind = IndependentMeasure(d.surface, high.waypoints, o.width, 0.004);
+  EXPECT_LT(high.coverage, 0.98);
+  EXPECT_GT(high.coverage, 0.9);
+  EXPECT_NEAR(high.coverage, ind.coverage, 0.005);
+  // Within the footprint's reach nothing is lost.
+  o.floor_clearance = 0.05;
+  const CoveragePath kept = PlanCoverage(wall, "wall", o);
+  EXPECT_GE(kept.coverage, 0.999);
+  // A floor-level patch is not steep: its waypoints stay where they are.
+  o.floor_clearance = 0.05;
+  const CoveragePath f1 = PlanCoverage(floor, "floor", o);
+  o.floor_clearance = 0;
+  const CoveragePath f0 = PlanCoverage(floor, "floor", o);
+  ASSERT_EQ(f1.waypoints.size(), f0.waypoints.size());
+  for (std::size_t i = 0; i < f1.waypoints.size(); ++i) EXPECT_TRUE(f1.waypoints[i].p.isApprox(f0.waypoints[i].p));
+  o.floor_clearance = -1;
+  EXPECT_FALSE(o.Validate().empty());
 }
 
 TEST(CoveragePlan, DevelopableSurfaces) {

@@ -86,7 +86,7 @@ double BruteForceTransit(const MissionInstance& in) {
   return best;
 }
 
-// Checks a result against CONTRACTS.md section 4 on its own: each surface once, entry/exit on
+// Checks a result against docs/formats.md#mission-result on its own: each surface once, entry/exit on
 // their surface, cost recomputed from the sequence, 0 <= bound <= cost, gap and status.
 ::testing::AssertionResult ValidResult(const MissionInstance& in, const MissionResult& r) {
   if (r.sequence.size() != in.surfaces.size())
@@ -409,7 +409,7 @@ TEST(MissionTotal, ExactMatchesBruteForceOverOrdersAndVariants) {
       EXPECT_GT(st.path_length, 0.0);
       EXPECT_GE(st.variant, 0);
     }
-    // DESIGN.md: cheapest sweep per surface + the optimal transit-only path bounds it below.
+    // docs/design.md#facts: cheapest sweep per surface + the optimal transit-only path bounds it below.
     MissionInstance tr = in;
     tr.objective = Objective::kTransit;
     double min_len = 0;
@@ -475,6 +475,20 @@ TEST(MissionJson, ResultRoundTripAndInstanceRoundTrip) {
   EXPECT_TRUE(back.sequence[2].entry.isApprox(r.sequence[2].entry));
   const MissionInstance in2 = MissionInstanceFromJson(ToJson(in), "");
   EXPECT_NEAR(Plan(in2).cost, r.cost, 1e-12);
+  // floor_clearance: absent when 0 (documents as before), kept when set, refused out of range.
+  EXPECT_FALSE(ToJson(in).contains("floor_clearance"));
+  MissionInstance in3 = in;
+  in3.floor_clearance = 0.05;
+  EXPECT_DOUBLE_EQ(MissionInstanceFromJson(ToJson(in3), "").floor_clearance, 0.05);
+  Json bad = ToJson(in3);
+  bad["floor_clearance"] = -0.01;
+  EXPECT_THROW((void)MissionInstanceFromJson(bad, ""), Error);
+  try {
+    ValidateMissionInstance(MissionInstanceFromJson(bad, ""));
+    ADD_FAILURE() << "a negative floor_clearance was accepted";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("floor_clearance"), std::string::npos) << e.what();
+  }
 }
 
 }  // namespace

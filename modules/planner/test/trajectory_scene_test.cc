@@ -1,4 +1,4 @@
-// The trajectory stage with a scene (CONTRACTS.md section 8): two wall panels with a column
+// The trajectory stage with a scene (docs/formats.md#obstacle-scene): two wall panels with a column
 // between them. Without the scene the base drives through the column (the independent
 // point-sphere checker of collision.h sees it); with it every point keeps its clearance, the
 // transfer goes around, and the documents carry clearance and transfer records.

@@ -458,7 +458,7 @@ RobotModel RobotModel::FromUrdfString(const std::string& xml, const RobotModelCo
                      "{}: not a URDF document (no <robot> element)", what);
   CheckUrdfShape(xml, what);
   // urdfdom reports parse problems on stderr through console_bridge; we report them ourselves
-  // in one line (CONTRACTS.md section 1).
+  // in one line (docs/interfaces.md#exit-codes).
   console_bridge::setLogLevel(console_bridge::CONSOLE_BRIDGE_LOG_NONE);
   urdf::ModelInterfaceSharedPtr urdf = urdf::parseURDF(xml);
   SWEEP_THROW_UNLESS(urdf != nullptr, "{}: not a valid URDF (urdfdom failed to parse it)", what);

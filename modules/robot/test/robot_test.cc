@@ -336,7 +336,7 @@ TEST(RobotModel, AddPlanarBase) {
 }
 
 TEST(DefaultRobot, BodyDofsComposeAsTheContractSays) {
-  // CONTRACTS.md section 6: body frame Trans(x, y, h + z) Rz(yaw) Ry(pitch) Rx(roll); at zero
+  // docs/formats.md#trajectory: body frame Trans(x, y, h + z) Rz(yaw) Ry(pitch) Rx(roll); at zero
   // body joints the kinematics are those of the planar model.
   const RobotModel planar = RobotModel::FromUrdfFile(kDefault);
   RobotModel m = planar;

@@ -1,5 +1,5 @@
 #pragma once
-// idl <-> domain conversions, all in one place (STYLE.md). ToIdl allocates nested contents
+// idl <-> domain conversions, all in one place (docs/design.md#layers). ToIdl allocates nested contents
 // with dds_alloc/dds_string_dup; the Sample<T> wrapper frees them.
 
 #include "sweep/transport/messages.h"

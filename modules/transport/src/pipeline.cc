@@ -1,4 +1,4 @@
-// The pipeline services (CONTRACTS.md section 7) on both sides: typed requests, replies that
+// The pipeline services (docs/interfaces.md#dds) on both sides: typed requests, replies that
 // carry the stored id and the contract document. Long jobs are actions: the client listens to
 // the goal's feedback and sends Cancel when its token is set.
 #include "client_impl.h"
@@ -101,7 +101,7 @@ Expected<Document> CallDocument(ServiceClient& self, const std::string& service,
   if (action && o.feedback) fb = std::make_unique<FeedbackReader>(impl.env.participant, impl.env.robot, service);
   if (action) {
     // Match the Cancel service before the goal starts, so a cancel needs no discovery later
-    // (CONTRACTS.md section 11: the stop begins within 50 ms of the request).
+    // (docs/interfaces.md#safety: the stop begins within 50 ms of the request).
     auto& cancel = impl.Get<sweep_v1_CancelRequest, sweep_v1_CancelReply>("Cancel");
     (void)cancel.WaitForServer(Deadline::In(std::min(2.0, std::max(0.0, d.remaining_s()))));
   }

@@ -447,7 +447,7 @@ TEST_F(InProcess, AnIdleClientDoesNotStallTheOthers) {
 
 TEST_F(InProcess, ControlPlaneAnswersWhileEveryWorkerIsBusy) {
   // Two workers, both held by long jobs, a third queued behind them: Status and Cancel are
-  // still answered at once (CONTRACTS.md section 11), and a cancel reaches the queued goal.
+  // still answered at once (docs/interfaces.md#safety), and a cancel reaches the queued goal.
   std::atomic<int> running{0};
   host_->OnMission([&](const MissionArgs&, CallContext& ctx) -> Document {
     ++running;

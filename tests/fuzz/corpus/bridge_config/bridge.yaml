@@ -31,7 +31,7 @@ base_limits:                # a planar base (base_x, base_y, base_yaw), also for
   linear_acceleration: 1.0  # m/s^2
   angular_velocity: 1.0     # rad/s
   angular_acceleration: 2.0 # rad/s^2
-ros2:                       # backend ros2 (CONTRACTS.md section 10)
+ros2:                       # backend ros2 (docs/interfaces.md#ros2)
   namespace: ""             # topics rt/<namespace>/...; "" = rt/cmd_vel, rt/joint_states, ...
   controller: forward_position_controller   # rt/<ns>/<controller>/commands
   arm_joints: []            # command order; [] = the URDF's arm joints in URDF order

@@ -1,5 +1,5 @@
 #pragma once
-// The robot behind the bridge (STYLE.md layout: bridge/). One interface for the kinematic
+// The robot behind the bridge (docs/design.md#layers: bridge/). One interface for the kinematic
 // simulator (here) and for a real robot (the ros2 backend in daemon/bridge, over DDS): the
 // streaming loop reads the measured joint state and writes one command per period.
 

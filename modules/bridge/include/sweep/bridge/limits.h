@@ -1,5 +1,5 @@
 #pragma once
-// The limits the bridge enforces on every command (CONTRACTS.md section 11): position and
+// The limits the bridge enforces on every command (docs/interfaces.md#safety): position and
 // velocity from the URDF, acceleration per joint from config (URDF has none), and the base's
 // own limits (a planar base's x/y share a linear limit, yaw an angular one). Built once at
 // start-up; Validate reports every problem at once.

@@ -1,8 +1,9 @@
 #pragma once
-// The streaming loop of the bridge (paper pipeline step 5, DESIGN.md step 9): interpolates a
-// joint trajectory (cubic Hermite, continuous in position and velocity), enforces the URDF's
-// limits on every command and sends one command per period to a RobotBackend on the monotonic
-// clock, like ros2_control's joint trajectory controller in front of a hardware interface.
+// The streaming loop of the bridge (paper pipeline step 5, docs/design.md#pipeline stage 9):
+// interpolates a joint trajectory (cubic Hermite, continuous in position and velocity), enforces
+// the URDF's limits on every command and sends one command per period to a RobotBackend on the
+// monotonic clock, like ros2_control's joint trajectory controller in front of a hardware
+// interface.
 // A watchdog, an emergency stop and a controlled-stop cancel end it early.
 
 #include <array>

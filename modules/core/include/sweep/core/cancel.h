@@ -1,5 +1,5 @@
 #pragma once
-// Cooperative cancellation and deadlines for long calls (STYLE.md: solvers).
+// Cooperative cancellation and deadlines for long calls (docs/design.md#solvers).
 
 #include <atomic>
 #include <chrono>

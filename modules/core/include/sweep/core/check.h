@@ -1,6 +1,6 @@
 #pragma once
-// Errors (STYLE.md): bad input at a public function throws sweep::Error with a message that
-// names the value; a broken internal invariant aborts (always on).
+// Errors (docs/design.md#errors): bad input at a public function throws sweep::Error with a
+// message that names the value; a broken internal invariant aborts (always on).
 
 #include <fmt/format.h>
 

@@ -24,7 +24,7 @@ enum class Status : std::int32_t {
 std::string_view ToString(Status s);
 /// Parses the name produced by ToString; kInternal for an unknown name.
 Status StatusFromString(std::string_view name);
-/// Process exit code for a CLI (CONTRACTS.md sections 1 and 12): 0, 2, 3, 4, 5, 6 or 1.
+/// Process exit code for a CLI (docs/interfaces.md#exit-codes): 0, 2, 3, 4, 5, 6 or 1.
 int ExitCode(Status s);
 
 }  // namespace sweep

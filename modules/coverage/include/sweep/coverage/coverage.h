@@ -1,6 +1,6 @@
 #pragma once
 // Boustrophedon coverage of a flattened surface with holes and the project's coverage
-// measure (DESIGN.md pipeline step 6). Input is a geometry::SurfaceMap (from the surface
+// measure (docs/design.md#pipeline stage 6). Input is a geometry::SurfaceMap (from the surface
 // module); output is in the world frame of the map's mesh.
 
 #include <cstdint>
@@ -124,7 +124,7 @@ struct CoverageReport {
 CoverageReport MeasureCoverage(const geometry::TriangleMesh& surface, const std::vector<Vec3>& path,
                                const MeasureOptions& options);
 
-/// The measure on a set of input points (a selected point cloud, CONTRACTS.md section 5): the
+/// The measure on a set of input points (a selected point cloud, docs/formats.md#path): the
 /// surface is the points, each standing for the area around it.
 struct PointCoverageReport {
   double coverage = 0;       ///< area-weighted fraction of the points within w/2 of the path

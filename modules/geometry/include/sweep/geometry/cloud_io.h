@@ -9,7 +9,7 @@ namespace sweep::geometry {
 
 /// How LoadCloud treats points with a NaN or infinite coordinate.
 struct CloudLoadOptions {
-  /// true (default, CONTRACTS.md section 3): points with NaN/infinite coordinates are dropped
+  /// true (default, docs/formats.md#cloud): points with NaN/infinite coordinates are dropped
   /// and counted (organised PCL/Kinect clouds mark missing pixels with NaN); a cloud with no
   /// valid point at all is still an error. false: any such point is an error (sweep::Error
   /// naming the file and the count).

@@ -27,7 +27,7 @@ ClosestPoints SegmentSegment(const Vec3& p0, const Vec3& p1, const Vec3& q0, con
 ClosestPoints TriangleTriangle(const std::array<Vec3, 3>& A, const std::array<Vec3, 3>& B);
 
 /// An AABB tree over a mesh's triangles in scaled coordinates, built once and queried many
-/// times (the model/workspace split of STYLE.md).
+/// times (the model/workspace split of docs/design.md#solvers).
 class MeshDistanceTree {
  public:
   /// `weights` (> 0 each) define the metric; the mesh must have at least one face.

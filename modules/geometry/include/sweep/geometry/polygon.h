@@ -1,5 +1,5 @@
 #pragma once
-// Planar polygons with holes: the JSON surface format of CONTRACTS.md section 5, validation,
+// Planar polygons with holes: the JSON surface format of docs/formats.md#surface-input, validation,
 // 2D predicates and triangulation.
 
 #include <nlohmann/json.hpp>

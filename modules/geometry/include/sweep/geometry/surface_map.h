@@ -1,6 +1,6 @@
 #pragma once
 // A surface flattened to the plane with its back-reference: the type the surface module
-// produces and the coverage module consumes (neither includes the other; STYLE.md layers).
+// produces and the coverage module consumes (neither includes the other; docs/design.md#layers).
 
 #include <Eigen/Core>
 

@@ -39,7 +39,8 @@ struct ModelData {
 /// A plan: the chosen variant of each site, in visiting order.
 using Plan = std::vector<int>;
 
-/// An immutable, validated sequencing model (STYLE.md: model built once, solvers read it).
+/// An immutable, validated sequencing model (docs/design.md#solvers: model built once, solvers
+/// read it).
 class MissionModel {
  public:
   /// Validates and builds; throws sweep::Error naming the bad entry (negative or non-finite

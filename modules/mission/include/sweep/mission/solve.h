@@ -107,8 +107,9 @@ Expected<SolveResult> SolveBranchAndCut(const MissionModel& model, const Plan& i
                                         const StopCondition& stop, const ProgressFn& progress = {});
 
 /// Returns "" if the arc solution `x` (columns as built by the branch-and-cut) is one path
-/// from the depot through every site, else a message ("subtour ...") — the check DESIGN.md
-/// asks for on every returned solution. `arcs` lists (tail, head) pairs, -1 = depot.
+/// from the depot through every site, else a message ("subtour ...") — the check
+/// docs/design.md#facts asks for on every returned solution. `arcs` lists (tail, head) pairs,
+/// -1 = depot.
 std::string CheckArcSolution(const MissionModel& model, const std::vector<std::pair<int, int>>& arcs,
                              const std::vector<double>& x, Plan* plan);
 

@@ -1,5 +1,5 @@
 #pragma once
-// Clearance of the robot against the scene (CONTRACTS.md section 8): the smallest distance from
+// Clearance of the robot against the scene (docs/formats.md#obstacle-scene): the smallest distance from
 // the robot's collision spheres to the scene's distance field, over the spheres that must not
 // touch it. Excepted are the end effector and every link rigidly fixed to it (the tool touches
 // the surface it serves) and the links that stand on the floor (feet, legs, wheels).
@@ -23,7 +23,7 @@ struct ClearanceConfig {
   bool auto_ground_contact = true;
   double ground_height_m = 0.05;
   /// The tool (the end effector's link and the links fixed to it) may touch the scene only
-  /// this close to the waypoint it serves (CONTRACTS.md section 8): a tool sphere whose
+  /// this close to the waypoint it serves (docs/formats.md#obstacle-scene): a tool sphere whose
   /// surface is within this distance of a served point is exempt, the others are checked.
   double tool_exempt_m = 0.10;
   /// The robot's own bodies must not overlap either (self_collision.h): checked by AtLeast (so

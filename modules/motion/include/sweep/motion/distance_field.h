@@ -1,5 +1,5 @@
 #pragma once
-// The scene as a distance field (CONTRACTS.md section 8): the distance from any point to the
+// The scene as a distance field (docs/formats.md#obstacle-scene): the distance from any point to the
 // nearest scene point, sampled on a regular grid of nodes and interpolated trilinearly, with
 // its gradient. Nodes near the scene hold the exact distance to the nearest point; nodes further
 // out hold a Euclidean distance transform lowered by half a node diagonal, so the field never

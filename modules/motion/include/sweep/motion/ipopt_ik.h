@@ -1,7 +1,7 @@
 #pragma once
 // The one-waypoint IK of ik.h solved by Ipopt (interior point, MUMPS), as the reference the
 // damped least-squares solver is measured against (bench/motion_bench.cc) and for small
-// problems with hard constraints. Ipopt stays private to this module (STYLE.md).
+// problems with hard constraints. Ipopt stays private to this module (docs/design.md#layers).
 
 #include "sweep/motion/ik.h"
 

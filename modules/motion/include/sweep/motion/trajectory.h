@@ -1,6 +1,6 @@
 #pragma once
 // The whole-body trajectory: the domain type shared by the planner, the bridge and the daemon
-// (its JSON form is sweep.trajectory.v1, CONTRACTS.md section 6).
+// (its JSON form is sweep.trajectory.v1, docs/formats.md#trajectory).
 
 #include <limits>
 #include <string>
@@ -20,11 +20,11 @@ struct TrajectoryPoint {
   bool reached = false;         ///< pos_err and ang_err within the configured tolerances
   std::string why;              ///< for an unreached waypoint: what was missed and by how much
   /// Smallest distance (m) of the robot's checked collision geometry to the scene
-  /// (CONTRACTS.md section 8); NaN when planned without a scene.
+  /// (docs/formats.md#obstacle-scene); NaN when planned without a scene.
   double clearance = std::numeric_limits<double>::quiet_NaN();
 };
 
-/// One transfer between configurations, as planned (CONTRACTS.md section 8).
+/// One transfer between configurations, as planned (docs/formats.md#obstacle-scene).
 struct TransitRecord {
   int point = 0;                ///< index of the trajectory point the transfer arrives at
   std::string planner;          ///< "straight", "rrtconnect", ... or "joint-line" without a scene

@@ -28,7 +28,7 @@ std::vector<std::pair<double, Eigen::VectorXd>> JointTransit(const robot::RobotM
 
 class SceneClearance;
 
-/// Collision-free transfers (OMPL, CONTRACTS.md section 8): a joint-space path from qa to qb
+/// Collision-free transfers (OMPL, docs/formats.md#obstacle-scene): a joint-space path from qa to qb
 /// whose every configuration, checked every `resolution` along each straight piece, keeps
 /// `clearance_m` from the scene. The straight line is tried first; otherwise the planner runs
 /// within its time budget and the path is shortened by greedy shortcuts (deterministic: the

@@ -1,5 +1,5 @@
 #pragma once
-// RGB-D scans on disk (CONTRACTS.md section 3): the TUM layout and the generic layout.
+// RGB-D scans on disk (docs/formats.md#scan-input): the TUM layout and the generic layout.
 
 #include <string>
 #include <vector>

@@ -35,7 +35,7 @@ struct SynthResult {
 };
 
 /// Ray-casts the scene (analytic ray-primitive intersections) from `views` camera poses and
-/// writes, in the `--rgbd` layout of CONTRACTS.md section 3: intrinsics.json, frames.txt,
+/// writes, in the `--rgbd` layout of docs/formats.md#rgbd: intrinsics.json, frames.txt,
 /// depth/NNN.png (uint16, depth_scale 5000), color/NNN.png, and scene_truth.json.
 /// Throws sweep::Error naming the option when it is out of range or the directory cannot be
 /// written.

@@ -1,5 +1,5 @@
 #pragma once
-// Coverage path of one surface (CONTRACTS.md section 5, sweep.path.v1): the surface model
+// Coverage path of one surface (docs/formats.md#path, sweep.path.v1): the surface model
 // (surface module) and the boustrophedon path and measure (coverage module) wired together.
 
 #include <cstdint>
@@ -30,6 +30,13 @@ struct CoverageOptions {
   /// Work whose estimated path (area / lane spacing / waypoint spacing) exceeds this many
   /// waypoints is refused before it is done (exit 2, the estimate and its figures named).
   long max_waypoints = 500000;
+  /// The floor is z = 0 (the robot's world frame). A tool held along the normal of a steep
+  /// surface (more than 30 degrees from horizontal) cannot come closer to the floor than its
+  /// own radius without touching it: waypoints there are moved up along the surface to at least
+  /// this height (m) before the path is measured, so the footprint covers what lies below as far
+  /// as it reaches and the coverage figure says what is left. 0: off (scans whose frame has
+  /// no floor at z = 0, e.g. a camera's).
+  double floor_clearance = 0.0;
   /// Every problem at once (empty when valid).
   std::vector<std::string> Validate() const;
 };
@@ -93,8 +100,8 @@ CoveragePath PlanCoverage(const geometry::TriangleMesh& mesh, const std::string&
 /// Coverage path of a planar polygon with holes (validated: see geometry::ValidatePolygon3).
 CoveragePath PlanCoverage(const geometry::Polygon3& polygon, const std::string& name, const CoverageOptions& options,
                           CoverageDiagnostics* diagnostics = nullptr);
-/// Coverage path of `mesh`, a model built from `points`, judged on the points (CONTRACTS.md
-/// section 5): `coverage` and `max_gap` are over the input points (area-weighted), and
+/// Coverage path of `mesh`, a model built from `points`, judged on the points
+/// (docs/formats.md#path): `coverage` and `max_gap` are over the input points (area-weighted), and
 /// `model_fraction` says how much of them the planner's mesh (cleaned, largest component)
 /// represents. Throws sweep::Error like PlanCoverage, and for fewer than 3 points.
 CoveragePath PlanCoverageOfPoints(const geometry::TriangleMesh& mesh, const geometry::PointCloud& points,
@@ -109,7 +116,7 @@ CoveragePath PlanCoverageFromCloud(const geometry::PointCloud& cloud, const std:
 CoveragePath PlanCoverageFile(const std::string& path, const CoverageOptions& options,
                               CoverageDiagnostics* diagnostics = nullptr);
 
-/// Path variants for mission planning's `total` objective (CONTRACTS.md section 4): the
+/// Path variants for mission planning's `total` objective (docs/formats.md#mission): the
 /// few best (sweep direction x start corner) of the surface, shortest first, each with its
 /// two end points on the surface and its 3D length; each may also be flown reversed at the
 /// same length. Same surface model and sweep as PlanCoverage, without the coverage measure.
@@ -117,7 +124,7 @@ CoveragePath PlanCoverageFile(const std::string& path, const CoverageOptions& op
 std::vector<PathVariant> CoverageVariants(const geometry::TriangleMesh& mesh, const CoverageOptions& options);
 std::vector<PathVariant> CoverageVariants(const geometry::Polygon3& polygon, const CoverageOptions& options);
 
-/// sweep.path.v1 exactly per CONTRACTS.md section 5, plus "coverage_paper", "variants",
+/// sweep.path.v1 exactly per docs/formats.md#path, plus "coverage_paper", "variants",
 /// "overlap" and the other extra fields.
 Json ToJson(const CoveragePath& path);
 /// Parses sweep.path.v1 (extra fields optional); throws sweep::Error naming the field.

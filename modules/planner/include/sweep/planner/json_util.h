@@ -1,5 +1,5 @@
 #pragma once
-// Small helpers for the JSON formats of CONTRACTS.md: reading fields with errors that name
+// Small helpers for the JSON formats of docs/formats.md: reading fields with errors that name
 // the field (and the file), writing Eigen vectors as arrays.
 
 #include <nlohmann/json.hpp>

@@ -1,5 +1,5 @@
 #pragma once
-// Mission planning (paper section II-B1, CONTRACTS.md section 4): the order in which to cover
+// Mission planning (paper section II-B1, docs/formats.md#mission): the order in which to cover
 // the surfaces and the entry/exit point on each, minimising the weighted transit distance
 // (`transit`, paper eq. 1) or transit plus coverage path length (`total`).
 //
@@ -37,6 +37,9 @@ struct MissionInstance {
   geometry::Vec3 weights = geometry::Vec3::Ones(); ///< diagonal of the metric, each > 0
   Objective objective = Objective::kTransit;
   double sensor_width = 0.05;                      ///< m, for the `total` objective's paths
+  /// m; coverage paths keep this far above the floor z = 0 on steep surfaces
+  /// (CoverageOptions::floor_clearance; 0: off). Optional in JSON, written when > 0.
+  double floor_clearance = 0;
   std::vector<MissionSurface> surfaces;
 };
 
@@ -88,7 +91,7 @@ MissionInstance LoadMissionInstance(const std::string& path);
 void ValidateMissionInstance(const MissionInstance& instance);
 /// The instance as sweep.mission.v1 (meshes inline).
 Json ToJson(const MissionInstance& instance);
-/// sweep.mission_result.v1 exactly per CONTRACTS.md section 4 (plus the extra fields above).
+/// sweep.mission_result.v1 exactly per docs/formats.md#mission-result (plus the extra fields above).
 Json ToJson(const MissionResult& result);
 /// Parses sweep.mission_result.v1; throws sweep::Error naming the field.
 MissionResult MissionResultFromJson(const Json& j);

@@ -1,7 +1,8 @@
 #pragma once
-// The perception stage of the pipeline (paper section II-A, DESIGN.md steps 1-4): a scan on disk
-// or in memory -> TSDF reconstruction -> filtered cloud -> planes and segments -> selections.
-// The JSON is sweep.scene.v1 of CONTRACTS.md section 3.
+// The perception stage of the pipeline (paper section II-A, docs/design.md#pipeline stages 1-4):
+// a scan on disk or in memory -> TSDF reconstruction -> filtered cloud -> planes and segments ->
+// selections.
+// The JSON is sweep.scene.v1 of docs/formats.md#scene.
 
 #include <functional>
 #include <string>
@@ -22,7 +23,7 @@ struct ScanSource {
   std::string cloud_file;
   double depth_scale = 5000.0;  ///< TUM only: depth units per metre (--depth-scale)
   bool drop_nan = true;         ///< cloud only: NaN/inf points are dropped and counted (always, since
-                                ///< CONTRACTS.md section 3 makes organised clouds normal input)
+                                ///< docs/formats.md#cloud makes organised clouds normal input)
 };
 
 struct ScenePlane {
@@ -81,7 +82,7 @@ Scene ReconstructScene(const perception::Scan& scan, const perception::Perceptio
 Scene SegmentCloud(geometry::PointCloud cloud, const perception::PerceptionConfig& config,
                    const std::string& scene_id, const ProgressFn& progress = {});
 
-/// sweep.scene.v1 (CONTRACTS.md section 3), without the cloud.
+/// sweep.scene.v1 (docs/formats.md#scene), without the cloud.
 Json ToJson(const Scene& scene);
 /// Parses a sweep.scene.v1 document (metadata only: cloud and labels stay empty).
 Scene SceneFromJson(const Json& j, const std::string& where);
@@ -105,9 +106,9 @@ struct SelectedSurface {
   double area = 0;
 };
 
-/// One surface per segment id and per box, or one in all with `merge` (CONTRACTS.md
-/// `select`). Throws sweep::Error(kInvalidArgument) for an empty selection, an unknown id, a
-/// box with non-positive extents or without points.
+/// One surface per segment id and per box, or one in all with `merge`
+/// (docs/formats.md#selection). Throws sweep::Error(kInvalidArgument) for an empty selection,
+/// an unknown id, a box with non-positive extents or without points.
 std::vector<SelectedSurface> SelectSurfaces(const Scene& scene, const std::vector<int>& segment_ids,
                                             const std::vector<perception::OrientedBox>& boxes, bool merge);
 

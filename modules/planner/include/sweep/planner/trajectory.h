@@ -2,7 +2,7 @@
 // Whole-body trajectory for one or several surfaces' coverage paths (paper section II-C):
 // one-step IK per waypoint with base re-placement, optionally refined by trajectory
 // optimisation, with transits between surfaces; and the sweep.trajectory.v1 JSON form
-// (CONTRACTS.md section 6).
+// (docs/formats.md#trajectory).
 
 #include <functional>
 #include <memory>
@@ -42,10 +42,10 @@ struct TrajectoryOptions {
   double position_tolerance_m = 1e-4;                   ///< reached: pos_err <= this
   double angle_tolerance_rad = 1.7453292519943295e-3;   ///< and ang_err <= this (0.1 deg)
   /// A step between consecutive waypoints larger than this in any joint (rad, m; 10 degrees,
-  /// CONTRACTS.md section 8), or a base re-placement, becomes a smooth transfer (waypoint -1;
+  /// docs/formats.md#obstacle-scene), or a base re-placement, becomes a smooth transfer (waypoint -1;
   /// marked `why: reconfigure` when the base stays).
   double max_joint_step = 0.17453292519943295;
-  /// The scene the robot must not touch (CONTRACTS.md section 8). With one, every point
+  /// The scene the robot must not touch (docs/formats.md#obstacle-scene). With one, every point
   /// carries its clearance, IK keeps clearance_margin_m where the task leaves room, no point
   /// is commanded inside the scene (such a waypoint is held at the last free configuration
   /// and reported unreached), and transfers are collision-free (OMPL). Null: no scene.
@@ -88,14 +88,14 @@ Expected<motion::Trajectory> PlanTrajectory(const robot::RobotModel& model,
 /// `planar_base` the base joints are added unless the URDF already has them.
 robot::RobotModel LoadRobot(const std::string& urdf_path, const std::string& ee, bool planar_base);
 /// The same, and with `body_dofs` the body's height, pitch and roll are added after the planar
-/// base (CONTRACTS.md section 6); throws when the robot has no planar base.
+/// base (docs/formats.md#trajectory); throws when the robot has no planar base.
 robot::RobotModel LoadRobot(const std::string& urdf_path, const std::string& ee, bool planar_base,
                             const robot::BodyDofConfig* body_dofs);
 
 /// Points every `spacing` (m) or closer over the triangles of `mesh` (vertices included).
 std::vector<geometry::Vec3> SampleMeshSurface(const geometry::TriangleMesh& mesh, double spacing);
 
-/// The scene the robot must not touch, from a file (CONTRACTS.md section 8): a point cloud
+/// The scene the robot must not touch, from a file (docs/formats.md#obstacle-scene): a point cloud
 /// (`.pcd`, `.ply` without faces; NaN points dropped) or a mesh (`.obj`, `.stl`, `.ply` with
 /// faces; sampled at half the field's voxel), as a distance field. Throws sweep::Error
 /// (kInvalidArgument) naming the file.
@@ -105,11 +105,11 @@ std::shared_ptr<const motion::DistanceField> LoadScene(const std::string& path,
 std::shared_ptr<const motion::DistanceField> SceneFromPoints(const std::vector<geometry::Vec3>& points,
                                                              const motion::DistanceFieldConfig& config = {});
 
-/// sweep.trajectory.v1 (CONTRACTS.md section 6).
+/// sweep.trajectory.v1 (docs/formats.md#trajectory).
 Json ToJson(const motion::Trajectory& trajectory);
 /// Parses sweep.trajectory.v1; throws sweep::Error naming the bad field.
 motion::Trajectory TrajectoryFromJson(const Json& j);
-/// Reads a sweep.path.v1 document (CONTRACTS.md section 5); throws naming the bad field.
+/// Reads a sweep.path.v1 document (docs/formats.md#path); throws naming the bad field.
 PathInput PathInputFromJson(const Json& path_v1);
 
 /// The number of waypoint points (waypoint >= 0) with reached = false.

@@ -55,7 +55,7 @@ struct RobotModelConfig {
   std::vector<std::string> Validate() const;
 };
 
-/// The body of a legged base moving on its legs (CONTRACTS.md section 6): height, pitch and roll
+/// The body of a legged base moving on its legs (docs/formats.md#trajectory): height, pitch and roll
 /// as three more base joints after base_yaw. The body frame is Trans(x, y, h + z) Rz(yaw)
 /// Ry(pitch) Rx(roll), h the pivot height above the floor (the trunk's centre at the nominal
 /// stance); links standing on the floor (feet, legs) stay with the yaw frame.
@@ -72,7 +72,7 @@ struct BodyDofConfig {
 };
 
 /// A serial chain from a root link to an end-effector link (URDF frames; the end effector's +z
-/// is the tool's approach axis, CONTRACTS.md section 6).
+/// is the tool's approach axis, docs/formats.md#trajectory).
 class RobotModel {
  public:
   RobotModel() = default;
@@ -86,7 +86,7 @@ class RobotModel {
                                    const std::string& what = "URDF string");
 
   /// Inserts base_x, base_y (prismatic along the root's x, y) and base_yaw (revolute about z)
-  /// in front of the chain (CONTRACTS.md section 6, --planar-base). Throws when the model
+  /// in front of the chain (docs/formats.md#trajectory, --planar-base). Throws when the model
   /// already has a planar base or would exceed kMaxDof joints.
   void AddPlanarBase(double velocity_xy = 0.5, double velocity_yaw = 1.0,
                      double range_xy_m = 100.0);

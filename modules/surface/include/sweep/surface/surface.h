@@ -1,5 +1,5 @@
 #pragma once
-// The surface model (DESIGN.md pipeline step 5): a selected surface (mesh or point cloud)
+// The surface model (docs/design.md#pipeline stage 5): a selected surface (mesh or point cloud)
 // cleaned, oriented out of the material, cut into a topological disk where needed and
 // flattened to the plane with its back-reference (geometry::SurfaceMap).
 

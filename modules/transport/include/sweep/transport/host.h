@@ -1,7 +1,7 @@
 #pragma once
 // The server side of sweep's services: register domain-level handlers, then Start().
 // Handlers run on a worker pool; Cancel and Status run on a control pool of their own, so
-// they never queue behind a long job (CONTRACTS.md section 11). A handler that throws sweep::Error becomes an error reply
+// they never queue behind a long job (docs/interfaces.md#safety). A handler that throws sweep::Error becomes an error reply
 // with that status and message, and the host keeps serving.
 
 #include <atomic>
@@ -62,7 +62,7 @@ class ServiceHost {
   /// Uploads: chunked, CRC-checked, resumable; `fn` is called once the bundle is complete.
   void OnUploadCommit(UploadCommitFn fn);
 
-  /// Pipeline services (CONTRACTS.md section 7). Each handler returns the stored id and the
+  /// Pipeline services (docs/interfaces.md#dds). Each handler returns the stored id and the
   /// contract document; it throws sweep::Error for bad input (an error reply with that status).
   /// ProcessScan, Mission, Trajectory and Execute are actions: ctx.stop carries the client's
   /// cancel, ctx.Progress() publishes feedback.

@@ -48,7 +48,7 @@ struct ProgressUpdate {
 // ---- Pipeline services: typed arguments, the answer is a stored id + the contract document.
 
 /// A pipeline service's answer: the id of what it stored and its JSON document
-/// (CONTRACTS.md: sweep.scene.v1, {"surfaces": ...}, sweep.path.v1, ...).
+/// (docs/formats.md: sweep.scene.v1, {"surfaces": ...}, sweep.path.v1, ...).
 struct Document {
   std::string id;
   std::string json;

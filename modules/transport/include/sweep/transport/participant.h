@@ -12,7 +12,7 @@ struct ParticipantOptions {
   /// Cyclone configuration: a file URI ("file:///etc/sweep/cyclonedds.xml"), inline XML, or
   /// empty to use the environment's CYCLONEDDS_URI.
   std::string config;
-  /// DDS Security (CONTRACTS.md section 12): a keystore made by `scripts/sweep-keys` and the
+  /// DDS Security (docs/interfaces.md#security): a keystore made by `scripts/sweep-keys` and the
   /// enclave to run as ("/sweep/robot1/sweepd"). Both empty: SWEEP_KEYSTORE / SWEEP_ENCLAVE
   /// from the environment, and if those are unset too, no security. One without the other is
   /// an error. One enclave per process and domain (Cyclone keeps one security configuration

@@ -2,7 +2,7 @@
 // Robot-level topics: joint states (rt/<robot>/joint_states, BEST_EFFORT, KEEP_LAST 1), the
 // emergency stop (rt/<robot>/estop, RELIABLE, TRANSIENT_LOCAL, KEEP_LAST 1) with the bridge's
 // acknowledgement (rt/<robot>/estop_ack), and sweepd's heartbeat of a running execution
-// (rt/<robot>/bridge/heartbeat). The bridge latches the e-stop on disk (CONTRACTS.md section 11).
+// (rt/<robot>/bridge/heartbeat). The bridge latches the e-stop on disk (docs/interfaces.md#safety).
 
 #include <cstdint>
 #include <memory>

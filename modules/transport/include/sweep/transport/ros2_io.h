@@ -1,5 +1,5 @@
 #pragma once
-// The ROS 2 robot interface of sweep-bridge's ros2 backend (CONTRACTS.md section 10) over plain
+// The ROS 2 robot interface of sweep-bridge's ros2 backend (docs/interfaces.md#ros2) over plain
 // Cyclone DDS: ROS 2 topic and type names, classic CDR (XCDR1), no ROS 2 installation needed.
 //
 //   rt/<ns>/<controller>/commands  std_msgs::msg::dds_::Float64MultiArray_  written (RELIABLE, KEEP_LAST 1)
