@@ -22,10 +22,14 @@ namespace fs = std::filesystem;
 namespace sweep::store {
 
 namespace {
+int KindIndex(const std::string& kind) {
+  for (std::size_t i = 0; i < std::size(kKinds); ++i)
+    if (kind == kKinds[i]) return static_cast<int>(i);
+  return -1;
+}
+
 void CheckKind(const std::string& kind) {
-  for (const char* k : kKinds)
-    if (kind == k) return;
-  SWEEP_THROW(Status::kInvalidArgument, "unknown store kind '{}'", kind);
+  if (KindIndex(kind) < 0) SWEEP_THROW(Status::kInvalidArgument, "unknown store kind '{}'", kind);
 }
 
 void FsyncPath(const std::string& path, bool directory) {
@@ -111,6 +115,7 @@ Store::Store(const std::string& dir) : dir_(dir), db_(std::make_unique<Db>()) {
     if (!has_pinned) db_->Exec("ALTER TABLE items ADD COLUMN pinned INTEGER NOT NULL DEFAULT 0");
   }
   db_->Exec("PRAGMA user_version=2");
+  for (const char* k : kKinds) Recount(k);
   // Blobs without a row: a crash between rename and commit, or temporaries. Remove them.
   for (const char* k : kKinds) {
     const std::string bdir = dir_ + "/blobs/" + k;
@@ -144,6 +149,16 @@ void Store::Commit(const Item& item, bool has_blob, std::uint64_t bytes) {
   s.Bind(4, item.meta.empty() ? std::string("{}") : item.meta).Bind(5, item.doc);
   s.Bind(6, std::int64_t(has_blob ? 1 : 0)).Bind(7, static_cast<std::int64_t>(bytes));
   s.Step();
+  Recount(item.kind);
+}
+
+void Store::Recount(const std::string& kind) {
+  const int i = KindIndex(kind);
+  if (i < 0) return;
+  Stmt s(db_->db, "SELECT COUNT(*) FROM items WHERE kind=?1");
+  s.Bind(1, kind);
+  s.Step();
+  counts_[static_cast<std::size_t>(i)].store(static_cast<std::size_t>(s.Int(0)), std::memory_order_relaxed);
 }
 
 void Store::Put(const Item& item, const std::string& blob_file) {
@@ -246,11 +261,8 @@ std::vector<Item> Store::List(const std::string& kind, bool with_docs) const {
 }
 
 std::size_t Store::Count(const std::string& kind) const {
-  std::lock_guard<std::mutex> lk(mu_);
-  Stmt s(db_->db, "SELECT COUNT(*) FROM items WHERE kind=?1");
-  s.Bind(1, kind);
-  s.Step();
-  return static_cast<std::size_t>(s.Int(0));
+  const int i = KindIndex(kind);
+  return i < 0 ? 0 : counts_[static_cast<std::size_t>(i)].load(std::memory_order_relaxed);
 }
 
 bool Store::Remove(const std::string& kind, const std::string& id) {
@@ -259,6 +271,7 @@ bool Store::Remove(const std::string& kind, const std::string& id) {
   s.Bind(1, kind).Bind(2, id);
   s.Step();
   const bool removed = sqlite3_changes(db_->db) > 0;
+  if (removed) Recount(kind);
   std::error_code ec;
   fs::remove_all(BlobPath(kind, id), ec);
   return removed;

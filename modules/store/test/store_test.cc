@@ -45,6 +45,28 @@ TEST(Store, PutGetListCountRemove) {
   fs::remove_all(dir);
 }
 
+TEST(Store, CountsKeptInMemoryAgreeWithTheDatabase) {
+  const auto dir = TempDir("counts");
+  {
+    Store s(dir);
+    for (int i = 0; i < 5; ++i) s.Put(Item{"plan", "pl-" + std::to_string(i), "", "{}", "{}"});
+    s.Put(Item{"plan", "pl-2", "", "{}", R"({"replaced":true})"});  // a replacement is not a new item
+    s.PutBytes(Item{"scan", "sc-1", "", "{}", ""}, {1, 2, 3});
+    EXPECT_EQ(s.Count("plan"), 5u);
+    EXPECT_EQ(s.Count("scan"), 1u);
+    EXPECT_TRUE(s.Remove("plan", "pl-0"));
+    EXPECT_FALSE(s.Remove("plan", "pl-0"));
+    EXPECT_EQ(s.Count("plan"), 4u);
+    EXPECT_EQ(s.Count("no-such-kind"), 0u);
+    for (const char* k : kKinds) EXPECT_EQ(s.Count(k), s.List(k).size()) << k;
+  }
+  Store again(dir);  // read back from the database at open
+  EXPECT_EQ(again.Count("plan"), 4u);
+  EXPECT_EQ(again.Count("scan"), 1u);
+  EXPECT_EQ(again.Count("trajectory"), 0u);
+  fs::remove_all(dir);
+}
+
 TEST(Store, RejectsBadKindAndId) {
   const auto dir = TempDir("bad");
   Store s(dir);

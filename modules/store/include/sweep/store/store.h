@@ -7,6 +7,9 @@
 #include <functional>
 #include <map>
 #include <memory>
+#include <array>
+#include <atomic>
+#include <iterator>
 #include <mutex>
 #include <optional>
 #include <string>
@@ -75,6 +78,8 @@ class Store {
   std::optional<Item> Get(const std::string& kind, const std::string& id) const;
   /// Items of a kind, oldest first; docs are left empty unless `with_docs`.
   std::vector<Item> List(const std::string& kind, bool with_docs = false) const;
+  /// Items of a kind, from counters kept in memory beside the database (no SQLite query and no
+  /// lock: a Status call never waits for a Put's fsync). 0 for an unknown kind.
   std::size_t Count(const std::string& kind) const;
   /// Path of an item's blob file (exists iff the item has one).
   std::string BlobPath(const std::string& kind, const std::string& id) const;
@@ -95,9 +100,12 @@ class Store {
  private:
   struct Db;
   void Commit(const Item& item, bool has_blob, std::uint64_t bytes);
+  /// Re-reads a kind's count from the database into counts_ (mu_ held).
+  void Recount(const std::string& kind);
   std::string dir_;
   std::unique_ptr<Db> db_;
   mutable std::mutex mu_;
+  std::array<std::atomic<std::size_t>, std::size(kKinds)> counts_{};
 };
 
 }  // namespace sweep::store
