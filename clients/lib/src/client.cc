@@ -43,10 +43,13 @@ Expected<std::string> Client::UploadScan(const std::string& kind, const std::str
                                          const transport::UploadProgressFn& progress) {
   SWEEP_THROW_UNLESS(kind == "tum" || kind == "rgbd" || kind == "cloud",
                      "scan kind must be tum, rgbd or cloud, got '{}'", kind);
-  const auto bundle = kind == "cloud" ? transport::PackFile(path) : transport::PackDirectory(path);
   transport::ServiceClient::UploadOptions uo;
   uo.kind = kind;
-  return client_->Upload(bundle, uo, progress);
+  if (kind == "cloud") {  // one file: mapped, not read and copied
+    const transport::MappedBundle bundle(path);
+    return client_->Upload(bundle.data(), bundle.size(), uo, progress);
+  }
+  return client_->Upload(transport::PackDirectory(path), uo, progress);
 }
 
 transport::ServiceClient& Client::raw() { return *client_; }

@@ -3,6 +3,7 @@
 #include <cstring>
 #include <set>
 #include <thread>
+#include <vector>
 
 #include "sweep/core/cancel.h"
 #include "sweep/core/check.h"
@@ -65,6 +66,32 @@ TEST(Crc32, MatchesKnownVector) {
   // Incremental equals one-shot.
   const std::uint32_t part = Crc32(s, 4);
   EXPECT_EQ(Crc32(s + 4, 5, part), 0xCBF43926u);
+}
+
+TEST(Crc32, SlicedEqualsTheBitwiseDefinitionAtEveryLengthAndAlignment) {
+  // The definition, one bit at a time, against the table-sliced implementation.
+  auto bitwise = [](const unsigned char* p, std::size_t n, std::uint32_t crc) {
+    crc = ~crc;
+    for (std::size_t i = 0; i < n; ++i) {
+      crc ^= p[i];
+      for (int k = 0; k < 8; ++k) crc = (crc & 1u) ? 0xEDB88320u ^ (crc >> 1) : (crc >> 1);
+    }
+    return ~crc;
+  };
+  std::vector<unsigned char> buf(4096 + 16);
+  std::uint32_t x = 12345;
+  for (auto& b : buf) {
+    x = x * 1103515245u + 12345u;
+    b = static_cast<unsigned char>(x >> 16);
+  }
+  for (std::size_t off = 0; off < 8; ++off) {
+    for (std::size_t n : {0, 1, 7, 8, 9, 15, 16, 17, 63, 64, 65, 1000, 4096}) {
+      EXPECT_EQ(Crc32(buf.data() + off, n), bitwise(buf.data() + off, n, 0)) << off << " " << n;
+      // Continued from a partial CRC at an odd split.
+      const std::size_t cut = n / 3;
+      EXPECT_EQ(Crc32(buf.data() + off + cut, n - cut, Crc32(buf.data() + off, cut)), bitwise(buf.data() + off, n, 0));
+    }
+  }
 }
 
 TEST(Ids, UniqueAndValid) {

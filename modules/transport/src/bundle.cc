@@ -1,6 +1,12 @@
 #include "sweep/transport/bundle.h"
 
+#include <fcntl.h>
+#include <sys/mman.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
 #include <algorithm>
+#include <cerrno>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -62,22 +68,98 @@ std::vector<std::uint8_t> PackBundle(const std::vector<BundleFile>& files) {
 
 std::vector<std::uint8_t> PackDirectory(const std::string& dir) {
   SWEEP_THROW_UNLESS(fs::is_directory(dir), "scan directory '{}' does not exist", dir);
-  std::vector<BundleFile> files;
+  struct Entry {
+    std::string path;
+    fs::path file;
+    std::uint64_t size;
+  };
+  std::vector<Entry> files;
+  std::uint64_t total = 8;
   for (const auto& e : fs::recursive_directory_iterator(dir)) {
     if (!e.is_regular_file()) continue;
-    BundleFile f;
-    f.path = fs::relative(e.path(), dir).generic_string();
-    f.data = ReadAll(e.path());
+    Entry f{fs::relative(e.path(), dir).generic_string(), e.path(), e.file_size()};
+    CheckPath(f.path);
+    total += 4 + f.path.size() + 8 + f.size;
     files.push_back(std::move(f));
   }
   SWEEP_THROW_UNLESS(!files.empty(), "scan directory '{}' holds no files", dir);
   std::sort(files.begin(), files.end(), [](const auto& a, const auto& b) { return a.path < b.path; });
-  return PackBundle(files);
+  // One buffer, each file read straight into its place (PackBundle of read files copies twice).
+  std::vector<std::uint8_t> b(kMagic, kMagic + 4);
+  b.reserve(static_cast<std::size_t>(total));
+  Put32(b, static_cast<std::uint32_t>(files.size()));
+  for (const auto& f : files) {
+    Put32(b, static_cast<std::uint32_t>(f.path.size()));
+    b.insert(b.end(), f.path.begin(), f.path.end());
+    Put64(b, f.size);
+    const std::size_t at = b.size();
+    b.resize(at + static_cast<std::size_t>(f.size));
+    std::ifstream in(f.file, std::ios::binary);
+    if (f.size) in.read(reinterpret_cast<char*>(b.data() + at), static_cast<std::streamsize>(f.size));
+    SWEEP_THROW_UNLESS(in.good() || f.size == 0, "cannot read '{}' ({} bytes; did it change while it was packed?)",
+                       f.file.string(), f.size);
+  }
+  return b;
 }
 
 std::vector<std::uint8_t> PackFile(const std::string& file) {
   SWEEP_THROW_UNLESS(fs::is_regular_file(file), "cloud file '{}' does not exist", file);
   return PackBundle({BundleFile{fs::path(file).filename().string(), ReadAll(file)}});
+}
+
+MappedBundle::MappedBundle(const std::string& file) {
+  SWEEP_THROW_UNLESS(fs::is_regular_file(file), "cloud file '{}' does not exist", file);
+  const std::string name = fs::path(file).filename().string();
+  CheckPath(name);
+  std::vector<std::uint8_t> head(kMagic, kMagic + 4);
+  Put32(head, 1);
+  Put32(head, static_cast<std::uint32_t>(name.size()));
+  head.insert(head.end(), name.begin(), name.end());
+  const int fd = ::open(file.c_str(), O_RDONLY | O_CLOEXEC);
+  SWEEP_THROW_UNLESS(fd >= 0, "cannot read '{}': {}", file, std::strerror(errno));
+  struct stat st {};
+  if (::fstat(fd, &st) != 0) {
+    const int e = errno;
+    ::close(fd);
+    SWEEP_THROW(Status::kInvalidArgument, "cannot read '{}': {}", file, std::strerror(e));
+  }
+  const auto n = static_cast<std::size_t>(st.st_size);
+  Put64(head, n);
+  if (n == 0) {
+    ::close(fd);
+    small_ = std::move(head);
+    data_ = small_.data();
+    size_ = small_.size();
+    return;
+  }
+  // Reserve header pages + the file, then map the file over the part after the header pages
+  // (page aligned, as mmap needs) and write the header into the end of the page(s) before it.
+  const std::size_t page = static_cast<std::size_t>(::sysconf(_SC_PAGESIZE));
+  const std::size_t head_pages = (head.size() + page - 1) / page * page;
+  region_size_ = head_pages + n;
+  void* r = ::mmap(nullptr, region_size_, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
+  if (r == MAP_FAILED) {
+    const int e = errno;
+    ::close(fd);
+    SWEEP_THROW(Status::kInternal, "cannot map '{}' ({} bytes): {}", file, n, std::strerror(e));
+  }
+  region_ = r;
+  auto* base = static_cast<std::uint8_t*>(r);
+  void* f = ::mmap(base + head_pages, n, PROT_READ, MAP_PRIVATE | MAP_FIXED | MAP_POPULATE, fd, 0);
+  const int e = errno;
+  ::close(fd);
+  if (f == MAP_FAILED) {
+    ::munmap(region_, region_size_);
+    region_ = nullptr;
+    SWEEP_THROW(Status::kInternal, "cannot map '{}' ({} bytes): {}", file, n, std::strerror(e));
+  }
+  std::memcpy(base + head_pages - head.size(), head.data(), head.size());
+  data_ = base + head_pages - head.size();
+  size_ = head.size() + n;
+}
+
+MappedBundle::~MappedBundle() {
+  if (region_) ::munmap(region_, region_size_);
 }
 
 std::vector<std::string> UnpackBundle(const std::string& bundle_path, const std::string& out_dir,

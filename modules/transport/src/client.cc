@@ -74,7 +74,13 @@ Expected<bool> ServiceClient::Cancel(const std::string& goal_id, double timeout_
 Expected<std::string> ServiceClient::Upload(const std::vector<std::uint8_t>& bundle,
                                             const UploadOptions& opt,
                                             const UploadProgressFn& progress, double timeout_s) {
-  SWEEP_THROW_UNLESS(!bundle.empty(), "nothing to upload: the bundle is empty");
+  return Upload(bundle.data(), bundle.size(), opt, progress, timeout_s);
+}
+
+Expected<std::string> ServiceClient::Upload(const std::uint8_t* bundle_data, std::size_t bundle_size,
+                                            const UploadOptions& opt,
+                                            const UploadProgressFn& progress, double timeout_s) {
+  SWEEP_THROW_UNLESS(bundle_size > 0 && bundle_data, "nothing to upload: the bundle is empty");
   SWEEP_THROW_UNLESS(opt.chunk_size >= 1024, "chunk size must be >= 1 KiB, got {}", opt.chunk_size);
   SWEEP_THROW_UNLESS(opt.window >= 1, "upload window must be >= 1, got {}", opt.window);
   TopicQos big;
@@ -82,9 +88,9 @@ Expected<std::string> ServiceClient::Upload(const std::vector<std::uint8_t>& bun
   using Client = RpcClient<sweep_v1_UploadRequest, sweep_v1_UploadReply>;
   Client& c = impl_->Get<sweep_v1_UploadRequest, sweep_v1_UploadReply>("Upload", big, TopicQos{});
   const double patience = timeout_s > 0 ? timeout_s : impl_->options.timeout_s;
-  const std::uint64_t total = bundle.size();
+  const std::uint64_t total = bundle_size;
   const std::uint32_t count = static_cast<std::uint32_t>((total + opt.chunk_size - 1) / opt.chunk_size);
-  const std::uint32_t crc = Crc32(bundle.data(), bundle.size());
+  const std::uint32_t crc = Crc32(bundle_data, bundle_size);
   auto fail_of = [](const sweep_v1_UploadReply* r) {
     return Failure{static_cast<Status>(r->result.code), Str(r->result.message)};
   };
@@ -133,7 +139,7 @@ Expected<std::string> ServiceClient::Upload(const std::vector<std::uint8_t>& bun
       req->chunk_index = i;
       const std::uint64_t off = std::uint64_t(i) * opt.chunk_size;
       const std::uint32_t len = static_cast<std::uint32_t>(std::min<std::uint64_t>(opt.chunk_size, total - off));
-      req->data._buffer = const_cast<std::uint8_t*>(bundle.data() + off);
+      req->data._buffer = const_cast<std::uint8_t*>(bundle_data + off);
       req->data._length = len;
       req->data._maximum = len;
       req->data._release = false;

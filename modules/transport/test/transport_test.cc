@@ -68,6 +68,29 @@ TEST(Bundle, PackUnpackRoundTrip) {
   EXPECT_TRUE(fs::exists(dir + "/out/rgb/000.png"));
 }
 
+TEST(Bundle, DirectoryFileAndMappedPackingGiveTheSameBytesAsPackBundle) {
+  const auto dir = TempDir("bundle_forms");
+  const std::vector<BundleFile> files = {{"depth/000.png", RandomBytes(70000, 7)},
+                                         {"frames.txt", {'a', 'b'}},
+                                         {"rgb/000.png", {}}};
+  for (const auto& f : files) {
+    fs::create_directories(fs::path(dir + "/scan/" + f.path).parent_path());
+    WriteFile(dir + "/scan/" + f.path, f.data);
+  }
+  EXPECT_EQ(PackDirectory(dir + "/scan"), PackBundle(files));  // sorted by path, read in place
+  // One file, mapped behind its header: at page-sized, odd and zero lengths.
+  for (std::size_t n : {std::size_t{0}, std::size_t{1}, std::size_t{4096}, std::size_t{300001}}) {
+    const auto bytes = RandomBytes(n, static_cast<int>(n % 97) + 1);
+    WriteFile(dir + "/cloud.pcd", bytes);
+    const auto packed = PackFile(dir + "/cloud.pcd");
+    EXPECT_EQ(packed, PackBundle({{"cloud.pcd", bytes}})) << n;
+    const MappedBundle mapped(dir + "/cloud.pcd");
+    ASSERT_EQ(mapped.size(), packed.size()) << n;
+    EXPECT_EQ(std::vector<std::uint8_t>(mapped.data(), mapped.data() + mapped.size()), packed) << n;
+  }
+  EXPECT_THROW(MappedBundle(dir + "/no_such.pcd"), Error);
+}
+
 TEST(Bundle, RejectsUnsafePathsAndTruncation) {
   const auto dir = TempDir("bundle_bad");
   EXPECT_THROW(PackBundle({{"../etc/passwd", {1}}}), Error);

@@ -5,6 +5,7 @@
 // Format "SWB1": magic, u32 file count, then per file u32 path length, path (relative, '/'
 // separated, no '..'), u64 size, bytes. Little endian.
 
+#include <cstddef>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -22,6 +23,28 @@ std::vector<std::uint8_t> PackBundle(const std::vector<BundleFile>& files);
 std::vector<std::uint8_t> PackDirectory(const std::string& dir);
 /// Packs a single file under its base name.
 std::vector<std::uint8_t> PackFile(const std::string& file);
+
+/// The bundle of a single file (the same bytes as PackFile) without reading or copying the
+/// file: its pages are mapped read-only right behind the bundle's header, so the upload reads
+/// them from the page cache as the chunks go out (a 30 MB cloud cost 0.24 s to pack on this
+/// machine, almost all of it page faults of two fresh 30 MB buffers). Throws sweep::Error
+/// naming the file when it cannot be opened or mapped.
+class MappedBundle {
+ public:
+  explicit MappedBundle(const std::string& file);
+  ~MappedBundle();
+  MappedBundle(const MappedBundle&) = delete;
+  MappedBundle& operator=(const MappedBundle&) = delete;
+  const std::uint8_t* data() const { return data_; }
+  std::size_t size() const { return size_; }
+
+ private:
+  void* region_ = nullptr;  ///< the whole mapping: header page(s), then the file
+  std::size_t region_size_ = 0;
+  const std::uint8_t* data_ = nullptr;
+  std::size_t size_ = 0;
+  std::vector<std::uint8_t> small_;  ///< an empty file: the header alone
+};
 /// Bounds on what one bundle may unpack to (sweepd: `max_upload_file_mb`).
 struct UnpackLimits {
   std::uint64_t max_file_bytes = 64ull << 20;  ///< per file (a TUM frame is ~0.5 MB)

@@ -59,6 +59,9 @@ class ServiceClient {
   /// Uploads `bundle` in chunks; returns the stored scan id.
   Expected<std::string> Upload(const std::vector<std::uint8_t>& bundle, const UploadOptions& opt,
                                const UploadProgressFn& progress = {}, double timeout_s = -1);
+  /// The same for `size` bytes at `data` (a MappedBundle), which must stay valid until it returns.
+  Expected<std::string> Upload(const std::uint8_t* data, std::size_t size, const UploadOptions& opt,
+                               const UploadProgressFn& progress = {}, double timeout_s = -1);
 
   Expected<Document> ProcessScan(const ProcessScanArgs& a, const JobOptions& o = {});
   Expected<Document> Select(const SelectArgs& a, const JobOptions& o = {});
