@@ -208,6 +208,7 @@ int main(int argc, char** argv) {
     motion::CollisionFreeTransitConfig cfg;
     cfg.planner = name;
     cfg.time_budget_s = 2.0;
+    cfg.max_checks = 0;  // the planners compared at equal time
     int solved = 0;
     std::vector<double> secs, len, blen;
     for (const auto& [a, b] : pairs) {

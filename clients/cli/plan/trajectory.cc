@@ -32,6 +32,7 @@ struct Args {
   double voxel = 0.02;
   std::string transit_planner = "rrtconnect";
   double transit_budget = 2.0;
+  long transit_checks = sweep::motion::CollisionFreeTransitConfig{}.max_checks;
   std::vector<std::string> contact_links;
   bool body_dofs = false;
   double body_pivot = 0.5;
@@ -93,7 +94,11 @@ const bool kRegistered = sweep::cli::Register(50, [](CLI::App& root, const sweep
   sub->add_option("--transit-planner", args->transit_planner, "with --scene: OMPL planner for transfers")
       ->check(CLI::IsMember({"rrtconnect", "rrtstar", "bitstar", "prm"}))
       ->capture_default_str();
-  sub->add_option("--transit-budget", args->transit_budget, "with --scene: seconds per transfer")
+  sub->add_option("--transit-checks", args->transit_checks,
+                  "with --scene: collision checks per transfer, the budget that binds (0: none), so that the plan "
+                  "is the same on a busy machine")
+      ->capture_default_str();
+  sub->add_option("--transit-budget", args->transit_budget, "with --scene: seconds per transfer, an outer bound")
       ->capture_default_str();
   sub->add_option("--contact-link", args->contact_links,
                   "with --scene: a link allowed to touch the scene (feet, wheels); repeat. Default: "
@@ -143,6 +148,7 @@ const bool kRegistered = sweep::cli::Register(50, [](CLI::App& root, const sweep
       o.clearance_margin_m = args->clearance_margin;
       o.transit.planner = args->transit_planner;
       o.transit.time_budget_s = args->transit_budget;
+      o.transit.max_checks = args->transit_checks;
       o.clearance.contact_links = args->contact_links;
     }
     SWEEP_THROW_UNLESS(args->time_limit >= 0, "--time-limit must be >= 0, got {}", args->time_limit);

@@ -246,7 +246,7 @@ IkResult IkSolver::SolveWithRestarts(const ToolTarget& target, double* q, JointM
   std::uniform_real_distribution<double> u(0.0, 1.0);
   int restarts = 0;
   while (!best_res.ok() && restarts < max_restarts &&
-         std::chrono::duration<double>(Clock::now() - t0).count() < time_budget_s) {
+         (time_budget_s <= 0 || std::chrono::duration<double>(Clock::now() - t0).count() < time_budget_s)) {
     for (int i = 0; i < n; ++i) {
       trial[i] = q[i];
       if (!(active & (1u << i))) continue;

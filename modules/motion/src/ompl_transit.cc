@@ -1,6 +1,7 @@
 // Collision-free transfers through OMPL (the only file that includes OMPL).
 #include <fmt/format.h>
 
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <mutex>
@@ -30,6 +31,7 @@ std::vector<std::string> CollisionFreeTransitConfig::Validate() const {
   if (!(time_budget_s > 0) || !std::isfinite(time_budget_s))
     p.push_back(fmt::format("time_budget_s must be > 0, got {}", time_budget_s));
   if (!std::isfinite(clearance_m)) p.push_back(fmt::format("clearance_m must be finite, got {}", clearance_m));
+  if (max_checks < 0) p.push_back(fmt::format("max_checks must be >= 0, got {}", max_checks));
   if (!(resolution > 0) || !std::isfinite(resolution))
     p.push_back(fmt::format("resolution must be > 0, got {}", resolution));
   if (!(base_box_margin_m >= 0)) p.push_back(fmt::format("base_box_margin_m must be >= 0, got {}", base_box_margin_m));
@@ -153,10 +155,10 @@ CollisionFreeTransit PlanCollisionFreeTransit(const SceneClearance& clearance,
       [seed](const ob::StateSpace* s) { return std::make_shared<SeededSampler>(s, seed); });
   og::SimpleSetup ss(space);
   auto si = ss.getSpaceInformation();
-  int checks = 0;
+  std::atomic<long> checks{0};  // PRM checks from its own thread
   ss.setStateValidityChecker([&](const ob::State* st) {
     const double* v = st->as<ob::RealVectorStateSpace::StateType>()->values;
-    ++checks;
+    checks.fetch_add(1, std::memory_order_relaxed);
     return clearance.AtLeast(v, ws, config.clearance_m, config.served.data(), static_cast<int>(config.served.size()));
   });
   si->setStateValidityCheckingResolution(
@@ -174,17 +176,22 @@ CollisionFreeTransit PlanCollisionFreeTransit(const SceneClearance& clearance,
   else planner = std::make_shared<og::PRM>(si);
   ss.setPlanner(planner);
   ss.setup();
+  const long max_checks = config.max_checks;
   const auto ptc = ob::plannerOrTerminationCondition(
       ob::timedPlannerTerminationCondition(config.time_budget_s),
-      ob::PlannerTerminationCondition([&stop] { return stop.should_stop(); }));
+      ob::PlannerTerminationCondition([&stop, &checks, max_checks] {
+        return stop.should_stop() || (max_checks > 0 && checks.load(std::memory_order_relaxed) >= max_checks);
+      }));
   const ob::PlannerStatus status = ss.solve(ptc);
   out.planner = config.planner;
-  out.checks += checks;
+  out.checks += static_cast<int>(checks.load());
   if (status != ob::PlannerStatus::EXACT_SOLUTION) {
-    out.failure = stop.should_stop()
-                      ? "transit planning stopped"
-                      : fmt::format("{} found no collision-free path within {:.2f} s", config.planner,
-                                    config.time_budget_s);
+    const bool by_checks = max_checks > 0 && checks.load() >= max_checks;
+    out.failure = stop.should_stop() ? "transit planning stopped"
+                  : by_checks ? fmt::format("{} found no collision-free path within {} validity checks", config.planner,
+                                            max_checks)
+                              : fmt::format("{} found no collision-free path within {:.2f} s", config.planner,
+                                            config.time_budget_s);
     return finish();
   }
   const og::PathGeometric& path = ss.getSolutionPath();

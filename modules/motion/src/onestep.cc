@@ -24,6 +24,7 @@ std::vector<std::string> OneStepConfig::Validate() const {
   for (double d : base_distances_m)
     if (!(d >= 0)) p.push_back(fmt::format("base_distances_m must be >= 0, got {}", d));
   if (!(restart_budget_s >= 0)) p.push_back(fmt::format("restart_budget_s must be >= 0, got {}", restart_budget_s));
+  if (waypoint_restarts < 0) p.push_back(fmt::format("waypoint_restarts must be >= 0, got {}", waypoint_restarts));
   if (!(map_grid_m >= 0.01)) p.push_back(fmt::format("map_grid_m must be >= 0.01, got {}", map_grid_m));
   if (map_yaws < 1 || map_yaws > 360) p.push_back(fmt::format("map_yaws must be in [1, 360], got {}", map_yaws));
   if (map_lookahead_max < 1) p.push_back(fmt::format("map_lookahead_max must be >= 1, got {}", map_lookahead_max));
@@ -372,7 +373,7 @@ OneStepPoint OneStepPlanner::Step(const std::vector<ToolTarget>& targets, std::s
     if (!ok && !model_.has_planar_base()) {
       // A fixed-base arm: random restarts are all there is.
       r = ik_.SolveWithRestarts(t, trial.data(), arm_mask_, rng_, config_.restart_budget_s,
-                                posture_.data());
+                                posture_.data(), config_.waypoint_restarts);
       ok = r.ok();
     }
     if (!ok && model_.has_planar_base()) {
@@ -408,7 +409,7 @@ OneStepPoint OneStepPlanner::Step(const std::vector<ToolTarget>& targets, std::s
         r = ik_.Solve(t, trial.data(), all_mask_, posture_.data());
         if (!r.ok())
           r = ik_.SolveWithRestarts(t, trial.data(), all_mask_, rng_, config_.restart_budget_s,
-                                    posture_.data());
+                                    posture_.data(), config_.waypoint_restarts);
         ok = r.ok();
         pt.base_moved = ok && (trial.head<3>() - q.head<3>()).norm() > 1e-9;
         if (!ok) pt.why = why_;

@@ -3,6 +3,10 @@
 // differences, and the point-sphere checker of collision.h.
 #include <gtest/gtest.h>
 
+#include <atomic>
+#include <cmath>
+#include <thread>
+#include <vector>
 #include <random>
 
 #include "sweep/core/check.h"
@@ -341,6 +345,43 @@ TEST(Transit, GoesAroundAWallThatBlocksTheStraightLine) {
   const CollisionFreeTransit again = PlanCollisionFreeTransit(c, qa, qb, cfg);
   ASSERT_EQ(again.vertices.size(), tr.vertices.size());
   for (std::size_t i = 0; i < tr.vertices.size(); ++i) EXPECT_TRUE(again.vertices[i].isApprox(tr.vertices[i]));
+}
+
+TEST(Transit, AnImpossibleTransferSpendsTheSameCheckBudgetOnABusyMachine) {
+  const RobotModel& m = Robot();
+  // The goal stands inside a closed ring wall 1.5 m high: free where it is, but unreachable.
+  std::vector<Vec3> pts;
+  for (int a = 0; a < 400; ++a)
+    for (double z = 0; z <= 1.5; z += 0.02)
+      pts.emplace_back(2.0 + 0.8 * std::cos(a * 2 * M_PI / 400), 0.8 * std::sin(a * 2 * M_PI / 400), z);
+  const DistanceField f = DistanceField::FromPoints(pts, {});
+  ClearanceConfig cc;
+  cc.auto_ground_contact = true;
+  const SceneClearance c(m, f, cc);
+  Eigen::VectorXd qa = Home(m), qb = Home(m);
+  qb[0] = 2.0;
+  CollisionFreeTransitConfig cfg;
+  cfg.max_checks = 20000;
+  cfg.time_budget_s = 60;  // an outer bound only
+  const CollisionFreeTransit quiet = PlanCollisionFreeTransit(c, qa, qb, cfg);
+  ASSERT_FALSE(quiet.solved);
+  EXPECT_NE(quiet.failure.find("within 20000 validity checks"), std::string::npos) << quiet.failure;
+  std::atomic<bool> done{false};
+  std::vector<std::thread> hogs;
+  for (unsigned i = 0; i < 2 * std::max(2u, std::thread::hardware_concurrency()); ++i)
+    hogs.emplace_back([&done] {
+      volatile double x = 1;
+      while (!done.load(std::memory_order_relaxed)) x = x * 1.0000001 + 1e-9;
+    });
+  const CollisionFreeTransit busy = PlanCollisionFreeTransit(c, qa, qb, cfg);
+  done = true;
+  for (auto& h : hogs) h.join();
+  EXPECT_FALSE(busy.solved);
+  EXPECT_EQ(busy.checks, quiet.checks);  // the same work, however long it took
+  EXPECT_GE(quiet.checks, 20000);
+  EXPECT_LT(quiet.checks, 21000);
+  cfg.max_checks = -1;  // refused
+  EXPECT_FALSE(cfg.Validate().empty());
 }
 
 TEST(Transit, AStartInCollisionIsNamed) {

@@ -133,6 +133,29 @@ void AppendTransit(const robot::RobotModel& model, const std::vector<Eigen::Vect
   }
 }
 
+// From q_prev (serving `from`) to `to` through `steps` targets along the segment between them,
+// each solved warm-started from the one before with the null space held there. True when every
+// target is reached (and clear, with the solver's scene) and the whole move stays within
+// max_step per joint; q_out is then the configuration at `to`.
+bool FollowInSteps(motion::IkSolver& ik, const motion::ToolTarget& from, const motion::ToolTarget& to,
+                   const Eigen::VectorXd& q_prev, motion::JointMask active, double max_step, Eigen::VectorXd& q_out,
+                   int steps = 4) {
+  Eigen::VectorXd q = q_prev;
+  for (int j = 1; j <= steps; ++j) {
+    const double a = static_cast<double>(j) / steps;
+    motion::ToolTarget t;
+    t.p_W = (1 - a) * from.p_W + a * to.p_W;
+    const Vec3 axis = (1 - a) * from.axis_W + a * to.axis_W;
+    t.axis_W = axis.norm() > 1e-9 ? Vec3(axis.normalized()) : to.axis_W;
+    const Eigen::VectorXd held = q;
+    const motion::IkResult r = ik.Solve(t, q.data(), active, held.data());
+    if (!r.ok()) return false;
+  }
+  if ((q - q_prev).cwiseAbs().maxCoeff() > max_step) return false;
+  q_out = q;
+  return true;
+}
+
 std::string DescribeCollision(const motion::SceneClearance& clr, const Eigen::VectorXd& q,
                               const Vec3* served = nullptr) {
   robot::KinematicsWorkspace ws(clr.model());
@@ -247,6 +270,9 @@ Expected<Trajectory> PlanTrajectory(const robot::RobotModel& model,
     lift = std::make_unique<motion::IkSolver>(model, cfg.ik);
     lift->SetClearance(clr.get(), options.clearance_margin_m);
   }
+  motion::IkSolver follow(model, cfg.ik);  // FollowInSteps, before a reconfiguration
+  if (clr) follow.SetClearance(clr.get(), options.clearance_margin_m);
+  int followed = 0;
   const motion::JointMask arm_only =
       motion::AllJoints(n) & (model.has_planar_base() ? ~7u : ~0u) & (options.ignore_last_joint ? ~(1u << (n - 1)) : ~0u);
   auto lift_off = [&](const Eigen::VectorXd& q, const std::optional<motion::ToolTarget>& t) {
@@ -278,6 +304,8 @@ Expected<Trajectory> PlanTrajectory(const robot::RobotModel& model,
     // Failures in a row halve the next attempt's budget (down to 1/64): the waypoints after an
     // unreachable one usually are unreachable from the same held configuration too.
     tc.time_budget_s = std::max(1e-3, std::min(tc.time_budget_s * backoff, options.transit_budget_s - transit_spent));
+    if (tc.max_checks > 0)  // the binding budget, in work rather than seconds: the plan repeats
+      tc.max_checks = std::max<long>(500, static_cast<long>(static_cast<double>(tc.max_checks) * backoff));
     motion::CollisionFreeTransit tr;
     std::vector<Eigen::VectorXd> vertices;
     if (motion::StraightLineFree(*clr, qa, qb, tc.clearance_m, tc.resolution, &tr.checks, tc.served)) {
@@ -357,6 +385,21 @@ Expected<Trajectory> PlanTrajectory(const robot::RobotModel& model,
         if (!jump && !first && clr)
           jump = !motion::StraightLineFree(*clr, q_prev, qk, 0.0, options.transit.resolution, nullptr,
                                            {targets[s][k - 1].p_W, targets[s][k].p_W});
+        if (jump && !first && !sk.base_moved && sk.ik.ok()) {
+          // Before a reconfiguration: follow the path from the previous waypoint in small steps
+          // from where the arm is (a warm-started solve of the whole step can swing through the
+          // null space); kept when it arrives within a step of the limit and clear.
+          Eigen::VectorXd qf;
+          if (FollowInSteps(follow, targets[s][k - 1], targets[s][k], q_prev, arm_only, options.max_joint_step, qf) &&
+              (!clr || (clr->SelfFree(qf.data(), self_ws) &&
+                        motion::StraightLineFree(*clr, q_prev, qf, 0.0, options.transit.resolution, nullptr,
+                                                 {targets[s][k - 1].p_W, targets[s][k].p_W})))) {
+            qk = qf;
+            qw = qf;
+            jump = false;
+            ++followed;
+          }
+        }
         if (first || jump) {
           std::optional<motion::ToolTarget> from;
           if (!plan.empty() && plan.back().target) from = plan.back().target;
@@ -482,8 +525,9 @@ Expected<Trajectory> PlanTrajectory(const robot::RobotModel& model,
   }
   traj.transits = std::move(transits);
   log::Debug("trajectory: IK {:.2f} s, transfers {:.2f} s (planners {:.2f} s), {} transfers, {} base placements "
-             "({} from the reachability map)", ik_seconds, transfer_seconds, transit_spent, traj.transits.size(),
-             onestep.placements(), onestep.map_placements());
+             "({} from the reachability map), {} reconfigurations avoided by following in steps", ik_seconds,
+             transfer_seconds, transit_spent, traj.transits.size(), onestep.placements(), onestep.map_placements(),
+             followed);
   traj.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
   if (progress) progress(1.0);
   return traj;

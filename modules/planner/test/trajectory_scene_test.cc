@@ -5,6 +5,9 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <vector>
+#include <thread>
+#include <atomic>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -128,6 +131,56 @@ TEST(TrajectoryScene, WithTheSceneEveryPointKeepsClearAndTheTransferGoesAround) 
   ASSERT_EQ(back.transits.size(), tr->transits.size());
   EXPECT_EQ(back.transits[0].planner, tr->transits[0].planner);
   EXPECT_DOUBLE_EQ(back.points[3].clearance, tr->points[3].clearance);
+}
+
+// Plans twice, the second time while other threads keep every core busy, and expects the same
+// trajectory bit for bit.
+void ExpectTheSamePlanOnABusyMachine(const robot::RobotModel& m, const std::vector<PathInput>& paths,
+                                     const TrajectoryOptions& o) {
+  const auto quiet = PlanTrajectory(m, paths, o, {});
+  ASSERT_TRUE(quiet.ok()) << quiet.message();
+  std::atomic<bool> done{false};
+  std::vector<std::thread> hogs;
+  const unsigned cores = std::max(2u, std::thread::hardware_concurrency());
+  for (unsigned i = 0; i < 2 * cores; ++i)
+    hogs.emplace_back([&done] {
+      volatile double x = 1;
+      while (!done.load(std::memory_order_relaxed)) x = x * 1.0000001 + 1e-9;
+    });
+  const auto busy = PlanTrajectory(m, paths, o, {});
+  done = true;
+  for (auto& h : hogs) h.join();
+  ASSERT_TRUE(busy.ok()) << busy.message();
+  ASSERT_EQ(busy->points.size(), quiet->points.size());
+  for (std::size_t k = 0; k < quiet->points.size(); ++k) {
+    EXPECT_EQ(busy->points[k].q, quiet->points[k].q) << "point " << k;
+    EXPECT_EQ(busy->points[k].t, quiet->points[k].t) << "point " << k;
+  }
+  ASSERT_EQ(busy->transits.size(), quiet->transits.size());
+  for (std::size_t i = 0; i < quiet->transits.size(); ++i) EXPECT_EQ(busy->transits[i].planner, quiet->transits[i].planner);
+}
+
+TEST(TrajectoryScene, ThePlanIsTheSameOnABusyMachine) {
+  // The budgets that bind are counts (IK restarts, collision checks), not seconds, so nothing
+  // in the stage may depend on the clock. Two cases: transfers between panels around a column
+  // (OMPL), and waypoints inside a solid block that no IK solution serves. (A guard for the
+  // whole stage; the check budget itself is tested in motion's Transit tests, which fail with
+  // a time budget.)
+  const auto& m = Robot();
+  TrajectoryOptions o;
+  o.scene = SceneFromPoints(Scene());
+  ExpectTheSamePlanOnABusyMachine(m, Panels(), o);
+  auto pts = Scene();
+  for (double x = -0.3; x <= 0.3 + 1e-9; x += 0.02)
+    for (double y = -0.3; y <= 0.3 + 1e-9; y += 0.02)
+      for (double z = 0.5; z <= 1.1 + 1e-9; z += 0.02) pts.emplace_back(-1.2 + x, y, z);
+  o.scene = SceneFromPoints(pts);
+  PathInput path = Panels()[0];
+  for (int i = 0; i < 3; ++i) {
+    path.p.insert(path.p.begin(), Vec3(-1.2, 0.0, 0.75 + 0.05 * i));
+    path.n.insert(path.n.begin(), Vec3(1, 0, 0));
+  }
+  ExpectTheSamePlanOnABusyMachine(m, {path}, o);
 }
 
 TEST(TrajectoryScene, LeadingWaypointsReachableOnlyInsideTheSceneAreHeldNotCommanded) {

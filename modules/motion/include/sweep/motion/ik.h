@@ -66,8 +66,8 @@ class IkSolver {
   /// posture reference pulled towards in the task's null space.
   IkResult Solve(const ToolTarget& target, double* q, JointMask active,
                  const double* q_posture = nullptr);
-  /// Random restarts of the active bounded and continuous joints until reached or
-  /// `time_budget_s` is spent; q holds the best solution found. Prismatic joints with a range
+  /// Random restarts of the active bounded and continuous joints until reached, `max_restarts`
+  /// are used or `time_budget_s` is spent (<= 0: no time bound); q holds the best solution found. Prismatic joints with a range
   /// wider than 2 m (a planar base) keep their value.
   IkResult SolveWithRestarts(const ToolTarget& target, double* q, JointMask active,
                              std::mt19937& rng, double time_budget_s,

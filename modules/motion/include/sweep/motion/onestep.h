@@ -33,8 +33,11 @@ struct OneStepConfig {
   int keep_arm_stretch = 40;
   /// Random arm starts tried (besides the posture) at each candidate base pose of the map.
   int placement_seeds = 3;
-  /// Random-restart budget per waypoint when warm starts fail (s).
-  double restart_budget_s = 0.005;
+  /// Random restarts per waypoint when warm starts fail: a count, so that the plan does not
+  /// depend on how busy the machine is ...
+  int waypoint_restarts = 48;
+  /// ... and an outer bound in seconds (0: none).
+  double restart_budget_s = 0.0;
   unsigned seed = 7;
   /// With a reachability map (SetReachabilityMap), base poses are searched on a grid of this
   /// spacing (m) around the waypoint, within the map's reach radius, ...

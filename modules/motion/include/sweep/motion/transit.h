@@ -31,11 +31,14 @@ class SceneClearance;
 /// Collision-free transfers (OMPL, docs/formats.md#obstacle-scene): a joint-space path from qa to qb
 /// whose every configuration, checked every `resolution` along each straight piece, keeps
 /// `clearance_m` from the scene. The straight line is tried first; otherwise the planner runs
-/// within its time budget and the path is shortened by greedy shortcuts (deterministic: the
+/// within its budgets (validity checks, then seconds) and the path is shortened by greedy shortcuts (deterministic: the
 /// planner's sampler is seeded per call, so equal inputs give equal paths).
 struct CollisionFreeTransitConfig {
   std::string planner = "rrtconnect";  ///< rrtconnect, rrtstar, bitstar or prm
-  double time_budget_s = 2.0;          ///< per transit (rrtstar, bitstar, prm use all of it)
+  /// Validity checks per transit (0: no bound): the budget that binds, so a plan does not depend
+  /// on how busy the machine is (rrtstar, bitstar and prm use all of it).
+  long max_checks = 150000;
+  double time_budget_s = 2.0;          ///< per transit: an outer bound in seconds
   double clearance_m = 0.0;            ///< configurations need at least this clearance
   double resolution = 0.01;            ///< largest joint step (rad, m) between checked states
   double base_box_margin_m = 1.5;      ///< base x/y sampled within the start/goal box + this
