@@ -19,6 +19,8 @@ robot_urdf: ""              # "" = the default robot (config/robots/quadruped_ge
 robot_ee: ""                # "" = the model's default end effector (probe_tip)
 robot_body_dofs: false      # the robot moves its body (base_z, base_pitch, base_roll): as in sweepd.yaml
 robot_body_pivot_height: 0.5
+robot_planar_base: false    # as sweepd: add base_x, base_y, base_yaw to a fixed-base arm URDF
+robot_mount_height_m: 0     # as sweepd: the arm's base this high above the floor, m
 sim_time_constant_s: 0.02   # sim: per-joint first-order tracking lag
 sim_position_noise: 0.0     # sim: Gaussian noise on measured positions (rad or m)
 # Limits: position and velocity come from the URDF (velocity_limits may only lower them);

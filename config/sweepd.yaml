@@ -34,3 +34,5 @@ robot_body_dofs: false      # a legged base that also moves its body: base_z, ba
 robot_body_pivot_height: 0.5  # the body's pivot (trunk centre) above the floor, m
 coverage_floor_clearance_m: 0  # the floor is z = 0: coverage paths on steep surfaces keep this
                             # high above it (the tool's radius), m; 0: off (scans in a camera frame)
+robot_planar_base: false    # add base_x, base_y, base_yaw to a fixed-base arm URDF (sweep-bridge the same)
+robot_mount_height_m: 0     # with robot_planar_base: the arm's base this high above the floor, m

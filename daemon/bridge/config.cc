@@ -53,6 +53,8 @@ std::vector<std::string> ReadBridgeConfig(const std::string& file, BridgeConfig&
   r.Read("robot_ee", c.robot_ee);
   r.Read("robot_body_dofs", c.robot_body_dofs);
   r.Read("robot_body_pivot_height", c.robot_body_pivot_height);
+  r.Read("robot_planar_base", c.robot_planar_base);
+  r.Read("robot_mount_height_m", c.robot_mount_height_m);
   r.Read("sim_time_constant_s", c.sim.time_constant_s);
   r.Read("sim_position_noise", c.sim.position_noise);
   r.Read("default_acceleration", c.limits.default_acceleration);

@@ -18,6 +18,8 @@ struct BridgeConfig {
   std::string robot = "robot1", backend = "sim", log_level = "info", dds_config, robot_urdf, robot_ee, state_dir;
   bool robot_body_dofs = false;
   double robot_body_pivot_height = 0.5;
+  bool robot_planar_base = false;     ///< as sweepd's: add base_x, base_y, base_yaw to a fixed-base arm URDF
+  double robot_mount_height_m = 0.0;  ///< as sweepd's (kinematics only; the joints are the same)
   int domain = 0;
   double time_scale = 1.0, status_period_s = 1.0, joint_state_rate_hz = 100;
   double heartbeat_timeout_s = 0.25;  ///< no heartbeat of sweepd this long -> controlled stop

@@ -130,8 +130,12 @@ int Run(int argc, char** argv) {
       try {
         robot::BodyDofConfig body;
         body.pivot_height_m = c.robot_body_pivot_height;
-        model = std::make_unique<robot::RobotModel>(
-            planner::LoadRobot(urdf, c.robot_ee, false, c.robot_body_dofs ? &body : nullptr));
+        planner::RobotLoad how;
+        how.ee = c.robot_ee;
+        how.planar_base = c.robot_planar_base;
+        how.mount_height_m = c.robot_mount_height_m;
+        if (c.robot_body_dofs) how.body = body;
+        model = std::make_unique<robot::RobotModel>(planner::LoadRobot(urdf, how));
       } catch (const Error& e) {
         problems.push_back(std::string("robot model: ") + e.what());
       }

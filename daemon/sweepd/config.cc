@@ -40,6 +40,8 @@ void Apply(const YAML::Node& n, const std::string& where, SweepdConfig& c,
   r.Read("robot_body_dofs", c.robot_body_dofs);
   r.Read("robot_body_pivot_height", c.robot_body_pivot_height);
   r.Read("coverage_floor_clearance_m", c.coverage_floor_clearance_m);
+  r.Read("robot_planar_base", c.robot_planar_base);
+  r.Read("robot_mount_height_m", c.robot_mount_height_m);
   r.Finish();
   for (auto& p : r.problems()) problems.push_back(std::move(p));
 }
@@ -68,6 +70,10 @@ std::vector<std::string> SweepdConfig::Validate() const {
     p.push_back("max_upload_file_mb must be in [1, max_upload_mb], got " + std::to_string(max_upload_file_mb));
   if (reply_cache < 16) p.push_back("reply_cache must be >= 16, got " + std::to_string(reply_cache));
   if (!(mission_time_limit_s > 0)) p.push_back("mission_time_limit_s must be > 0, got " + std::to_string(mission_time_limit_s));
+  if (!(robot_mount_height_m >= 0 && robot_mount_height_m <= 3))
+    p.push_back("robot_mount_height_m must be in [0, 3] m, got " + std::to_string(robot_mount_height_m));
+  if (robot_mount_height_m > 0 && !robot_planar_base)
+    p.push_back("robot_mount_height_m needs robot_planar_base: true");
   if (!(coverage_floor_clearance_m >= 0 && coverage_floor_clearance_m <= 1))
     p.push_back("coverage_floor_clearance_m must be in [0, 1] m, got " + std::to_string(coverage_floor_clearance_m));
   return p;
@@ -125,6 +131,8 @@ std::string ToYaml(const SweepdConfig& c) {
   e << YAML::Key << "robot_body_dofs" << YAML::Value << c.robot_body_dofs;
   e << YAML::Key << "robot_body_pivot_height" << YAML::Value << c.robot_body_pivot_height;
   e << YAML::Key << "coverage_floor_clearance_m" << YAML::Value << c.coverage_floor_clearance_m;
+  e << YAML::Key << "robot_planar_base" << YAML::Value << c.robot_planar_base;
+  e << YAML::Key << "robot_mount_height_m" << YAML::Value << c.robot_mount_height_m;
   e << YAML::EndMap;
   return e.c_str();
 }

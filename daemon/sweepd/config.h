@@ -32,6 +32,8 @@ struct SweepdConfig {
   std::string robot_ee;                 ///< end-effector link of robot_urdf; "" = the model's default (probe_tip)
   bool robot_body_dofs = false;         ///< a legged base that moves its body (base_z, pitch, roll); the bridge must agree
   double robot_body_pivot_height = 0.5; ///< the body's pivot (trunk centre) above the floor, m
+  bool robot_planar_base = false;       ///< add base_x, base_y, base_yaw to a fixed-base arm URDF (sweep-bridge must agree)
+  double robot_mount_height_m = 0.0;    ///< with robot_planar_base: the arm's root this high above the floor, m
   /// Coverage paths keep this high above the floor z = 0 on steep surfaces (the tool's radius;
   /// planner::CoverageOptions::floor_clearance), stored with each plan; 0: off.
   double coverage_floor_clearance_m = 0.0;

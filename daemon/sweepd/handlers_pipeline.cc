@@ -126,8 +126,12 @@ struct Pipeline {
       SWEEP_THROW_UNLESS(!urdf.empty(), "no robot_urdf configured and no default robot installed");
       robot::BodyDofConfig body;
       body.pivot_height_m = d.config.robot_body_pivot_height;
-      robot = std::make_shared<robot::RobotModel>(
-          planner::LoadRobot(urdf, d.config.robot_ee, false, d.config.robot_body_dofs ? &body : nullptr));
+      planner::RobotLoad how;
+      how.ee = d.config.robot_ee;
+      how.planar_base = d.config.robot_planar_base;
+      how.mount_height_m = d.config.robot_mount_height_m;
+      if (d.config.robot_body_dofs) how.body = body;
+      robot = std::make_shared<robot::RobotModel>(planner::LoadRobot(urdf, how));
       log::Info("robot model {} from {}: {} joints, end effector {}", robot->name(), urdf,
                 robot->num_joints(), robot->ee_link());
     } catch (const std::exception& e) {

@@ -22,6 +22,7 @@ struct Args {
   double dt = 0.0;
   double tool_speed = 0.05;
   bool planar_base = false;
+  double mount_height = 0;
   bool ignore_last_joint = false;
   std::vector<double> start;
   double pos_tol = 1e-4;
@@ -68,6 +69,10 @@ const bool kRegistered = sweep::cli::Register(50, [](CLI::App& root, const sweep
       ->capture_default_str();
   sub->add_flag("--planar-base", args->planar_base,
                 "add base_x, base_y, base_yaw in front of a fixed-base arm URDF");
+  sub->add_option("--mount-height", args->mount_height,
+                  "with --planar-base: the arm's base this high above the floor, m (an arm on a cart or a "
+                  "pedestal; the mount itself has no collision geometry)")
+      ->capture_default_str();
   sub->add_flag("--body-dofs", args->body_dofs,
                 "a legged base: add base_z, base_pitch, base_roll after the planar base (docs/formats.md#trajectory; "
                 "limits +-0.12 m, +-20 deg pitch, +-11 deg roll)");
@@ -116,8 +121,12 @@ const bool kRegistered = sweep::cli::Register(50, [](CLI::App& root, const sweep
     (void)g;
     sweep::robot::BodyDofConfig body;
     body.pivot_height_m = args->body_pivot;
-    const sweep::robot::RobotModel model =
-        sweep::planner::LoadRobot(args->robot, args->ee, args->planar_base, args->body_dofs ? &body : nullptr);
+    sweep::planner::RobotLoad how;
+    how.ee = args->ee;
+    how.planar_base = args->planar_base;
+    how.mount_height_m = args->mount_height;
+    if (args->body_dofs) how.body = body;
+    const sweep::robot::RobotModel model = sweep::planner::LoadRobot(args->robot, how);
     std::vector<sweep::planner::PathInput> paths;
     for (const auto& file : args->paths) {
       try {

@@ -348,6 +348,9 @@ Expected<Trajectory> PlanTrajectory(const robot::RobotModel& model,
   double t = 0;
   Eigen::VectorXd q_prev = q;
   bool have_prev = explicit_start;
+  // The waypoint q_prev serves (its tool may touch the scene there): the last one reached, also
+  // while the robot holds after unreached ones.
+  std::optional<motion::ToolTarget> served_prev;
   std::vector<std::size_t> leading;  // unreached waypoints before the first reached one
   if (explicit_start) {
     Planned p;
@@ -402,7 +405,7 @@ Expected<Trajectory> PlanTrajectory(const robot::RobotModel& model,
         }
         if (first || jump) {
           std::optional<motion::ToolTarget> from;
-          if (!plan.empty() && plan.back().target) from = plan.back().target;
+          if (served_prev) from = served_prev;
           const auto t_tr = std::chrono::steady_clock::now();
           const auto vertices = transfer(q_prev, from, qk, sk.ik.ok() ? std::optional(targets[s][k]) : std::nullopt, plan.size());
           transfer_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t_tr).count();
@@ -450,6 +453,7 @@ Expected<Trajectory> PlanTrajectory(const robot::RobotModel& model,
       if (!have_prev)
         for (std::size_t j : leading) plan[j].point.q = plan.back().point.q;
       q_prev = qk;
+      if (!held && blocked.empty()) served_prev = targets[s][k];
       have_prev = true;
       if (sk.ik.ok() && blocked.empty()) q = qk;
       if (!blocked.empty()) qw = qk;  // the held configuration
@@ -594,29 +598,43 @@ std::shared_ptr<const motion::DistanceField> LoadScene(const std::string& path,
   return SceneFromPoints(pts, config);
 }
 
-robot::RobotModel LoadRobot(const std::string& urdf_path, const std::string& ee, bool planar_base,
-                            const robot::BodyDofConfig* body_dofs) {
-  robot::RobotModel m = LoadRobot(urdf_path, ee, planar_base);
-  if (body_dofs) {
+robot::RobotModel LoadRobot(const std::string& urdf_path, const RobotLoad& how) {
+  robot::RobotModelConfig cfg;
+  cfg.ee_link = how.ee;
+  robot::RobotModel m = robot::RobotModel::FromUrdfFile(urdf_path, cfg);
+  if (how.planar_base) {
+    if (m.has_planar_base()) {
+      log::Info("{}: the URDF already has a planar base ({}, {}, {})", urdf_path, m.joint(0).name,
+                m.joint(1).name, m.joint(2).name);
+      SWEEP_THROW_UNLESS(how.mount_height_m == 0, "{}: a mount height ({} m) applies only to a planar base that sweep "
+                         "adds; this URDF has its own (put the height in its first joint's origin)", urdf_path,
+                         how.mount_height_m);
+    } else {
+      m.AddPlanarBase(0.5, 1.0, 100.0, how.mount_height_m);
+    }
+  } else {
+    SWEEP_THROW_UNLESS(how.mount_height_m == 0, "{}: a mount height ({} m) needs a planar base added (--planar-base, "
+                       "robot_planar_base: true)", urdf_path, how.mount_height_m);
+  }
+  if (how.body) {
     SWEEP_THROW_UNLESS(m.has_planar_base(), "{}: body degrees of freedom need a planar base (named in the URDF "
                        "or added with --planar-base)", urdf_path);
-    m.AddBodyDofs(*body_dofs);
+    m.AddBodyDofs(*how.body);
   }
   return m;
 }
 
+robot::RobotModel LoadRobot(const std::string& urdf_path, const std::string& ee, bool planar_base,
+                            const robot::BodyDofConfig* body_dofs) {
+  RobotLoad how;
+  how.ee = ee;
+  how.planar_base = planar_base;
+  if (body_dofs) how.body = *body_dofs;
+  return LoadRobot(urdf_path, how);
+}
+
 robot::RobotModel LoadRobot(const std::string& urdf_path, const std::string& ee, bool planar_base) {
-  robot::RobotModelConfig cfg;
-  cfg.ee_link = ee;
-  robot::RobotModel m = robot::RobotModel::FromUrdfFile(urdf_path, cfg);
-  if (planar_base) {
-    if (m.has_planar_base())
-      log::Info("{}: the URDF already has a planar base ({}, {}, {})", urdf_path, m.joint(0).name,
-                m.joint(1).name, m.joint(2).name);
-    else
-      m.AddPlanarBase();
-  }
-  return m;
+  return LoadRobot(urdf_path, ee, planar_base, nullptr);
 }
 
 int CountUnreached(const Trajectory& trajectory) {

@@ -215,6 +215,57 @@ TEST(TrajectoryScene, LeadingWaypointsReachableOnlyInsideTheSceneAreHeldNotComma
   }
 }
 
+TEST(TrajectoryScene, AfterUnreachedWaypointsTheTransferLeavesFromTheLastReachedOne) {
+  // The left panel, then three waypoints inside a solid block (unreached: the robot holds with
+  // its tool on the left panel's last waypoint), then the right panel behind the column. The
+  // transfer to it starts from the held configuration, whose tool touches the left panel: it
+  // serves that waypoint, so the tool may. (It used to be judged as serving nothing, refused as
+  // "the start configuration has the tool inside the scene", and every later waypoint was lost.)
+  // A vendor arm (Kinova Gen3 6-DoF, tests/data) with a 10 cm probe, 0.4 m up on a planar base:
+  // its probe's spheres reach the tip, so the tool is in the panel where it touches it.
+  const std::string vendor = std::string(SWEEP_TEST_DATA) +
+                             "/robots/kortex_description/arms/gen3/6dof/urdf/GEN3-6DOF_NO-VISION_URDF_ARM_V01.urdf";
+  ASSERT_TRUE(std::filesystem::exists(vendor)) << "test data missing: " << vendor;
+  std::ifstream in(vendor);
+  std::string xml((std::istreambuf_iterator<char>(in)), {});
+  const std::size_t end = xml.rfind("</robot>");
+  ASSERT_NE(end, std::string::npos);
+  xml.insert(end, R"(<link name="probe_tip"><collision><origin xyz="0 0 -0.05"/>
+    <geometry><cylinder radius="0.015" length="0.10"/></geometry></collision></link>
+    <joint name="probe_joint" type="fixed"><parent link="end_effector_link"/><child link="probe_tip"/>
+    <origin xyz="0 0 0.10"/></joint>
+)");
+  const std::string probe = std::filesystem::temp_directory_path().string() + "/sweep_gen3_probe.urdf";
+  {
+    std::ofstream o(probe);
+    o << xml;
+  }
+  RobotLoad how;
+  how.planar_base = true;
+  how.mount_height_m = 0.4;
+  const robot::RobotModel m = LoadRobot(probe, how);
+  EXPECT_EQ(m.ee_link(), "probe_tip");
+  TrajectoryOptions o;
+  auto pts = Scene();
+  for (double x = -0.3; x <= 0.3 + 1e-9; x += 0.02)
+    for (double y = -0.3; y <= 0.3 + 1e-9; y += 0.02)
+      for (double z = 0.5; z <= 1.1 + 1e-9; z += 0.02) pts.emplace_back(-1.2 + x, y, z);
+  o.scene = SceneFromPoints(pts);
+  const auto panels = Panels();
+  PathInput path = panels[0];
+  for (int i = 0; i < 3; ++i) {
+    path.p.push_back(Vec3(-1.2, 0.0, 0.75 + 0.05 * i));
+    path.n.push_back(Vec3(1, 0, 0));
+  }
+  path.p.insert(path.p.end(), panels[1].p.begin(), panels[1].p.end());
+  path.n.insert(path.n.end(), panels[1].n.begin(), panels[1].n.end());
+  const auto tr = PlanTrajectory(m, {path}, o, {});
+  ASSERT_TRUE(tr.ok()) << tr.message();
+  EXPECT_EQ(CountUnreached(*tr), 3) << DescribeUnreached(*tr);
+  for (const auto& t : tr->transits) EXPECT_TRUE(t.solved) << t.failure;
+  for (const auto& p : tr->points) EXPECT_GE(p.clearance, 0.0) << "t " << p.t << " waypoint " << p.waypoint;
+}
+
 TEST(TrajectoryScene, TheBaseWalksAroundATankToCoverItAllRound) {
   // A tank (vertical cylinder, r 0.35 m) with rings of waypoints all round it: no single base
   // pose reaches the far side, so the base must walk round (issue 11: closed surfaces). Every

@@ -500,7 +500,9 @@ void RobotModel::DetectPlanarBase() {
                  joints_[2].X_PJ.translation().head<2>().isZero(1e-12);
 }
 
-void RobotModel::AddPlanarBase(double velocity_xy, double velocity_yaw, double range_xy_m) {
+void RobotModel::AddPlanarBase(double velocity_xy, double velocity_yaw, double range_xy_m, double mount_height_m) {
+  SWEEP_THROW_UNLESS(mount_height_m >= 0 && mount_height_m <= 3, "robot '{}': mount height must be in [0, 3] m, got {}",
+                     name_, mount_height_m);
   SWEEP_THROW_UNLESS(!planar_base_, "robot '{}' already has a planar base ({}, {}, {})", name_,
                      joints_[0].name, joints_[1].name, joints_[2].name);
   SWEEP_THROW_UNLESS(num_joints() + 3 <= kMaxDof, "robot '{}': {} joints + planar base exceed {}",
@@ -529,6 +531,13 @@ void RobotModel::AddPlanarBase(double velocity_xy, double velocity_yaw, double r
   joints_.insert(joints_.begin(), base.begin(), base.end());
   // Spheres shift by three bodies; root-attached ones (-1) now ride on base_yaw (index 2).
   for (auto& s : spheres_) s.body += 3;
+  // The mount: the root link (its spheres and the first joint's frame) lifted above the base.
+  if (mount_height_m > 0) {
+    const geometry::Iso3 lift(Eigen::Translation3d(0, 0, mount_height_m));
+    if (joints_.size() > 3) joints_[3].X_PJ = lift * joints_[3].X_PJ;
+    for (auto& s : spheres_)
+      if (s.body == 2) s.center.z() += mount_height_m;
+  }
   planar_base_ = true;
 }
 

@@ -6,6 +6,7 @@
 
 #include <functional>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -84,6 +85,17 @@ Expected<motion::Trajectory> PlanTrajectory(const robot::RobotModel& model,
                                             const StopCondition& stop,
                                             const std::function<void(double)>& progress = {});
 
+/// How a URDF becomes the whole-body model (sweepd's and sweep-bridge's robot_* keys,
+/// sweep-plan trajectory's flags).
+struct RobotLoad {
+  std::string ee;                  ///< end-effector link; empty: probe_tip, else the deepest leaf
+  bool planar_base = false;        ///< add base_x, base_y, base_yaw unless the URDF has them
+  double mount_height_m = 0;       ///< with an added planar base: the URDF's root this high above it
+  std::optional<robot::BodyDofConfig> body;  ///< add base_z, base_pitch, base_roll (needs a planar base)
+};
+/// Throws naming the URDF when the options do not fit it (body DoFs without a planar base, a
+/// mount height without an added planar base).
+robot::RobotModel LoadRobot(const std::string& urdf_path, const RobotLoad& how);
 /// Reads a URDF; `ee` empty picks the default (probe_tip, else the deepest leaf). With
 /// `planar_base` the base joints are added unless the URDF already has them.
 robot::RobotModel LoadRobot(const std::string& urdf_path, const std::string& ee, bool planar_base);

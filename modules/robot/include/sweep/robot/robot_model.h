@@ -86,10 +86,12 @@ class RobotModel {
                                    const std::string& what = "URDF string");
 
   /// Inserts base_x, base_y (prismatic along the root's x, y) and base_yaw (revolute about z)
-  /// in front of the chain (docs/formats.md#trajectory, --planar-base). Throws when the model
-  /// already has a planar base or would exceed kMaxDof joints.
+  /// in front of the chain (docs/formats.md#trajectory, --planar-base), with the URDF's root
+  /// `mount_height_m` above the base frame (an arm on a cart or a trunk: 0 puts it on the floor).
+  /// Throws when the model already has a planar base, would exceed kMaxDof joints, or the
+  /// mount height is not in [0, 3] m.
   void AddPlanarBase(double velocity_xy = 0.5, double velocity_yaw = 1.0,
-                     double range_xy_m = 100.0);
+                     double range_xy_m = 100.0, double mount_height_m = 0.0);
 
   /// Inserts base_z, base_pitch, base_roll after the planar base (BodyDofConfig). Throws when
   /// the model has no planar base, already has body joints, the config is invalid or the
