@@ -45,9 +45,9 @@ Expected<std::string> Client::UploadScan(const std::string& kind, const std::str
                      "scan kind must be tum, rgbd or cloud, got '{}'", kind);
   transport::ServiceClient::UploadOptions uo;
   uo.kind = kind;
-  if (kind == "cloud") {  // one file: mapped, not read and copied
-    const transport::MappedBundle bundle(path);
-    return client_->Upload(bundle.data(), bundle.size(), uo, progress);
+  if (kind == "cloud") {  // one file: read chunk by chunk as it is sent, never copied whole
+    const transport::FileBundle bundle(path);
+    return client_->Upload(bundle, uo, progress);
   }
   return client_->Upload(transport::PackDirectory(path), uo, progress);
 }

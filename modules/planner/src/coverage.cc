@@ -301,7 +301,11 @@ CoveragePath Finish(const std::vector<const geometry::SurfaceMap*>& maps, const 
     }
   }
   for (auto& c : combos) {
-    if (KeepOffTheFloor(c.points, o.floor_clearance) > 0) c.length = PolylineLength(c.points);
+    if (KeepOffTheFloor(c.points, o.floor_clearance) == 0) continue;
+    std::vector<coverage::PathPoint> spaced;  // the moved points keep the waypoint spacing
+    AppendResampled(spaced, c.points, max_step);
+    c.points = std::move(spaced);
+    c.length = PolylineLength(c.points);
   }
   std::stable_sort(combos.begin(), combos.end(), [](const Combined& a, const Combined& b) { return a.length < b.length; });
   const Combined& best = combos.front();

@@ -303,9 +303,14 @@ Expected<Trajectory> PlanTrajectory(const robot::RobotModel& model,
     if (tb) tc.served.push_back(tb->p_W);
     // Failures in a row halve the next attempt's budget (down to 1/64): the waypoints after an
     // unreachable one usually are unreachable from the same held configuration too.
-    tc.time_budget_s = std::max(1e-3, std::min(tc.time_budget_s * backoff, options.transit_budget_s - transit_spent));
-    if (tc.max_checks > 0)  // the binding budget, in work rather than seconds: the plan repeats
-      tc.max_checks = std::max<long>(500, static_cast<long>(static_cast<double>(tc.max_checks) * backoff));
+    // The binding budget is work, not seconds, so that the plan repeats: the checks halve after
+    // each failure in a row; the seconds are an outer bound (scaled only when there is no check
+    // budget) and the call's total.
+    if (tc.max_checks > 0)
+      tc.max_checks = std::min(tc.max_checks, std::max<long>(500, static_cast<long>(static_cast<double>(tc.max_checks) * backoff)));
+    else
+      tc.time_budget_s *= backoff;
+    tc.time_budget_s = std::max(1e-3, std::min(tc.time_budget_s, options.transit_budget_s - transit_spent));
     motion::CollisionFreeTransit tr;
     std::vector<Eigen::VectorXd> vertices;
     if (motion::StraightLineFree(*clr, qa, qb, tc.clearance_m, tc.resolution, &tr.checks, tc.served)) {
@@ -385,18 +390,20 @@ Expected<Trajectory> PlanTrajectory(const robot::RobotModel& model,
       if (have_prev && !held) {
         const bool first = k == 0;
         bool jump = sk.base_moved || (qk - q_prev).cwiseAbs().maxCoeff() > options.max_joint_step;
+        // On a straight step the tool may touch the scene near the waypoint q_prev serves (the
+        // last one reached, which is not k-1 after unreached ones) and near k.
+        std::vector<Vec3> step_served = {targets[s][k].p_W};
+        if (served_prev) step_served.push_back(served_prev->p_W);
         if (!jump && !first && clr)
-          jump = !motion::StraightLineFree(*clr, q_prev, qk, 0.0, options.transit.resolution, nullptr,
-                                           {targets[s][k - 1].p_W, targets[s][k].p_W});
-        if (jump && !first && !sk.base_moved && sk.ik.ok()) {
+          jump = !motion::StraightLineFree(*clr, q_prev, qk, 0.0, options.transit.resolution, nullptr, step_served);
+        if (jump && !first && !sk.base_moved && sk.ik.ok() && served_prev) {
           // Before a reconfiguration: follow the path from the previous waypoint in small steps
           // from where the arm is (a warm-started solve of the whole step can swing through the
           // null space); kept when it arrives within a step of the limit and clear.
           Eigen::VectorXd qf;
-          if (FollowInSteps(follow, targets[s][k - 1], targets[s][k], q_prev, arm_only, options.max_joint_step, qf) &&
-              (!clr || (clr->SelfFree(qf.data(), self_ws) &&
-                        motion::StraightLineFree(*clr, q_prev, qf, 0.0, options.transit.resolution, nullptr,
-                                                 {targets[s][k - 1].p_W, targets[s][k].p_W})))) {
+          if (FollowInSteps(follow, *served_prev, targets[s][k], q_prev, arm_only, options.max_joint_step, qf) &&
+              (!clr || motion::StraightLineFree(*clr, q_prev, qf, 0.0, options.transit.resolution, nullptr,
+                                                step_served))) {
             qk = qf;
             qw = qf;
             jump = false;

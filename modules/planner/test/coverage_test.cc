@@ -262,9 +262,11 @@ TEST(CoveragePlan, FloorClearanceKeepsTheToolOffTheFloorAndTheFootprintCoversBel
   o.floor_clearance = 0.08;
   CoverageDiagnostics d;
   const CoveragePath high = PlanCoverage(wall, "wall", o, &d);
-  for (const auto& w : high.waypoints) {
+  for (std::size_t i = 0; i < high.waypoints.size(); ++i) {
+    const auto& w = high.waypoints[i];
     EXPECT_GE(w.p.z(), 0.08 - 1e-9);
     EXPECT_NEAR(w.p.x(), 0.3, 1e-9);
+    if (i > 0) EXPECT_LE((w.p - high.waypoints[i - 1].p).norm(), 0.45 * o.width + 1e-9) << i;  // spacing kept
   }
   const Independent ind = IndependentMeasure(d.surface, high.waypoints, o.width, 0.004);
   EXPECT_LT(high.coverage, 0.98);

@@ -149,16 +149,21 @@ void Store::Commit(const Item& item, bool has_blob, std::uint64_t bytes) {
   s.Bind(4, item.meta.empty() ? std::string("{}") : item.meta).Bind(5, item.doc);
   s.Bind(6, std::int64_t(has_blob ? 1 : 0)).Bind(7, static_cast<std::int64_t>(bytes));
   s.Step();
-  Recount(item.kind);
 }
 
-void Store::Recount(const std::string& kind) {
+void Store::Recount(const std::string& kind) noexcept {
+  // After a committed change: never throws (the item is stored; a failed count keeps the old
+  // figure until the next change or open, and is logged).
   const int i = KindIndex(kind);
   if (i < 0) return;
-  Stmt s(db_->db, "SELECT COUNT(*) FROM items WHERE kind=?1");
-  s.Bind(1, kind);
-  s.Step();
-  counts_[static_cast<std::size_t>(i)].store(static_cast<std::size_t>(s.Int(0)), std::memory_order_relaxed);
+  try {
+    Stmt s(db_->db, "SELECT COUNT(*) FROM items WHERE kind=?1");
+    s.Bind(1, kind);
+    s.Step();
+    counts_[static_cast<std::size_t>(i)].store(static_cast<std::size_t>(s.Int(0)), std::memory_order_relaxed);
+  } catch (const std::exception& e) {
+    log::Warn("store: counting the {} items failed: {}", kind, e.what());
+  }
 }
 
 void Store::Put(const Item& item, const std::string& blob_file) {
@@ -192,6 +197,7 @@ void Store::Put(const Item& item, const std::string& blob_file) {
     }
     throw;
   }
+  Recount(item.kind);
 }
 
 void Store::PutBytes(const Item& item, const std::vector<std::uint8_t>& blob) {

@@ -1,7 +1,6 @@
 #include "sweep/transport/bundle.h"
 
 #include <fcntl.h>
-#include <sys/mman.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -107,59 +106,53 @@ std::vector<std::uint8_t> PackFile(const std::string& file) {
   return PackBundle({BundleFile{fs::path(file).filename().string(), ReadAll(file)}});
 }
 
-MappedBundle::MappedBundle(const std::string& file) {
+FileBundle::FileBundle(const std::string& file) : file_(file) {
   SWEEP_THROW_UNLESS(fs::is_regular_file(file), "cloud file '{}' does not exist", file);
   const std::string name = fs::path(file).filename().string();
   CheckPath(name);
-  std::vector<std::uint8_t> head(kMagic, kMagic + 4);
-  Put32(head, 1);
-  Put32(head, static_cast<std::uint32_t>(name.size()));
-  head.insert(head.end(), name.begin(), name.end());
-  const int fd = ::open(file.c_str(), O_RDONLY | O_CLOEXEC);
-  SWEEP_THROW_UNLESS(fd >= 0, "cannot read '{}': {}", file, std::strerror(errno));
+  fd_ = ::open(file.c_str(), O_RDONLY | O_CLOEXEC);
+  SWEEP_THROW_UNLESS(fd_ >= 0, "cannot read '{}': {}", file, std::strerror(errno));
   struct stat st {};
-  if (::fstat(fd, &st) != 0) {
+  if (::fstat(fd_, &st) != 0) {
     const int e = errno;
-    ::close(fd);
+    ::close(fd_);
+    fd_ = -1;
     SWEEP_THROW(Status::kInvalidArgument, "cannot read '{}': {}", file, std::strerror(e));
   }
-  const auto n = static_cast<std::size_t>(st.st_size);
-  Put64(head, n);
-  if (n == 0) {
-    ::close(fd);
-    small_ = std::move(head);
-    data_ = small_.data();
-    size_ = small_.size();
-    return;
-  }
-  // Reserve header pages + the file, then map the file over the part after the header pages
-  // (page aligned, as mmap needs) and write the header into the end of the page(s) before it.
-  const std::size_t page = static_cast<std::size_t>(::sysconf(_SC_PAGESIZE));
-  const std::size_t head_pages = (head.size() + page - 1) / page * page;
-  region_size_ = head_pages + n;
-  void* r = ::mmap(nullptr, region_size_, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
-  if (r == MAP_FAILED) {
-    const int e = errno;
-    ::close(fd);
-    SWEEP_THROW(Status::kInternal, "cannot map '{}' ({} bytes): {}", file, n, std::strerror(e));
-  }
-  region_ = r;
-  auto* base = static_cast<std::uint8_t*>(r);
-  void* f = ::mmap(base + head_pages, n, PROT_READ, MAP_PRIVATE | MAP_FIXED | MAP_POPULATE, fd, 0);
-  const int e = errno;
-  ::close(fd);
-  if (f == MAP_FAILED) {
-    ::munmap(region_, region_size_);
-    region_ = nullptr;
-    SWEEP_THROW(Status::kInternal, "cannot map '{}' ({} bytes): {}", file, n, std::strerror(e));
-  }
-  std::memcpy(base + head_pages - head.size(), head.data(), head.size());
-  data_ = base + head_pages - head.size();
-  size_ = head.size() + n;
+  file_size_ = static_cast<std::uint64_t>(st.st_size);
+  head_.assign(kMagic, kMagic + 4);
+  Put32(head_, 1);
+  Put32(head_, static_cast<std::uint32_t>(name.size()));
+  head_.insert(head_.end(), name.begin(), name.end());
+  Put64(head_, file_size_);
 }
 
-MappedBundle::~MappedBundle() {
-  if (region_) ::munmap(region_, region_size_);
+FileBundle::~FileBundle() {
+  if (fd_ >= 0) ::close(fd_);
+}
+
+void FileBundle::Read(std::uint64_t offset, std::size_t len, std::uint8_t* dst) const {
+  SWEEP_THROW_UNLESS(offset <= size() && len <= size() - offset, "'{}': read of {} bytes at {} beyond the bundle's {}",
+                     file_, len, offset, size());
+  while (len > 0 && offset < head_.size()) {
+    const std::size_t k = std::min<std::size_t>(len, head_.size() - static_cast<std::size_t>(offset));
+    std::memcpy(dst, head_.data() + offset, k);
+    dst += k;
+    offset += k;
+    len -= k;
+  }
+  std::uint64_t at = offset - head_.size();
+  while (len > 0) {
+    const ssize_t k = ::pread(fd_, dst, len, static_cast<off_t>(at));
+    if (k < 0 && errno == EINTR) continue;
+    if (k <= 0) {
+      SWEEP_THROW(Status::kInvalidArgument, "cannot read '{}' at byte {} of {}: {}", file_, at, file_size_,
+                  k < 0 ? std::strerror(errno) : "it ended early (changed while it was sent?)");
+    }
+    dst += k;
+    at += static_cast<std::uint64_t>(k);
+    len -= static_cast<std::size_t>(k);
+  }
 }
 
 std::vector<std::string> UnpackBundle(const std::string& bundle_path, const std::string& out_dir,

@@ -71,16 +71,29 @@ Expected<bool> ServiceClient::Cancel(const std::string& goal_id, double timeout_
   return rep.r->result.code == sweep_v1_STATUS_OK;
 }
 
+namespace {
+class MemorySource : public BundleSource {
+ public:
+  explicit MemorySource(const std::vector<std::uint8_t>& b) : b_(b) {}
+  std::uint64_t size() const override { return b_.size(); }
+  void Read(std::uint64_t offset, std::size_t len, std::uint8_t* dst) const override {
+    std::memcpy(dst, b_.data() + offset, len);
+  }
+
+ private:
+  const std::vector<std::uint8_t>& b_;
+};
+}  // namespace
+
 Expected<std::string> ServiceClient::Upload(const std::vector<std::uint8_t>& bundle,
                                             const UploadOptions& opt,
                                             const UploadProgressFn& progress, double timeout_s) {
-  return Upload(bundle.data(), bundle.size(), opt, progress, timeout_s);
+  return Upload(MemorySource(bundle), opt, progress, timeout_s);
 }
 
-Expected<std::string> ServiceClient::Upload(const std::uint8_t* bundle_data, std::size_t bundle_size,
-                                            const UploadOptions& opt,
+Expected<std::string> ServiceClient::Upload(const BundleSource& source, const UploadOptions& opt,
                                             const UploadProgressFn& progress, double timeout_s) {
-  SWEEP_THROW_UNLESS(bundle_size > 0 && bundle_data, "nothing to upload: the bundle is empty");
+  SWEEP_THROW_UNLESS(source.size() > 0, "nothing to upload: the bundle is empty");
   SWEEP_THROW_UNLESS(opt.chunk_size >= 1024, "chunk size must be >= 1 KiB, got {}", opt.chunk_size);
   SWEEP_THROW_UNLESS(opt.window >= 1, "upload window must be >= 1, got {}", opt.window);
   TopicQos big;
@@ -88,9 +101,30 @@ Expected<std::string> ServiceClient::Upload(const std::uint8_t* bundle_data, std
   using Client = RpcClient<sweep_v1_UploadRequest, sweep_v1_UploadReply>;
   Client& c = impl_->Get<sweep_v1_UploadRequest, sweep_v1_UploadReply>("Upload", big, TopicQos{});
   const double patience = timeout_s > 0 ? timeout_s : impl_->options.timeout_s;
-  const std::uint64_t total = bundle_size;
+  const std::uint64_t total = source.size();
   const std::uint32_t count = static_cast<std::uint32_t>((total + opt.chunk_size - 1) / opt.chunk_size);
-  const std::uint32_t crc = Crc32(bundle_data, bundle_size);
+  // Buffers of one chunk each, reused: never more than `window` of them (no copy of the bundle).
+  std::vector<std::vector<std::uint8_t>> spare;
+  auto take = [&](std::size_t len) {
+    std::vector<std::uint8_t> b;
+    if (!spare.empty()) {
+      b = std::move(spare.back());
+      spare.pop_back();
+    }
+    b.resize(len);
+    return b;
+  };
+  std::uint32_t crc = 0;
+  {
+    std::vector<std::uint8_t> buf = take(static_cast<std::size_t>(std::min<std::uint64_t>(total, opt.chunk_size)));
+    for (std::uint64_t off = 0; off < total;) {
+      const std::size_t len = static_cast<std::size_t>(std::min<std::uint64_t>(buf.size(), total - off));
+      source.Read(off, len, buf.data());
+      crc = Crc32(buf.data(), len, crc);
+      off += len;
+    }
+    spare.push_back(std::move(buf));
+  }
   auto fail_of = [](const sweep_v1_UploadReply* r) {
     return Failure{static_cast<Status>(r->result.code), Str(r->result.message)};
   };
@@ -120,32 +154,40 @@ Expected<std::string> ServiceClient::Upload(const std::uint8_t* bundle_data, std
   for (auto i : todo) done_bytes -= std::min<std::uint64_t>(opt.chunk_size, total - std::uint64_t(i) * opt.chunk_size);
   if (progress) progress(done_bytes, total);
 
-  // CHUNKs, `window` in flight. Each request sample keeps pointing into `bundle` (no copy):
-  // the sequence does not own its buffer (_release = false).
+  // CHUNKs, `window` in flight. Each request sample points into its own chunk buffer (the
+  // sequence does not own it: _release = false), kept until the chunk's reply.
   struct InFlight {
     std::uint64_t seq;
     std::uint32_t index;
     std::unique_ptr<sweep_v1_UploadRequest> req;
+    std::vector<std::uint8_t> buf;
   };
   std::deque<InFlight> flight;
   std::size_t next = 0;
   while (next < todo.size() || !flight.empty()) {
     while (next < todo.size() && static_cast<int>(flight.size()) < opt.window) {
       const std::uint32_t i = todo[next++];
+      const std::uint64_t off = std::uint64_t(i) * opt.chunk_size;
+      const std::uint32_t len = static_cast<std::uint32_t>(std::min<std::uint64_t>(opt.chunk_size, total - off));
+      std::vector<std::uint8_t> buf = take(len);
+      try {
+        source.Read(off, len, buf.data());
+      } catch (...) {
+        for (const InFlight& g : flight) c.Forget(g.seq);  // their replies are not kept
+        throw;
+      }
       auto req = std::make_unique<sweep_v1_UploadRequest>();
       std::memset(req.get(), 0, sizeof(*req));
       req->op = sweep_v1_UPLOAD_CHUNK;
       SWEEP_SET_BOUNDED(req->upload_id, id);
       req->chunk_index = i;
-      const std::uint64_t off = std::uint64_t(i) * opt.chunk_size;
-      const std::uint32_t len = static_cast<std::uint32_t>(std::min<std::uint64_t>(opt.chunk_size, total - off));
-      req->data._buffer = const_cast<std::uint8_t*>(bundle_data + off);
+      req->data._buffer = buf.data();
       req->data._length = len;
       req->data._maximum = len;
       req->data._release = false;
       req->chunk_crc32 = Crc32(req->data._buffer, len);
       const auto seq = c.Send(*req, Deadline::In(patience));
-      flight.push_back(InFlight{seq, i, std::move(req)});
+      flight.push_back(InFlight{seq, i, std::move(req), std::move(buf)});
     }
     InFlight f = std::move(flight.front());
     flight.pop_front();
@@ -158,6 +200,7 @@ Expected<std::string> ServiceClient::Upload(const std::uint8_t* bundle_data, std
     if (rep.r->result.code != sweep_v1_STATUS_OK) return fail_of(rep.r);
     done_bytes += f.req->data._length;
     if (progress) progress(done_bytes, total);
+    spare.push_back(std::move(f.buf));
   }
 
   // COMMIT.

@@ -68,7 +68,7 @@ TEST(Bundle, PackUnpackRoundTrip) {
   EXPECT_TRUE(fs::exists(dir + "/out/rgb/000.png"));
 }
 
-TEST(Bundle, DirectoryFileAndMappedPackingGiveTheSameBytesAsPackBundle) {
+TEST(Bundle, DirectoryFileAndStreamedPackingGiveTheSameBytesAsPackBundle) {
   const auto dir = TempDir("bundle_forms");
   const std::vector<BundleFile> files = {{"depth/000.png", RandomBytes(70000, 7)},
                                          {"frames.txt", {'a', 'b'}},
@@ -84,11 +84,29 @@ TEST(Bundle, DirectoryFileAndMappedPackingGiveTheSameBytesAsPackBundle) {
     WriteFile(dir + "/cloud.pcd", bytes);
     const auto packed = PackFile(dir + "/cloud.pcd");
     EXPECT_EQ(packed, PackBundle({{"cloud.pcd", bytes}})) << n;
-    const MappedBundle mapped(dir + "/cloud.pcd");
-    ASSERT_EQ(mapped.size(), packed.size()) << n;
-    EXPECT_EQ(std::vector<std::uint8_t>(mapped.data(), mapped.data() + mapped.size()), packed) << n;
+    const FileBundle source(dir + "/cloud.pcd");
+    ASSERT_EQ(source.size(), packed.size()) << n;
+    std::vector<std::uint8_t> got(static_cast<std::size_t>(source.size()));
+    // In pieces that straddle the header and the file, as chunks do.
+    for (std::uint64_t off = 0; off < source.size();) {
+      const std::size_t len = static_cast<std::size_t>(std::min<std::uint64_t>(7 + off % 5000, source.size() - off));
+      source.Read(off, len, got.data() + off);
+      off += len;
+    }
+    EXPECT_EQ(got, packed) << n;
   }
-  EXPECT_THROW(MappedBundle(dir + "/no_such.pcd"), Error);
+  EXPECT_THROW(FileBundle(dir + "/no_such.pcd"), Error);
+  // A file that shrinks while it is sent is an error naming it, not a crash.
+  WriteFile(dir + "/cloud.pcd", RandomBytes(5000, 3));
+  const FileBundle shrinking(dir + "/cloud.pcd");
+  WriteFile(dir + "/cloud.pcd", RandomBytes(10, 3));
+  std::vector<std::uint8_t> buf(static_cast<std::size_t>(shrinking.size()));
+  try {
+    shrinking.Read(0, buf.size(), buf.data());
+    ADD_FAILURE() << "a shrunk file was read whole";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("cloud.pcd"), std::string::npos) << e.what();
+  }
 }
 
 TEST(Bundle, RejectsUnsafePathsAndTruncation) {

@@ -101,7 +101,7 @@ class Store {
   struct Db;
   void Commit(const Item& item, bool has_blob, std::uint64_t bytes);
   /// Re-reads a kind's count from the database into counts_ (mu_ held).
-  void Recount(const std::string& kind);
+  void Recount(const std::string& kind) noexcept;
   std::string dir_;
   std::unique_ptr<Db> db_;
   mutable std::mutex mu_;

@@ -24,27 +24,35 @@ std::vector<std::uint8_t> PackDirectory(const std::string& dir);
 /// Packs a single file under its base name.
 std::vector<std::uint8_t> PackFile(const std::string& file);
 
-/// The bundle of a single file (the same bytes as PackFile) without reading or copying the
-/// file: its pages are mapped read-only right behind the bundle's header, so the upload reads
-/// them from the page cache as the chunks go out (a 30 MB cloud cost 0.24 s to pack on this
-/// machine, almost all of it page faults of two fresh 30 MB buffers). Throws sweep::Error
-/// naming the file when it cannot be opened or mapped.
-class MappedBundle {
+/// Where an upload reads its bytes, chunk by chunk.
+class BundleSource {
  public:
-  explicit MappedBundle(const std::string& file);
-  ~MappedBundle();
-  MappedBundle(const MappedBundle&) = delete;
-  MappedBundle& operator=(const MappedBundle&) = delete;
-  const std::uint8_t* data() const { return data_; }
-  std::size_t size() const { return size_; }
+  virtual ~BundleSource() = default;
+  virtual std::uint64_t size() const = 0;
+  /// Copies `len` bytes at `offset` into `dst`; throws sweep::Error naming what could not be read.
+  virtual void Read(std::uint64_t offset, std::size_t len, std::uint8_t* dst) const = 0;
+};
+
+/// The bundle of a single file (the same bytes as PackFile), read from the file as the upload
+/// sends each chunk: no buffer of the file's size (PackFile's two fresh buffers and copy cost a
+/// 30 MB cloud 0.24 s on this machine, almost all of it page faults). A file that shrinks while
+/// it is sent is an error naming it; one that changes fails the upload's CRC check.
+class FileBundle : public BundleSource {
+ public:
+  explicit FileBundle(const std::string& file);  ///< throws naming the file when it cannot be opened
+  ~FileBundle() override;
+  FileBundle(const FileBundle&) = delete;
+  FileBundle& operator=(const FileBundle&) = delete;
+  std::uint64_t size() const override { return head_.size() + file_size_; }
+  void Read(std::uint64_t offset, std::size_t len, std::uint8_t* dst) const override;
 
  private:
-  void* region_ = nullptr;  ///< the whole mapping: header page(s), then the file
-  std::size_t region_size_ = 0;
-  const std::uint8_t* data_ = nullptr;
-  std::size_t size_ = 0;
-  std::vector<std::uint8_t> small_;  ///< an empty file: the header alone
+  std::string file_;
+  std::vector<std::uint8_t> head_;  ///< magic, count, path, size: the bytes before the file's
+  std::uint64_t file_size_ = 0;
+  int fd_ = -1;
 };
+
 /// Bounds on what one bundle may unpack to (sweepd: `max_upload_file_mb`).
 struct UnpackLimits {
   std::uint64_t max_file_bytes = 64ull << 20;  ///< per file (a TUM frame is ~0.5 MB)

@@ -11,6 +11,7 @@
 
 #include "sweep/core/cancel.h"
 #include "sweep/core/expected.h"
+#include "sweep/transport/bundle.h"
 #include "sweep/transport/messages.h"
 #include "sweep/transport/participant.h"
 
@@ -59,8 +60,8 @@ class ServiceClient {
   /// Uploads `bundle` in chunks; returns the stored scan id.
   Expected<std::string> Upload(const std::vector<std::uint8_t>& bundle, const UploadOptions& opt,
                                const UploadProgressFn& progress = {}, double timeout_s = -1);
-  /// The same for `size` bytes at `data` (a MappedBundle), which must stay valid until it returns.
-  Expected<std::string> Upload(const std::uint8_t* data, std::size_t size, const UploadOptions& opt,
+  /// The same, reading each chunk from `source` as it is sent (a FileBundle: no copy of the file).
+  Expected<std::string> Upload(const BundleSource& source, const UploadOptions& opt,
                                const UploadProgressFn& progress = {}, double timeout_s = -1);
 
   Expected<Document> ProcessScan(const ProcessScanArgs& a, const JobOptions& o = {});
