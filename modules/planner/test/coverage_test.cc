@@ -266,7 +266,9 @@ TEST(CoveragePlan, FloorClearanceKeepsTheToolOffTheFloorAndTheFootprintCoversBel
     const auto& w = high.waypoints[i];
     EXPECT_GE(w.p.z(), 0.08 - 1e-9);
     EXPECT_NEAR(w.p.x(), 0.3, 1e-9);
-    if (i > 0) EXPECT_LE((w.p - high.waypoints[i - 1].p).norm(), 0.45 * o.width + 1e-9) << i;  // spacing kept
+    if (i > 0) {
+      EXPECT_LE((w.p - high.waypoints[i - 1].p).norm(), 0.45 * o.width + 1e-9) << i;  // spacing kept
+    }
   }
   const Independent ind = IndependentMeasure(d.surface, high.waypoints, o.width, 0.004);
   EXPECT_LT(high.coverage, 0.98);
