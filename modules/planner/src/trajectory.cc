@@ -265,13 +265,9 @@ Expected<Trajectory> PlanTrajectory(const robot::RobotModel& model,
   double transit_spent = 0, backoff = 1.0, ik_seconds = 0, transfer_seconds = 0;
   // Lift-off: the configuration with the tool backed off its target along the approach axis
   // (10 cm, else 5 cm), reached by the arm alone on a free straight line; q itself when none.
-  std::unique_ptr<motion::IkSolver> lift;
-  if (clr) {
-    lift = std::make_unique<motion::IkSolver>(model, cfg.ik);
-    lift->SetClearance(clr.get(), options.clearance_margin_m);
-  }
-  motion::IkSolver follow(model, cfg.ik);  // FollowInSteps, before a reconfiguration
-  if (clr) follow.SetClearance(clr.get(), options.clearance_margin_m);
+  // One solver for the lift-offs and for FollowInSteps before a reconfiguration.
+  motion::IkSolver aux(model, cfg.ik);
+  if (clr) aux.SetClearance(clr.get(), options.clearance_margin_m);
   int followed = 0;
   const motion::JointMask arm_only =
       motion::AllJoints(n) & (model.has_planar_base() ? ~7u : ~0u) & (options.ignore_last_joint ? ~(1u << (n - 1)) : ~0u);
@@ -282,7 +278,7 @@ Expected<Trajectory> PlanTrajectory(const robot::RobotModel& model,
     for (double d : {0.10, 0.05}) {
       motion::ToolTarget back{t->p_W - d * t->axis_W, t->axis_W};
       Eigen::VectorXd qr = q;
-      const motion::IkResult r = lift->Solve(back, qr.data(), arm_only, q.data());
+      const motion::IkResult r = aux.Solve(back, qr.data(), arm_only, q.data());
       if (r.pos_err < 0.01 && r.clearance > c0 &&
           motion::StraightLineFree(*clr, q, qr, 0.0, options.transit.resolution, nullptr, {t->p_W}))
         return qr;
@@ -401,7 +397,7 @@ Expected<Trajectory> PlanTrajectory(const robot::RobotModel& model,
           // from where the arm is (a warm-started solve of the whole step can swing through the
           // null space); kept when it arrives within a step of the limit and clear.
           Eigen::VectorXd qf;
-          if (FollowInSteps(follow, *served_prev, targets[s][k], q_prev, arm_only, options.max_joint_step, qf) &&
+          if (FollowInSteps(aux, *served_prev, targets[s][k], q_prev, arm_only, options.max_joint_step, qf) &&
               (!clr || motion::StraightLineFree(*clr, q_prev, qf, 0.0, options.transit.resolution, nullptr,
                                                 step_served))) {
             qk = qf;

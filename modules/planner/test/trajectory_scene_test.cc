@@ -61,6 +61,25 @@ std::vector<PathInput> Panels() {
   return {Panel("left", 1.0, -1.25, -0.75, 0.6, 1.0), Panel("right", 1.0, 0.75, 1.25, 0.6, 1.0)};
 }
 
+/// Scene() and a solid block (points filling a 0.6 m cube) behind the robot at x = -1.2.
+std::vector<Vec3> SceneWithABlock() {
+  auto pts = Scene();
+  for (double x = -0.3; x <= 0.3 + 1e-9; x += 0.02)
+    for (double y = -0.3; y <= 0.3 + 1e-9; y += 0.02)
+      for (double z = 0.5; z <= 1.1 + 1e-9; z += 0.02) pts.emplace_back(-1.2 + x, y, z);
+  return pts;
+}
+
+/// Three waypoints inside that block, then the left panel.
+PathInput BlockThenLeftPanel() {
+  PathInput path = Panels()[0];
+  for (int i = 0; i < 3; ++i) {
+    path.p.insert(path.p.begin(), Vec3(-1.2, 0.0, 0.75 + 0.05 * i));
+    path.n.insert(path.n.begin(), Vec3(1, 0, 0));
+  }
+  return path;
+}
+
 /// The deepest penetration of any checked sphere into the raw scene points, by brute force
 /// (collision.h), over every point and along the straight pieces between them.
 double DeepestPenetration(const robot::RobotModel& m, const motion::Trajectory& tr,
@@ -170,16 +189,8 @@ TEST(TrajectoryScene, ThePlanIsTheSameOnABusyMachine) {
   TrajectoryOptions o;
   o.scene = SceneFromPoints(Scene());
   ExpectTheSamePlanOnABusyMachine(m, Panels(), o);
-  auto pts = Scene();
-  for (double x = -0.3; x <= 0.3 + 1e-9; x += 0.02)
-    for (double y = -0.3; y <= 0.3 + 1e-9; y += 0.02)
-      for (double z = 0.5; z <= 1.1 + 1e-9; z += 0.02) pts.emplace_back(-1.2 + x, y, z);
-  o.scene = SceneFromPoints(pts);
-  PathInput path = Panels()[0];
-  for (int i = 0; i < 3; ++i) {
-    path.p.insert(path.p.begin(), Vec3(-1.2, 0.0, 0.75 + 0.05 * i));
-    path.n.insert(path.n.begin(), Vec3(1, 0, 0));
-  }
+  o.scene = SceneFromPoints(SceneWithABlock());
+  const PathInput path = BlockThenLeftPanel();
   ExpectTheSamePlanOnABusyMachine(m, {path}, o);
 }
 
@@ -190,16 +201,8 @@ TEST(TrajectoryScene, LeadingWaypointsReachableOnlyInsideTheSceneAreHeldNotComma
   // reached configuration.
   const auto& m = Robot();
   TrajectoryOptions o;
-  auto pts = Scene();
-  for (double x = -0.3; x <= 0.3 + 1e-9; x += 0.02)
-    for (double y = -0.3; y <= 0.3 + 1e-9; y += 0.02)
-      for (double z = 0.5; z <= 1.1 + 1e-9; z += 0.02) pts.emplace_back(-1.2 + x, y, z);
-  o.scene = SceneFromPoints(pts);
-  PathInput path = Panels()[0];
-  for (int i = 0; i < 3; ++i) {
-    path.p.insert(path.p.begin(), Vec3(-1.2, 0.0, 0.75 + 0.05 * i));
-    path.n.insert(path.n.begin(), Vec3(1, 0, 0));
-  }
+  o.scene = SceneFromPoints(SceneWithABlock());
+  const PathInput path = BlockThenLeftPanel();
   const auto tr = PlanTrajectory(m, {path}, o, {});
   ASSERT_TRUE(tr.ok()) << tr.message();
   const auto valid = motion::ValidateTrajectory(*tr, m);
@@ -246,11 +249,7 @@ TEST(TrajectoryScene, AfterUnreachedWaypointsTheTransferLeavesFromTheLastReached
   const robot::RobotModel m = LoadRobot(probe, how);
   EXPECT_EQ(m.ee_link(), "probe_tip");
   TrajectoryOptions o;
-  auto pts = Scene();
-  for (double x = -0.3; x <= 0.3 + 1e-9; x += 0.02)
-    for (double y = -0.3; y <= 0.3 + 1e-9; y += 0.02)
-      for (double z = 0.5; z <= 1.1 + 1e-9; z += 0.02) pts.emplace_back(-1.2 + x, y, z);
-  o.scene = SceneFromPoints(pts);
+  o.scene = SceneFromPoints(SceneWithABlock());
   const auto panels = Panels();
   PathInput path = panels[0];
   for (int i = 0; i < 3; ++i) {

@@ -38,28 +38,27 @@ void CheckPath(const std::string& p) {
     SWEEP_THROW_UNLESS(part != "..", "bundle path '{}' must not contain '..'", p);
 }
 
-std::vector<std::uint8_t> ReadAll(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  SWEEP_THROW_UNLESS(in.good(), "cannot read '{}'", p.string());
-  in.seekg(0, std::ios::end);
-  const auto n = static_cast<std::size_t>(in.tellg());
-  in.seekg(0);
-  std::vector<std::uint8_t> d(n);
-  if (n) in.read(reinterpret_cast<char*>(d.data()), static_cast<std::streamsize>(n));
-  SWEEP_THROW_UNLESS(in.good() || n == 0, "cannot read '{}'", p.string());
-  return d;
+// The bytes before a file's data: its path length, path and size.
+void PutEntryHeader(std::vector<std::uint8_t>& b, const std::string& path, std::uint64_t size) {
+  Put32(b, static_cast<std::uint32_t>(path.size()));
+  b.insert(b.end(), path.begin(), path.end());
+  Put64(b, size);
+}
+
+// The bundle's magic and file count.
+std::vector<std::uint8_t> BundleHeader(std::size_t files) {
+  std::vector<std::uint8_t> b(kMagic, kMagic + 4);
+  Put32(b, static_cast<std::uint32_t>(files));
+  return b;
 }
 }  // namespace
 
 std::vector<std::uint8_t> PackBundle(const std::vector<BundleFile>& files) {
   SWEEP_THROW_UNLESS(!files.empty(), "a scan bundle needs at least one file");
-  std::vector<std::uint8_t> b(kMagic, kMagic + 4);
-  Put32(b, static_cast<std::uint32_t>(files.size()));
+  std::vector<std::uint8_t> b = BundleHeader(files.size());
   for (const auto& f : files) {
     CheckPath(f.path);
-    Put32(b, static_cast<std::uint32_t>(f.path.size()));
-    b.insert(b.end(), f.path.begin(), f.path.end());
-    Put64(b, f.data.size());
+    PutEntryHeader(b, f.path, f.data.size());
     b.insert(b.end(), f.data.begin(), f.data.end());
   }
   return b;
@@ -84,13 +83,10 @@ std::vector<std::uint8_t> PackDirectory(const std::string& dir) {
   SWEEP_THROW_UNLESS(!files.empty(), "scan directory '{}' holds no files", dir);
   std::sort(files.begin(), files.end(), [](const auto& a, const auto& b) { return a.path < b.path; });
   // One buffer, each file read straight into its place (PackBundle of read files copies twice).
-  std::vector<std::uint8_t> b(kMagic, kMagic + 4);
+  std::vector<std::uint8_t> b = BundleHeader(files.size());
   b.reserve(static_cast<std::size_t>(total));
-  Put32(b, static_cast<std::uint32_t>(files.size()));
   for (const auto& f : files) {
-    Put32(b, static_cast<std::uint32_t>(f.path.size()));
-    b.insert(b.end(), f.path.begin(), f.path.end());
-    Put64(b, f.size);
+    PutEntryHeader(b, f.path, f.size);
     const std::size_t at = b.size();
     b.resize(at + static_cast<std::size_t>(f.size));
     std::ifstream in(f.file, std::ios::binary);
@@ -102,8 +98,10 @@ std::vector<std::uint8_t> PackDirectory(const std::string& dir) {
 }
 
 std::vector<std::uint8_t> PackFile(const std::string& file) {
-  SWEEP_THROW_UNLESS(fs::is_regular_file(file), "cloud file '{}' does not exist", file);
-  return PackBundle({BundleFile{fs::path(file).filename().string(), ReadAll(file)}});
+  const FileBundle source(file);
+  std::vector<std::uint8_t> b(static_cast<std::size_t>(source.size()));
+  source.Read(0, b.size(), b.data());
+  return b;
 }
 
 FileBundle::FileBundle(const std::string& file) : file_(file) {
@@ -120,11 +118,8 @@ FileBundle::FileBundle(const std::string& file) : file_(file) {
     SWEEP_THROW(Status::kInvalidArgument, "cannot read '{}': {}", file, std::strerror(e));
   }
   file_size_ = static_cast<std::uint64_t>(st.st_size);
-  head_.assign(kMagic, kMagic + 4);
-  Put32(head_, 1);
-  Put32(head_, static_cast<std::uint32_t>(name.size()));
-  head_.insert(head_.end(), name.begin(), name.end());
-  Put64(head_, file_size_);
+  head_ = BundleHeader(1);
+  PutEntryHeader(head_, name, file_size_);
 }
 
 FileBundle::~FileBundle() {
