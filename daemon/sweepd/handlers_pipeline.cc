@@ -20,6 +20,7 @@
 #include "sweep/geometry/mesh_io.h"
 #include "sweep/planner/coverage.h"
 #include "sweep/planner/mission.h"
+#include "sweep/planner/mission_paths.h"
 #include "sweep/planner/perception.h"
 #include "sweep/planner/trajectory.h"
 #include "sweep/robot/kinematics.h"
@@ -432,39 +433,15 @@ struct Pipeline {
     const auto inst = planner::MissionInstanceFromJson(
         planner::ParseJson(ReadBlob(d, "plan", a.plan), "plan instance"), "");
     JobScope job(d, "trajectory " + a.plan);
-    std::vector<planner::PathInput> paths;
-    std::size_t waypoints = 0;
-    const long max_waypoints = planner::TrajectoryOptions{}.max_waypoints;
-    for (const auto& step : result.sequence) {
-      Check(ctx.stop.cancel, "trajectory");
-      const auto it = std::find_if(inst.surfaces.begin(), inst.surfaces.end(),
-                                   [&](const planner::MissionSurface& s) { return s.id == step.surface; });
-      SWEEP_CHECK(it != inst.surfaces.end());
-      planner::CoverageOptions co;
-      co.width = inst.sensor_width;
-      co.floor_clearance = inst.floor_clearance;
-      co.measure = false;
-      const auto path = it->is_mesh ? planner::PlanCoverage(it->mesh, it->id, co)
-                                    : planner::PlanCoverage(it->polygon, it->id, co);
-      planner::PathInput in;
-      in.surface = it->id;
-      for (const auto& w : path.waypoints) {
-        in.p.push_back(w.p);
-        in.n.push_back(w.n);
+    const auto paths = [&] {
+      try {
+        auto r = planner::MissionPaths(inst, result, planner::TrajectoryOptions{}.max_waypoints, ctx.stop);
+        if (!r) throw Error(r.failure().status, r.failure().message);
+        return std::move(*r);
+      } catch (const Error& e) {
+        throw Error(e.status(), fmt::format("plan {}: {}", a.plan, e.what()));
       }
-      SWEEP_THROW_UNLESS(!in.p.empty(), "surface {} has an empty coverage path", it->id);
-      waypoints += in.p.size();  // refused as soon as the bound is passed, not after every surface
-      SWEEP_THROW_UNLESS(waypoints <= static_cast<std::size_t>(max_waypoints),
-                         "plan {}: its coverage paths have more than {} waypoints together (the trajectory stage's "
-                         "max_waypoints); plan fewer surfaces per mission or a wider sensor width", a.plan,
-                         max_waypoints);
-      // Fly the path from the end nearer to the plan's entry point.
-      if ((in.p.back() - step.entry).norm() < (in.p.front() - step.entry).norm()) {
-        std::reverse(in.p.begin(), in.p.end());
-        std::reverse(in.n.begin(), in.n.end());
-      }
-      paths.push_back(std::move(in));
-    }
+    }();
     planner::TrajectoryOptions o;
     o.scene = PlanScene(inst);
     o.reachability = ReachMap(model, ctx.stop);

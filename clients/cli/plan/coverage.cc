@@ -2,6 +2,7 @@
 
 #include <Eigen/Geometry>
 
+#include <algorithm>
 #include <fstream>
 #include <iostream>
 #include <memory>
@@ -22,6 +23,7 @@ struct Args {
   double overlap = 0.0;
   double standoff = 0.0;
   double floor_clearance = 0.0;
+  int variant = 0;
   std::string flattening = "default";
   std::string out_ply;
   std::string out_svg;
@@ -71,7 +73,7 @@ std::vector<Vec2> ApproxUv(const sweep::geometry::SurfaceMap& map, const std::ve
 }
 
 void WriteSvg(const std::string& path, const sweep::planner::CoveragePath& cp,
-              const sweep::planner::CoverageDiagnostics& d) {
+              const sweep::planner::CoverageDiagnostics& d, int variant) {
   std::ofstream out(path);
   SWEEP_THROW_UNLESS(out.good(), "cannot write file '{}'", path);
   Eigen::AlignedBox2d box;
@@ -100,7 +102,10 @@ void WriteSvg(const std::string& path, const sweep::planner::CoveragePath& cp,
         << "\" stroke-linecap=\"round\"/>\n";
   }
   std::string s;
-  const auto& pts = d.plans.front().variants.front().points;
+  // the largest chart's part of the flown variant (whose name is that chart's variant's)
+  const auto& vs = d.plans.front().variants;
+  const auto flown = std::find_if(vs.begin(), vs.end(), [&](const auto& v) { return v.name == cp.variants[variant].name; });
+  const auto& pts = (flown != vs.end() ? *flown : vs.front()).points;
   for (std::size_t i = 0; i < pts.size(); ++i) s += fmt::format("{}{:.2f},{:.2f} ", i ? "L" : "M", X(pts[i].uv), Y(pts[i].uv));
   out << "<path d=\"" << s << "\" fill=\"none\" stroke=\"#c03030\" stroke-width=\"1\"/>\n";
   for (const auto& q : ApproxUv(d.maps.front(), d.report.uncovered)) {
@@ -141,6 +146,10 @@ const bool kRegistered = sweep::cli::Register(30, [](CLI::App& root, const sweep
                   "held along the normal cannot reach lower without touching the floor; its footprint still "
                   "covers below). 0: off, for frames without a floor at z = 0")
       ->capture_default_str();
+  sub->add_option("--variant", args->variant,
+                  "which path variant the waypoints follow: 0 the shortest, or the 'variant' a mission planned "
+                  "with --objective total chose for this surface (the path's 'variants' list them, shortest first)")
+      ->capture_default_str();
   sub->add_option("--max-waypoints", args->max_waypoints,
                   "refuse a surface whose path would need more waypoints than this (estimated from its area "
                   "and the width before any work; catches meshes in millimetres)")
@@ -154,6 +163,7 @@ const bool kRegistered = sweep::cli::Register(30, [](CLI::App& root, const sweep
     o.overlap = args->overlap;
     o.standoff = args->standoff;
     o.floor_clearance = args->floor_clearance;
+    o.variant = args->variant;
     o.flattening = args->flattening;
     o.max_waypoints = args->max_waypoints;
     sweep::planner::CoverageDiagnostics diag;
@@ -175,7 +185,7 @@ const bool kRegistered = sweep::cli::Register(30, [](CLI::App& root, const sweep
       }
       sweep::geometry::SavePointsPly(args->out_ply, c);
     }
-    if (!args->out_svg.empty()) WriteSvg(args->out_svg, path, diag);
+    if (!args->out_svg.empty()) WriteSvg(args->out_svg, path, diag, args->variant);
     std::cout << sweep::planner::ToJson(path).dump(2) << "\n";
     return 0;
   }};

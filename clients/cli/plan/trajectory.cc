@@ -10,6 +10,8 @@
 #include "sweep/core/check.h"
 #include "sweep/core/status.h"
 #include "sweep/planner/json_util.h"
+#include "sweep/planner/mission.h"
+#include "sweep/planner/mission_paths.h"
 #include "sweep/planner/trajectory.h"
 
 namespace {
@@ -18,6 +20,7 @@ struct Args {
   std::string robot;
   std::string ee;
   std::vector<std::string> paths;
+  std::string plan, mission;
   std::string mode = "onestep";
   double dt = 0.0;
   double tool_speed = 0.05;
@@ -58,8 +61,17 @@ const bool kRegistered = sweep::cli::Register(50, [](CLI::App& root, const sweep
       "lists it with reached=false) or the start configuration is in collision.");
   sub->add_option("--robot", args->robot, "robot URDF file")->required();
   sub->add_option("--ee", args->ee, "end-effector link (default: probe_tip, else the deepest leaf)");
-  sub->add_option("--path", args->paths, "sweep.path.v1 JSON file; repeat for several surfaces, in order")
-      ->required();
+  CLI::Option* path_opt =
+      sub->add_option("--path", args->paths, "sweep.path.v1 JSON file; repeat for several surfaces, in order");
+  CLI::Option* plan_opt = sub->add_option(
+      "--plan", args->plan,
+      "instead of --path: a sweep.mission_result.v1 file (sweep-plan mission's output); its surfaces are flown in "
+      "its order, each in the path variant it chose (--objective total) from the end nearer its entry, the "
+      "paths planned as sweepd's trajectory call plans them");
+  CLI::Option* mission_opt =
+      sub->add_option("--mission", args->mission, "with --plan: the sweep.mission.v1 instance it was planned from");
+  plan_opt->needs(mission_opt)->excludes(path_opt);
+  mission_opt->needs(plan_opt);
   sub->add_option("--mode", args->mode, "onestep|trajopt")
       ->check(CLI::IsMember({"onestep", "trajopt"}))
       ->capture_default_str();
@@ -128,6 +140,20 @@ const bool kRegistered = sweep::cli::Register(50, [](CLI::App& root, const sweep
     if (args->body_dofs) how.body = body;
     const sweep::robot::RobotModel model = sweep::planner::LoadRobot(args->robot, how);
     std::vector<sweep::planner::PathInput> paths;
+    SWEEP_THROW_UNLESS(!args->paths.empty() || !args->plan.empty(),
+                       "no paths to follow: give --path FILE (repeat for several surfaces), or --plan RESULT with "
+                       "--mission INSTANCE");
+    if (!args->plan.empty()) {
+      const auto inst = sweep::planner::LoadMissionInstance(args->mission);
+      try {
+        const auto plan = sweep::planner::MissionResultFromJson(sweep::planner::LoadJsonFile(args->plan));
+        auto r = sweep::planner::MissionPaths(inst, plan, sweep::planner::TrajectoryOptions{}.max_waypoints);
+        if (!r) throw sweep::Error(r.failure().status, r.failure().message);
+        paths = std::move(*r);
+      } catch (const sweep::Error& e) {
+        throw sweep::Error(e.status(), fmt::format("{}: {}", args->plan, e.what()));
+      }
+    }
     for (const auto& file : args->paths) {
       try {
         paths.push_back(sweep::planner::PathInputFromJson(sweep::planner::LoadJsonFile(file)));

@@ -308,7 +308,10 @@ CoveragePath Finish(const std::vector<const geometry::SurfaceMap*>& maps, const 
     c.length = PolylineLength(c.points);
   }
   std::stable_sort(combos.begin(), combos.end(), [](const Combined& a, const Combined& b) { return a.length < b.length; });
-  const Combined& best = combos.front();
+  const int kept = std::min(static_cast<int>(combos.size()), so.max_variants);
+  SWEEP_THROW_UNLESS(o.variant < kept, "{}: path variant {} asked for, the surface has {} (0..{})", name, o.variant,
+                     kept, kept - 1);
+  const Combined& best = combos[o.variant];  // the path flown: the shortest unless another was chosen
 
   CoveragePath out;
   out.surface = name;
@@ -355,7 +358,7 @@ CoveragePath Finish(const std::vector<const geometry::SurfaceMap*>& maps, const 
   }
   for (const auto& p : best.points) out.waypoints.push_back({p.p, p.n});
   for (const auto& c : combos) {
-    if (static_cast<int>(out.variants.size()) >= so.max_variants) break;
+    if (static_cast<int>(out.variants.size()) >= kept) break;
     out.variants.push_back({c.name, c.length, c.points.front().p, c.points.back().p});
   }
   out.seconds = std::chrono::duration<double>(Clock::now() - t0).count();
@@ -386,6 +389,7 @@ std::vector<std::string> CoverageOptions::Validate() const {
   if (viewpoint && !viewpoint->allFinite()) e.push_back("viewpoint must be finite");
   if (!(floor_clearance >= 0 && floor_clearance <= 1))
     e.push_back(fmt::format("floor_clearance must be in [0, 1] m, got {}", floor_clearance));
+  if (variant < 0) e.push_back(fmt::format("variant must be >= 0, got {}", variant));
   return e;
 }
 
@@ -487,12 +491,14 @@ CoveragePath PlanCoverageFile(const std::string& path, const CoverageOptions& o,
 std::vector<PathVariant> CoverageVariants(const geometry::TriangleMesh& mesh, const CoverageOptions& options) {
   CoverageOptions o = options;
   o.measure = false;
+  o.variant = 0;
   return PlanCoverage(mesh, "variants", o).variants;
 }
 
 std::vector<PathVariant> CoverageVariants(const geometry::Polygon3& polygon, const CoverageOptions& options) {
   CoverageOptions o = options;
   o.measure = false;
+  o.variant = 0;
   return PlanCoverage(polygon, "variants", o).variants;
 }
 

@@ -244,6 +244,43 @@ TEST(CoveragePlan, TiltedPolygonWithHolesJsonContract) {
   }
 }
 
+TEST(CoveragePlan, TheChosenVariantIsTheOneFlown) {
+  // A mission's `total` objective picks variant k by its ends and length: the path planned with
+  // options.variant = k must run between exactly those ends, at that length, covering as well.
+  Polygon3 poly;
+  poly.outer = {Vec3(0, 0, 0), Vec3(1.0, 0, 0), Vec3(1.0, 0.6, 0), Vec3(0, 0.6, 0)};
+  poly.holes = {{Vec3(0.4, 0.2, 0), Vec3(0.4, 0.35, 0), Vec3(0.6, 0.35, 0), Vec3(0.6, 0.2, 0)}};
+  CoverageOptions o;
+  o.width = 0.08;
+  const auto vars = CoverageVariants(poly, o);
+  ASSERT_GE(vars.size(), 3u);
+  bool some_differs = false;
+  for (std::size_t k = 0; k < vars.size(); ++k) {
+    o.variant = static_cast<int>(k);
+    const CoveragePath cp = PlanCoverage(poly, "plate", o);
+    ASSERT_FALSE(cp.waypoints.empty());
+    EXPECT_LT((cp.waypoints.front().p - vars[k].start).norm(), 1e-9) << k;
+    EXPECT_LT((cp.waypoints.back().p - vars[k].end).norm(), 1e-9) << k;
+    EXPECT_NEAR(cp.length, vars[k].length, 1e-9) << k;
+    EXPECT_EQ(cp.variants.size(), vars.size());  // the list itself does not depend on the choice
+    EXPECT_GE(cp.coverage, 0.999) << k;
+    some_differs |= (vars[k].start - vars[0].start).norm() > 0.05;
+  }
+  EXPECT_TRUE(some_differs);  // the variants really are different paths
+  o.variant = static_cast<int>(vars.size());
+  try {
+    PlanCoverage(poly, "plate", o);
+    ADD_FAILURE() << "variant past the last accepted";
+  } catch (const Error& e) {
+    EXPECT_EQ(e.status(), Status::kInvalidArgument);
+    EXPECT_NE(std::string(e.what()).find(fmt::format("has {} (0..{})", vars.size(), vars.size() - 1)),
+              std::string::npos)
+        << e.what();
+  }
+  o.variant = -1;
+  EXPECT_FALSE(o.Validate().empty());
+}
+
 TEST(CoveragePlan, FloorClearanceKeepsTheToolOffTheFloorAndTheFootprintCoversBelow) {
   // A wall standing on the floor (x = 0.3, 1.2 m wide, 0.6 m high) and a floor patch.
   Polygon3 wall;

@@ -20,6 +20,7 @@
 #define SWEEP_MISSION_HAS_COVERAGE 0
 #endif
 #include "sweep/planner/mission.h"
+#include "sweep/planner/mission_paths.h"
 
 namespace sweep::planner {
 namespace {
@@ -422,6 +423,58 @@ TEST(MissionTotal, ExactMatchesBruteForceOverOrdersAndVariants) {
     }
     EXPECT_GE(r.cost, Plan(tr).cost + min_len - 1e-9) << "seed " << seed;
   }
+}
+
+TEST(MissionTotal, ThePathsFlownAreTheVariantsThePlanChose) {
+  // What the trajectory stage flies for a plan (sweepd and sweep-plan trajectory --plan): each
+  // surface in the chosen variant and orientation, so the plan's cost is the cost flown.
+  int not_shortest = 0;
+  for (std::uint64_t seed = 1; seed <= 12; ++seed) {
+    MissionInstance in = RandomInstance(1 + static_cast<int>(seed % 4), 300 + seed);
+    in.objective = Objective::kTotal;
+    in.sensor_width = 0.1;
+    const MissionResult r = Plan(in);
+    const auto paths = MissionPaths(in, r, 500000);
+    ASSERT_TRUE(paths.ok()) << paths.message();
+    ASSERT_EQ(paths->size(), r.sequence.size());
+    for (std::size_t i = 0; i < r.sequence.size(); ++i) {
+      const MissionStep& st = r.sequence[i];
+      const PathInput& p = (*paths)[i];
+      EXPECT_EQ(p.surface, st.surface);
+      ASSERT_FALSE(p.p.empty());
+      EXPECT_LT((p.p.front() - st.entry).norm(), 1e-6) << "seed " << seed << " step " << i;
+      EXPECT_LT((p.p.back() - st.exit).norm(), 1e-6) << "seed " << seed << " step " << i;
+      double len = 0;
+      for (std::size_t k = 1; k < p.p.size(); ++k) len += (p.p[k] - p.p[k - 1]).norm();
+      EXPECT_NEAR(len, st.path_length, 1e-6 * (1 + len)) << "seed " << seed << " step " << i;
+      not_shortest += st.variant > 0;
+    }
+  }
+  EXPECT_GT(not_shortest, 0);  // some plans chose a longer variant: the test sees if it is ignored
+
+  MissionInstance in = RandomInstance(2, 302);
+  in.objective = Objective::kTotal;
+  in.sensor_width = 0.1;
+  const MissionResult r = Plan(in);
+  auto refused = [&](const MissionResult& bad, long max_waypoints, const std::string& what) {
+    try {
+      const auto p = MissionPaths(in, bad, max_waypoints);
+      ADD_FAILURE() << "accepted; wanted an error with: " << what;
+    } catch (const Error& e) {
+      EXPECT_EQ(e.status(), Status::kInvalidArgument);
+      EXPECT_NE(std::string(e.what()).find(what), std::string::npos) << e.what();
+    }
+  };
+  MissionResult other = r;
+  other.sequence[1].surface = "nowhere";
+  refused(other, 500000, "sequence[1]: surface 'nowhere' is not in the mission instance");
+  other = r;
+  other.sequence[0].variant_name = "dir999deg-xx";
+  refused(other, 500000, "the plan chose 'dir999deg-xx'");
+  refused(r, 10, "more than 10 waypoints together");
+  StopCondition cancelled;
+  cancelled.cancel.Cancel();
+  EXPECT_EQ(MissionPaths(in, r, 500000, cancelled).status(), Status::kCancelled);
 }
 
 TEST(MissionTotal, BranchAndCutSizeIsConsistent) {

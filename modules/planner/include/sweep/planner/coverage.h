@@ -37,6 +37,10 @@ struct CoverageOptions {
   /// as it reaches and the coverage figure says what is left. 0: off (scans whose frame has
   /// no floor at z = 0, e.g. a camera's).
   double floor_clearance = 0.0;
+  /// Which of the surface's path variants (CoveragePath::variants, shortest first) the
+  /// waypoints follow: 0, the shortest, unless a mission's `total` objective chose another (its
+  /// step's `variant`). An index the surface has no variant for is an error naming how many it has.
+  int variant = 0;
   /// Every problem at once (empty when valid).
   std::vector<std::string> Validate() const;
 };
@@ -60,7 +64,7 @@ struct PathVariant {
   geometry::Vec3 start = geometry::Vec3::Zero(), end = geometry::Vec3::Zero();  ///< on the surface (W, m)
 };
 
-/// sweep.path.v1 plus diagnostics. variants[0] is the returned path (waypoints).
+/// sweep.path.v1 plus diagnostics. variants[options.variant] is the returned path (waypoints).
 struct CoveragePath {
   std::string surface;
   double sensor_width = 0, standoff = 0, length = 0, area = 0, coverage = 0, coverage_paper = 0, max_gap = 0,

@@ -1,0 +1,57 @@
+#include "sweep/planner/mission_paths.h"
+
+#include <algorithm>
+#include <string>
+
+#include "sweep/core/check.h"
+#include "sweep/planner/coverage.h"
+
+namespace sweep::planner {
+
+Expected<std::vector<PathInput>> MissionPaths(const MissionInstance& in, const MissionResult& plan,
+                                              long max_waypoints, const StopCondition& stop) {
+  std::vector<PathInput> paths;
+  std::size_t waypoints = 0;
+  for (std::size_t i = 0; i < plan.sequence.size(); ++i) {
+    const MissionStep& step = plan.sequence[i];
+    if (stop.should_stop())
+      return Expected<std::vector<PathInput>>(stop.cancel.cancelled() ? Status::kCancelled : Status::kTimeLimit,
+                                              "stopped while planning the plan's coverage paths");
+    const auto it = std::find_if(in.surfaces.begin(), in.surfaces.end(),
+                                 [&](const MissionSurface& s) { return s.id == step.surface; });
+    SWEEP_THROW_UNLESS(it != in.surfaces.end(), "sequence[{}]: surface '{}' is not in the mission instance", i,
+                       step.surface);
+    CoverageOptions co;
+    co.width = in.sensor_width;
+    co.floor_clearance = in.floor_clearance;
+    co.measure = false;
+    co.variant = std::max(0, step.variant);  // the `total` objective's choice; the shortest for `transit`
+    const CoveragePath path = it->is_mesh ? PlanCoverage(it->mesh, it->id, co) : PlanCoverage(it->polygon, it->id, co);
+    SWEEP_THROW_UNLESS(step.variant < 0 || path.variants[co.variant].name == step.variant_name,
+                       "sequence[{}]: surface {}'s path variant {} is '{}' now, the plan chose '{}' (the coverage "
+                       "stage differs from the one the plan was made with); plan the mission again",
+                       i, it->id, step.variant, path.variants[co.variant].name, step.variant_name);
+    PathInput p;
+    p.surface = it->id;
+    for (const auto& w : path.waypoints) {
+      p.p.push_back(w.p);
+      p.n.push_back(w.n);
+    }
+    SWEEP_THROW_UNLESS(!p.p.empty(), "sequence[{}]: surface {} has an empty coverage path", i, it->id);
+    waypoints += p.p.size();
+    SWEEP_THROW_UNLESS(waypoints <= static_cast<std::size_t>(std::max(0L, max_waypoints)),
+                       "the plan's coverage paths have more than {} waypoints together (the trajectory stage's "
+                       "max_waypoints); plan fewer surfaces per mission or a wider sensor width",
+                       max_waypoints);
+    // From the end nearer the step's entry (for `total`, the chosen orientation: its entry is
+    // one of the variant's ends).
+    if ((p.p.back() - step.entry).norm() < (p.p.front() - step.entry).norm()) {
+      std::reverse(p.p.begin(), p.p.end());
+      std::reverse(p.n.begin(), p.n.end());
+    }
+    paths.push_back(std::move(p));
+  }
+  return paths;
+}
+
+}  // namespace sweep::planner
