@@ -57,3 +57,9 @@ endif()
 add_test(NAME systemd.units
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/systemd/check_units.sh ${PROJECT_SOURCE_DIR} ${CMAKE_RUNTIME_OUTPUT_DIRECTORY})
 set_tests_properties(systemd.units PROPERTIES SKIP_RETURN_CODE 77 LABELS unit TIMEOUT 120)
+
+# The Debian package: built by scripts/package (lintian clean), unpacked into a throwaway root,
+# its installed sweepd serving its installed sweepctl (tests/packaging/check_package.sh).
+add_test(NAME packaging.deb
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/packaging/check_package.sh ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR})
+set_tests_properties(packaging.deb PROPERTIES SKIP_RETURN_CODE 77 LABELS integration TIMEOUT 300)
