@@ -180,7 +180,10 @@ int main(int argc, char** argv) {
               "gap %", "method/bound", "milp s", "status", "gap %", "cost/opt", "paper (Gurobi)", "goal");
   sweep::planner::Json rows = sweep::planner::Json::array();
   for (const Case& c : cases) {
-    const MissionInstance in = c.family == "facade" ? Facade(c.n, 1000 + c.n) : Room(c.n, 2000 + c.n);
+    MissionInstance in = c.family == "facade" ? Facade(c.n, 1000 + c.n) : Room(c.n, 2000 + c.n);
+    // The transit cost does not depend on the width; it only has to keep the instance's
+    // coverage estimate under the 500000-waypoint bound (the 500-panel facade at 0.05 m is over).
+    in.sensor_width = 0.1;
     const Run ex = Solve(in, "exact", limit);
     Run mi;
     if (c.n <= milp_max_n) mi = Solve(in, "paper-milp", milp_limit);
@@ -210,6 +213,32 @@ int main(int argc, char** argv) {
       row["milp_cost"] = mi.cost;
     }
     rows.push_back(row);
+  }
+  // The `total` objective (transit + each surface's coverage path length; a generalised TSP over
+  // the coverage stage's path variants, each also flown reversed). The time includes planning the
+  // variants (a coverage plan per surface, no measure). Issue 15's goals: N = 30 proven optimal in
+  // <= 2 s, N = 56 within 0.5 % in <= 1 s.
+  std::printf("\nmission total (sensor width 0.1 m; time includes the coverage variants), exact, limit %.0f s\n",
+              limit);
+  std::printf("%-7s %4s | %9s %-8s %8s %-26s | %s\n", "family", "N", "exact s", "status", "gap %", "method/bound",
+              "goal");
+  std::vector<Case> total_cases = {{"facade", 12}, {"room", 30}, {"facade", 30}, {"facade", 56}};
+  if (quick) total_cases.resize(2);
+  for (const Case& c : total_cases) {
+    MissionInstance in = c.family == "facade" ? Facade(c.n, 1000 + c.n) : Room(c.n, 2000 + c.n);
+    in.objective = sweep::planner::Objective::kTotal;
+    in.sensor_width = 0.1;
+    const Run ex = Solve(in, "exact", limit);
+    const char* goal = c.n == 30 ? "proven <= 2 s" : c.n == 56 ? "<= 0.5 % in <= 1 s" : "";
+    std::printf("%-7s %4d | %9.4f %-8s %8.4f %-26s | %s\n", c.family.c_str(), c.n, ex.seconds, ex.status.c_str(),
+                100 * ex.gap, ex.method.c_str(), goal);
+    if (!ex.message.empty()) std::printf("   exact: %s\n", ex.message.c_str());
+    std::fflush(stdout);
+    rows.push_back(sweep::planner::Json{{"family", c.family},         {"n", c.n},
+                                        {"objective", "total"},       {"exact_seconds", ex.seconds},
+                                        {"exact_status", ex.status},  {"exact_gap", ex.gap},
+                                        {"exact_cost", ex.cost},      {"exact_bound", ex.bound},
+                                        {"exact_method", ex.method},  {"goal", goal}});
   }
   if (!out.empty()) {
     std::ofstream f(out);

@@ -60,6 +60,8 @@ set_tests_properties(systemd.units PROPERTIES SKIP_RETURN_CODE 77 LABELS unit TI
 
 # The Debian package: built by scripts/package (lintian clean), unpacked into a throwaway root,
 # its installed sweepd serving its installed sweepctl (tests/packaging/check_package.sh).
-add_test(NAME packaging.deb
-  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/packaging/check_package.sh ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR})
-set_tests_properties(packaging.deb PROPERTIES SKIP_RETURN_CODE 77 LABELS integration TIMEOUT 300)
+if(TARGET sweepd AND TARGET sweepctl AND TARGET sweep-bridge AND TARGET sweep-plan)
+  add_test(NAME packaging.deb
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/packaging/check_package.sh ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR})
+  set_tests_properties(packaging.deb PROPERTIES SKIP_RETURN_CODE 77 LABELS integration TIMEOUT 300)
+endif()

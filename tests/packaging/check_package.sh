@@ -21,7 +21,11 @@ cleanup() {
 trap cleanup EXIT
 fail() { echo "FAIL: $*"; exit 1; }
 
-DEB=$(DIST_DIR="$T/dist" bash "$SRC/scripts/package" "$BUILD") || fail "scripts/package failed"
+DEB=$(DIST_DIR="$T/dist" bash "$SRC/scripts/package" "$BUILD" 2>"$T/package.err") || { cat "$T/package.err"; fail "scripts/package failed"; }
+cat "$T/package.err"
+if command -v lintian >/dev/null; then  # the docs say: no error and no warning
+  ! grep -q '^lintian: [EW]: ' "$T/package.err" || fail "lintian reports errors or warnings (above)"
+fi
 VERSION=$("$BUILD/bin/sweepd" --version)
 [ "$DEB" = "$T/dist/sweep_${VERSION}_$(dpkg --print-architecture).deb" ] || fail "package named '$DEB'"
 [ "$(dpkg-deb --field "$DEB" Package)" = sweep ] || fail "Package field"
@@ -32,7 +36,10 @@ dpkg-deb --field "$DEB" Depends | grep -q 'libcycloneddsidl\|libddsc' || fail "D
 R=$T/root
 mkdir -p "$R/var/lib/dpkg/info" "$R/var/lib/dpkg/updates"
 : >"$R/var/lib/dpkg/status"
-dpkg --root="$R" --force-depends --force-not-root --unpack "$DEB" >"$T/dpkg.log" 2>&1 || { cat "$T/dpkg.log"; fail "dpkg --unpack"; }
+# (dpkg looks for ldconfig and start-stop-daemon in PATH, which lacks /usr/sbin for users; its
+# log goes to the throwaway root, not the machine's /var/log/dpkg.log.)
+PATH="$PATH:/usr/sbin:/sbin" dpkg --root="$R" --log="$T/dpkg-root.log" --force-depends --force-not-root \
+  --unpack "$DEB" >"$T/dpkg.log" 2>&1 || { cat "$T/dpkg.log"; fail "dpkg --unpack"; }
 Q() { dpkg-query --admindir="$R/var/lib/dpkg" "$@"; }
 [ "$(Q -W -f='${Status}' sweep)" = "install ok unpacked" ] || fail "status: $(Q -W -f='${Status}' sweep)"
 for f in sweepd.yaml bridge.yaml sweep.env cyclonedds-lan.xml; do
@@ -59,11 +66,9 @@ grep -q 'systemctl enable' "$R/var/lib/dpkg/info/sweep.postinst" || fail "postin
 [ "$("$R/usr/bin/sweepd" --version)" = "$VERSION" ] || fail "installed sweepd --version"
 
 # The installed daemon, with the installed config, serves the installed CLI.
-exec 9>/dev/null
 DOMAIN=""
-for d in $(seq 210 229); do
-  exec 9>"/tmp/sweep_test_domain_$d.lock"
-  if flock -n 9; then DOMAIN=$d; break; fi
+for d in $(seq 210 229); do  # the C++ tests' DomainLock: a lock file per domain, skipped when taken
+  if { exec 9>>"/tmp/sweep_test_domain_$d.lock"; } 2>/dev/null && flock -n 9; then DOMAIN=$d; break; fi
 done
 [ -n "$DOMAIN" ] || fail "no free test domain"
 # dpkg puts conffiles in place at configure (which runs postinst): unpacked, they are *.dpkg-new.

@@ -26,7 +26,12 @@ Expected<std::vector<PathInput>> MissionPaths(const MissionInstance& in, const M
     co.floor_clearance = in.floor_clearance;
     co.measure = false;
     co.variant = std::max(0, step.variant);  // the `total` objective's choice; the shortest for `transit`
-    const CoveragePath path = it->is_mesh ? PlanCoverage(it->mesh, it->id, co) : PlanCoverage(it->polygon, it->id, co);
+    CoveragePath path;
+    try {
+      path = it->is_mesh ? PlanCoverage(it->mesh, it->id, co) : PlanCoverage(it->polygon, it->id, co);
+    } catch (const Error& e) {
+      throw Error(e.status(), fmt::format("sequence[{}]: {}", i, e.what()));
+    }
     SWEEP_THROW_UNLESS(step.variant < 0 || path.variants[co.variant].name == step.variant_name,
                        "sequence[{}]: surface {}'s path variant {} is '{}' now, the plan chose '{}' (the coverage "
                        "stage differs from the one the plan was made with); plan the mission again",

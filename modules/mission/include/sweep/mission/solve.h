@@ -19,9 +19,11 @@ struct SolveOptions {
   /// Largest N for Held-Karp (state count 2^N x variants must also stay <= hk_max_states).
   int held_karp_max_sites = 16;
   long long hk_max_states = 1LL << 22;
-  /// Largest number of arc columns for the dense branch-and-cut LP (about 200 sites for
-  /// one variant per site); above it the bound comes from the 1-tree relaxation.
-  long long bc_max_arcs = 45000;
+  /// Largest number of arc columns for the dense branch-and-cut LP (about 240 sites for one
+  /// variant per site, 30 sites of 8 path variants for the `total` objective); above it the
+  /// bound comes from the 1-tree relaxation. (45000 until 2026-12-24: a `total` mission of 30
+  /// surfaces then stopped at a 2-3 % gap; at 60000 the bench's room of 30 is proven.)
+  long long bc_max_arcs = 60000;
   /// Fraction of the time limit given to the local search before the exact phase.
   double local_search_fraction = 0.1;
   bool use_held_karp = true;

@@ -13,11 +13,12 @@ namespace sweep::planner {
 
 /// Each surface of `plan.sequence`, in its order, re-planned with the instance's sensor width
 /// and floor clearance (no coverage measure): in the path variant the `total` objective chose
-/// (the shortest for `transit`), flown from the end nearer the step's entry. Errors
-/// (kInvalidArgument) name the plan step: a surface the instance does not hold, a variant whose
-/// name is not the plan's (the coverage stage differs from the one the plan was made with), an
-/// empty path, more than `max_waypoints` waypoints together (refused as soon as the bound is
-/// passed). kCancelled / kTimeLimit when `stop` fires between surfaces.
+/// (the shortest for `transit`), flown from the end nearer the step's entry. Throws sweep::Error
+/// naming the plan step (sequence[i]): a surface the instance does not hold, a variant the
+/// surface has not or whose name is not the plan's (the coverage stage differs from the one the
+/// plan was made with), an empty path, any coverage error, more than `max_waypoints` waypoints
+/// together (kInvalidArgument; refused as soon as the bound is passed). Returns kCancelled /
+/// kTimeLimit when `stop` fires between surfaces.
 Expected<std::vector<PathInput>> MissionPaths(const MissionInstance& instance, const MissionResult& plan,
                                               long max_waypoints, const StopCondition& stop = {});
 
