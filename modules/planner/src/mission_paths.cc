@@ -48,9 +48,10 @@ Expected<std::vector<PathInput>> MissionPaths(const MissionInstance& in, const M
                        "the plan's coverage paths have more than {} waypoints together (the trajectory stage's "
                        "max_waypoints); plan fewer surfaces per mission or a wider sensor width",
                        max_waypoints);
-    // From the end nearer the step's entry (for `total`, the chosen orientation: its entry is
-    // one of the variant's ends).
-    if ((p.p.back() - step.entry).norm() < (p.p.front() - step.entry).norm()) {
+    // `total`: in the orientation the plan chose; `transit`: from the end nearer the entry.
+    const bool reverse = step.variant >= 0 ? step.reversed
+                                           : (p.p.back() - step.entry).norm() < (p.p.front() - step.entry).norm();
+    if (reverse) {
       std::reverse(p.p.begin(), p.p.end());
       std::reverse(p.n.begin(), p.n.end());
     }

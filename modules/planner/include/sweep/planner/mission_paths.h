@@ -13,7 +13,8 @@ namespace sweep::planner {
 
 /// Each surface of `plan.sequence`, in its order, re-planned with the instance's sensor width
 /// and floor clearance (no coverage measure): in the path variant the `total` objective chose
-/// (the shortest for `transit`), flown from the end nearer the step's entry. Throws sweep::Error
+/// (the shortest for `transit`), in the orientation it chose (`transit`: from the end nearer the
+/// step's entry). Throws sweep::Error
 /// naming the plan step (sequence[i]): a surface the instance does not hold, a variant the
 /// surface has not or whose name is not the plan's (the coverage stage differs from the one the
 /// plan was made with), an empty path, any coverage error, more than `max_waypoints` waypoints
