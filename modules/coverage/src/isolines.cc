@@ -588,6 +588,13 @@ MeasureOptions ChartCheckOptions(double width_m) {
 }
 
 SweepPlan PlanGeodesicSweep(const SurfaceMap& map, const SweepOptions& o, double min_coverage) {
+  return *PlanGeodesicSweepIfShorter(map, o, std::numeric_limits<double>::infinity(),
+                                     [min_coverage] { return min_coverage; });
+}
+
+std::optional<SweepPlan> PlanGeodesicSweepIfShorter(const SurfaceMap& map, const SweepOptions& o,
+                                                    double max_length_m,
+                                                    const std::function<double()>& min_coverage_fn) {
   const auto problems = o.Validate();
   SWEEP_THROW_UNLESS(problems.empty(), "coverage options: {}", fmt::join(problems, "; "));
   const TriangleMesh& m = map.mesh();
@@ -625,20 +632,33 @@ SweepPlan PlanGeodesicSweep(const SurfaceMap& map, const SweepOptions& o, double
     for (const auto& l : loops) all.vertices.insert(all.vertices.end(), l.begin(), l.end());
     if (!all.vertices.empty()) sources.push_back(std::move(all));
   }
-  // Each source's plan, measured on the chart (~3 mm samples); those below min_coverage dropped.
-  const MeasureOptions mo = ChartCheckOptions(o.width_m);
-  std::vector<Built> built;
-  std::string refused;
+  // Each source's lanes; when even the shortest is no shorter than max_length_m, no plan (the
+  // gaps filled below only lengthen a path, so none could be kept) and nothing is measured.
+  std::vector<Built> lanes;
+  double shortest = std::numeric_limits<double>::infinity();
   for (const Source& src : sources) {
     const std::vector<double> d = GeodesicDistance(m, vertex_faces, src.vertices);
     Built b = PlanFromField(map, router, walk, d, s3, o, sigma_max);
     if (b.variant.points.size() < 2) continue;
     b.variant.name = src.name;
+    shortest = std::min(shortest, b.variant.length_m);
+    lanes.push_back(std::move(b));
+  }
+  if (!lanes.empty() && shortest >= max_length_m) {
+    log::Debug("geodesic sweep: the shortest lanes ({:.3f} m) are no shorter than {:.3f} m", shortest, max_length_m);
+    return std::nullopt;
+  }
+  // Each source's plan, measured on the chart (~3 mm samples); those below min_coverage dropped.
+  const double min_coverage = min_coverage_fn();
+  const MeasureOptions mo = ChartCheckOptions(o.width_m);
+  std::vector<Built> built;
+  std::string refused;
+  for (Built& b : lanes) {
     const double c = FillGaps(map, mo, o, &b.variant);
-    log::Debug("geodesic sweep candidate {}: {} lanes, length {:.3f} m, coverage {:.3f} %", src.name, b.lanes2d.size(),
-               b.variant.length_m, 100 * c);
+    log::Debug("geodesic sweep candidate {}: {} lanes, length {:.3f} m, coverage {:.3f} %", b.variant.name,
+               b.lanes2d.size(), b.variant.length_m, 100 * c);
     if (c < min_coverage) {
-      refused += fmt::format("{}{} covers {:.2f} %", refused.empty() ? "" : ", ", src.name, 100 * c);
+      refused += fmt::format("{}{} covers {:.2f} %", refused.empty() ? "" : ", ", b.variant.name, 100 * c);
       continue;
     }
     built.push_back(std::move(b));

@@ -217,15 +217,23 @@ std::optional<coverage::SweepPlan> GeodesicIfShorter(const geometry::SurfaceMap&
                                                      const coverage::SweepOptions& so,
                                                      const coverage::SweepPlan& straight) {
   if (!so.correct_distortion) return std::nullopt;  // the paper's pipeline: its own lanes
-  const coverage::MeasureOptions mo = coverage::ChartCheckOptions(so.width_m);
-  std::vector<geometry::Vec3> poly;
-  for (const auto& q : straight.variants[0].points) poly.push_back(q.p);
-  const double cs = coverage::MeasureCoverage(map.mesh(), poly, mo).coverage;
+  // The straight plan's coverage of the chart (~3 mm) is measured only when some geodesic
+  // lanes are shorter than it (else nothing could be kept).
+  double cs = -1;
+  auto straight_coverage = [&] {
+    const coverage::MeasureOptions mo = coverage::ChartCheckOptions(so.width_m);
+    std::vector<geometry::Vec3> poly;
+    for (const auto& q : straight.variants[0].points) poly.push_back(q.p);
+    cs = coverage::MeasureCoverage(map.mesh(), poly, mo).coverage;
+    return cs - 5e-4;
+  };
   try {
-    coverage::SweepPlan geo = coverage::PlanGeodesicSweep(map, so, cs - 5e-4);
+    std::optional<coverage::SweepPlan> geo =
+        coverage::PlanGeodesicSweepIfShorter(map, so, straight.variants[0].length_m, straight_coverage);
+    if (!geo) return std::nullopt;
     log::Debug("chart: straight lanes {:.3f} m ({:.3f} %), geodesic {} {:.3f} m", straight.variants[0].length_m,
-               100 * cs, geo.variants[0].name, geo.variants[0].length_m);
-    if (geo.variants[0].length_m < straight.variants[0].length_m) return geo;
+               100 * cs, geo->variants[0].name, geo->variants[0].length_m);
+    if (geo->variants[0].length_m < straight.variants[0].length_m) return geo;
   } catch (const Error& e) {
     log::Debug("chart: straight lanes {:.3f} m ({:.3f} %); {}", straight.variants[0].length_m, 100 * cs, e.what());
   }

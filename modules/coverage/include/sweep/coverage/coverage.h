@@ -4,6 +4,8 @@
 // module); output is in the world frame of the map's mesh.
 
 #include <cstdint>
+#include <functional>
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -87,6 +89,13 @@ SweepPlan PlanSweep(const geometry::SurfaceMap& map, const SweepOptions& options
 /// shortest first; cells is 1. Throws sweep::Error (kInvalidArgument) for invalid options, an
 /// empty map, or when no source's path covers min_coverage (the message gives each figure).
 SweepPlan PlanGeodesicSweep(const geometry::SurfaceMap& map, const SweepOptions& options, double min_coverage);
+/// PlanGeodesicSweep for a caller that keeps it only when shorter than `max_length_m` (the
+/// straight-lane plan's length): when every source's lanes are already at least that long
+/// before their gaps are filled (which only lengthens them), std::nullopt, without measuring
+/// anything or asking `min_coverage` (called at most once, only when a source may be kept).
+/// Otherwise exactly PlanGeodesicSweep(map, options, min_coverage()).
+std::optional<SweepPlan> PlanGeodesicSweepIfShorter(const geometry::SurfaceMap& map, const SweepOptions& options,
+                                                    double max_length_m, const std::function<double()>& min_coverage);
 
 /// Coverage measure settings.
 struct MeasureOptions {
