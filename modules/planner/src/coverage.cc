@@ -13,6 +13,8 @@
 #include "sweep/geometry/distance.h"
 #include "sweep/geometry/mesh_io.h"
 #include "sweep/geometry/polygon.h"
+#include "sweep/mission/model.h"
+#include "sweep/mission/solve.h"
 #include "sweep/surface/surface.h"
 
 namespace sweep::planner {
@@ -165,47 +167,80 @@ struct Combined {
   std::vector<std::pair<int, int>> adjacent;
 };
 
-// The whole path: chart 0 in its variant `first`, then greedily the nearest unvisited chart's
-// variant (either direction), joined by routes on the true surface.
+}  // namespace
+
+std::vector<ChartStep> OrderCharts(const std::vector<coverage::SweepPlan>& plans, int first) {
+  std::vector<ChartStep> order{{0, first, false}};
+  if (plans.size() < 2) return order;
+  auto ends = [&](const ChartStep& c) {
+    const auto& pts = plans[c.chart].variants[c.variant].points;
+    return c.reversed ? std::make_pair(pts.back().p, pts.front().p) : std::make_pair(pts.front().p, pts.back().p);
+  };
+  if (plans.size() >= 3 && plans.size() <= kExactChartOrder) {  // (two: the nearest is the best)
+    std::vector<ChartStep> node{{0, first, false}};
+    mission::ModelData data;
+    data.num_sites = static_cast<int>(plans.size());
+    data.variants.push_back({0, -1, 0.0, 0.0});
+    for (std::size_t ci = 1; ci < plans.size(); ++ci)
+      for (int v = 0; v < static_cast<int>(plans[ci].variants.size()); ++v) {
+        const int k = static_cast<int>(node.size());
+        node.push_back({ci, v, false});
+        node.push_back({ci, v, true});
+        // Only chart 0 may come first: every other chart's start costs more than any path.
+        data.variants.push_back({static_cast<int>(ci), k + 1, 1e9, 0.0});
+        data.variants.push_back({static_cast<int>(ci), k, 1e9, 0.0});
+      }
+    const std::size_t V = node.size();
+    data.transit.assign(V * V, 0.0);
+    for (std::size_t x = 0; x < V; ++x)
+      for (std::size_t y = 0; y < V; ++y)
+        if (node[x].chart != node[y].chart) data.transit[x * V + y] = (ends(node[x]).second - ends(node[y]).first).norm();
+    const mission::MissionModel model = mission::MissionModel::Create(std::move(data));
+    const auto hk = mission::SolveHeldKarp(model, StopCondition{}, 1LL << 22);
+    if (hk.ok() && !hk->plan.empty() && hk->plan.front() == 0) {
+      order.clear();
+      for (const int v : hk->plan) order.push_back(node[v]);
+      return order;
+    }
+    log::Debug("coverage: exact chart order unavailable ({}); nearest chart first", hk.ok() ? "chart 0 not first" : hk.message());
+  }
+  std::vector<char> used(plans.size(), 0);
+  used[0] = 1;
+  for (std::size_t step = 1; step < plans.size(); ++step) {
+    const geometry::Vec3 at = ends(order.back()).second;
+    double bd = std::numeric_limits<double>::infinity();
+    ChartStep best{0, 0, false};
+    for (std::size_t ci = 0; ci < plans.size(); ++ci) {
+      if (used[ci]) continue;
+      for (int v = 0; v < static_cast<int>(plans[ci].variants.size()); ++v)
+        for (bool rev : {false, true}) {
+          const double d = (at - ends({ci, v, rev}).first).norm();
+          if (d < bd) bd = d, best = {ci, v, rev};
+        }
+    }
+    used[best.chart] = 1;
+    order.push_back(best);
+  }
+  return order;
+}
+
+namespace {
+
+// The whole path: the charts in OrderCharts' order, joined by routes on the true surface.
 Combined Combine(const std::vector<coverage::SweepPlan>& plans, int first, const SurfaceRouter* router,
                  double max_step) {
   Combined c;
-  std::vector<char> used(plans.size(), 0);
-  auto add_chart = [&](std::size_t ci, int v, bool reversed) {
-    used[ci] = 1;
-    std::vector<coverage::PathPoint> pts = plans[ci].variants[v].points;
-    if (reversed) std::reverse(pts.begin(), pts.end());
+  c.name = plans[0].variants[first].name;
+  for (const ChartStep& st : OrderCharts(plans, first)) {
+    std::vector<coverage::PathPoint> pts = plans[st.chart].variants[st.variant].points;
+    if (st.reversed) std::reverse(pts.begin(), pts.end());
     for (auto& p : pts) p.lane = -1;  // lane ids are per chart
     if (!c.points.empty() && router) AppendResampled(c.points, router->Route(c.points.back().p, pts.front().p), max_step);
     AppendResampled(c.points, pts, max_step);
     // the paper measure's lanes and neighbours (those of the chart's best variant)
     const int off = static_cast<int>(c.lanes3d.size());
-    for (const auto& l : plans[ci].lanes3d) c.lanes3d.push_back(l);
-    for (const auto& [x, y] : plans[ci].adjacent_lanes) c.adjacent.push_back({x + off, y + off});
-  };
-  c.name = plans[0].variants[first].name;
-  add_chart(0, first, false);
-  for (std::size_t step = 1; step < plans.size(); ++step) {
-    double bd = std::numeric_limits<double>::infinity();
-    std::size_t bc = 0;
-    int bv = 0;
-    bool brev = false;
-    for (std::size_t ci = 0; ci < plans.size(); ++ci) {
-      if (used[ci]) continue;
-      for (int v = 0; v < static_cast<int>(plans[ci].variants.size()); ++v) {
-        const auto& pts = plans[ci].variants[v].points;
-        for (bool rev : {false, true}) {
-          const double d = (c.points.back().p - (rev ? pts.back().p : pts.front().p)).norm();
-          if (d < bd) {
-            bd = d;
-            bc = ci;
-            bv = v;
-            brev = rev;
-          }
-        }
-      }
-    }
-    add_chart(bc, bv, brev);
+    for (const auto& l : plans[st.chart].lanes3d) c.lanes3d.push_back(l);
+    for (const auto& [x, y] : plans[st.chart].adjacent_lanes) c.adjacent.push_back({x + off, y + off});
   }
   c.length = PolylineLength(c.points);
   return c;

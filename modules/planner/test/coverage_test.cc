@@ -6,12 +6,15 @@
 
 #include <Eigen/Geometry>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <limits>
+#include <numeric>
+#include <random>
 #include <unordered_map>
 
 #include "sweep/core/check.h"
@@ -242,6 +245,80 @@ TEST(CoveragePlan, TiltedPolygonWithHolesJsonContract) {
     EXPECT_LT(tree.Distance(v.start).distance, 1e-6);
     EXPECT_LT(tree.Distance(v.end).distance, 1e-6);
   }
+}
+
+// Join length of an order: exit of each chart to the entry of the next, straight.
+double JoinLength(const std::vector<coverage::SweepPlan>& plans, const std::vector<ChartStep>& order) {
+  double len = 0;
+  for (std::size_t i = 1; i < order.size(); ++i) {
+    const auto& a = plans[order[i - 1].chart].variants[order[i - 1].variant].points;
+    const auto& b = plans[order[i].chart].variants[order[i].variant].points;
+    len += ((order[i - 1].reversed ? a.front().p : a.back().p) - (order[i].reversed ? b.back().p : b.front().p)).norm();
+  }
+  return len;
+}
+
+TEST(CoveragePlan, ChartsAreJoinedInTheShortestOrder) {
+  // Charts whose variants are short segments scattered in a box: the order OrderCharts gives
+  // (chart 0 first in its variant) against every order, variant and direction by brute force.
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> U(-1, 1);
+  int greedy_worse = 0;
+  for (int trial = 0; trial < 20; ++trial) {
+    const int n = 3 + trial % 4;  // 3..6 charts, 2 variants each
+    std::vector<coverage::SweepPlan> plans(n);
+    for (auto& p : plans)
+      for (int v = 0; v < 2; ++v) {
+        coverage::SweepVariant var;
+        const Vec3 a(U(rng), U(rng), U(rng)), b = a + 0.3 * Vec3(U(rng), U(rng), U(rng));
+        var.points.resize(2);
+        var.points[0].p = a;
+        var.points[1].p = b;
+        p.variants.push_back(var);
+      }
+    const std::vector<ChartStep> got = OrderCharts(plans, 1);
+    ASSERT_EQ(static_cast<int>(got.size()), n);
+    EXPECT_EQ(got[0].chart, 0u);
+    EXPECT_EQ(got[0].variant, 1);
+    EXPECT_FALSE(got[0].reversed);
+    std::vector<int> seen(n, 0);
+    for (const auto& st : got) ++seen[st.chart];
+    EXPECT_EQ(std::count(seen.begin(), seen.end(), 1), n);
+    // brute force: permutations of charts 1..n-1, each with 2 variants x 2 directions
+    std::vector<int> perm(n - 1);
+    std::iota(perm.begin(), perm.end(), 1);
+    double best = 1e300;
+    do {
+      for (int code = 0; code < (1 << (2 * (n - 1))); ++code) {
+        std::vector<ChartStep> o{{0, 1, false}};
+        for (int k = 0; k < n - 1; ++k)
+          o.push_back({static_cast<std::size_t>(perm[k]), (code >> (2 * k)) & 1, ((code >> (2 * k + 1)) & 1) != 0});
+        best = std::min(best, JoinLength(plans, o));
+      }
+    } while (std::next_permutation(perm.begin(), perm.end()));
+    EXPECT_NEAR(JoinLength(plans, got), best, 1e-9) << "trial " << trial;
+    // the nearest chart next, for comparison: the test sees the difference
+    std::vector<ChartStep> greedy{{0, 1, false}};
+    std::vector<char> used(n, 0);
+    used[0] = 1;
+    for (int k = 1; k < n; ++k) {
+      const auto& last = plans[greedy.back().chart].variants[greedy.back().variant].points;
+      const Vec3 at = greedy.back().reversed ? last.front().p : last.back().p;
+      double bd = 1e300;
+      ChartStep bs;
+      for (int c = 0; c < n; ++c)
+        for (int v = 0; v < 2 && !used[c]; ++v)
+          for (bool r : {false, true}) {
+            const auto& pts = plans[c].variants[v].points;
+            const double d = (at - (r ? pts.back().p : pts.front().p)).norm();
+            if (d < bd) bd = d, bs = {static_cast<std::size_t>(c), v, r};
+          }
+      used[bs.chart] = 1;
+      greedy.push_back(bs);
+    }
+    greedy_worse += JoinLength(plans, greedy) > best + 1e-9;
+  }
+  EXPECT_GT(greedy_worse, 0);
 }
 
 TEST(CoveragePlan, TheChosenVariantIsTheOneFlown) {

@@ -87,6 +87,23 @@ struct CoveragePath {
   int input_points = 0, uncovered_points = 0;
 };
 
+/// One chart of a multi-chart path, in the order the path visits them: its sweep variant and
+/// whether it is flown from its end.
+struct ChartStep {
+  std::size_t chart = 0;
+  int variant = 0;
+  bool reversed = false;
+};
+/// Up to this many charts OrderCharts is exact.
+constexpr std::size_t kExactChartOrder = 12;
+/// The order in which PlanCoverage joins a surface's charts (chart 0 first, in its variant
+/// `first`), each with its variant and direction: the one whose straight-line joins (exit to
+/// next entry) are shortest in all, a generalised TSP over the charts' variants solved exactly
+/// by the mission module's Held-Karp for up to kExactChartOrder charts; above that, greedily the
+/// nearest unvisited chart's variant in either direction. The joins are then routed on the
+/// surface. (Before 2026-12-24 always greedily.)
+std::vector<ChartStep> OrderCharts(const std::vector<coverage::SweepPlan>& plans, int first);
+
 /// What PlanCoverage saw and built, for pictures and tests.
 struct CoverageDiagnostics {
   std::vector<geometry::SurfaceMap> maps;    ///< the flattened, cut charts (largest first)
