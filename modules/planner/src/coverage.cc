@@ -170,6 +170,13 @@ struct Combined {
 }  // namespace
 
 std::vector<ChartStep> OrderCharts(const std::vector<coverage::SweepPlan>& plans, int first) {
+  SWEEP_THROW_UNLESS(!plans.empty() && first >= 0 && first < static_cast<int>(plans[0].variants.size()),
+                     "chart order: chart 0 has no variant {}", first);
+  for (std::size_t ci = 0; ci < plans.size(); ++ci) {
+    SWEEP_THROW_UNLESS(!plans[ci].variants.empty(), "chart order: chart {} has no sweep variant", ci);
+    for (const auto& v : plans[ci].variants)
+      SWEEP_THROW_UNLESS(!v.points.empty(), "chart order: chart {}'s variant '{}' has no points", ci, v.name);
+  }
   std::vector<ChartStep> order{{0, first, false}};
   if (plans.size() < 2) return order;
   auto ends = [&](const ChartStep& c) {

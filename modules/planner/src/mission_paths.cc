@@ -55,6 +55,16 @@ Expected<std::vector<PathInput>> MissionPaths(const MissionInstance& in, const M
       std::reverse(p.p.begin(), p.p.end());
       std::reverse(p.n.begin(), p.n.end());
     }
+    // `total`: the path must start and end where the plan's cost put them (its ends were
+    // snapped onto the surface, within millimetres); a coverage stage that now joins a surface's
+    // pieces differently keeps the variant's name but moves its end.
+    const double tol = std::max(0.005, 0.25 * in.sensor_width);
+    const double off = std::max((p.p.front() - step.entry).norm(), (p.p.back() - step.exit).norm());
+    SWEEP_THROW_UNLESS(step.variant < 0 || off <= tol,
+                       "sequence[{}]: surface {}'s path variant {} ('{}') now runs {:.3f} m away from the plan's "
+                       "entry or exit (more than {:.3f} m; the coverage stage differs from the one the plan was "
+                       "made with); plan the mission again",
+                       i, it->id, step.variant, step.variant_name, off, tol);
     paths.push_back(std::move(p));
   }
   return paths;

@@ -471,6 +471,9 @@ TEST(MissionTotal, ThePathsFlownAreTheVariantsThePlanChose) {
   other = r;
   other.sequence[0].variant_name = "dir999deg-xx";
   refused(other, 500000, "the plan chose 'dir999deg-xx'");
+  other = r;
+  other.sequence[0].reversed = !other.sequence[0].reversed;  // as if its ends had moved
+  refused(other, 500000, "away from the plan's entry or exit");
   refused(r, 10, "more than 10 waypoints together");
   StopCondition cancelled;
   cancelled.cancel.Cancel();
