@@ -66,8 +66,8 @@ const bool kRegistered = sweep::cli::Register(50, [](CLI::App& root, const sweep
   CLI::Option* plan_opt = sub->add_option(
       "--plan", args->plan,
       "instead of --path: a sweep.mission_result.v1 file (sweep-plan mission's output); its surfaces are flown in "
-      "its order, each in the path variant it chose (--objective total) from the end nearer its entry, the "
-      "paths planned as sweepd's trajectory call plans them");
+      "its order, each in the path variant and direction it chose (--objective total; a transit plan: from the "
+      "end nearer its entry), the paths planned as sweepd's trajectory call plans them");
   CLI::Option* mission_opt =
       sub->add_option("--mission", args->mission, "with --plan: the sweep.mission.v1 instance it was planned from");
   plan_opt->needs(mission_opt)->excludes(path_opt);

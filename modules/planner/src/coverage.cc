@@ -184,32 +184,30 @@ std::vector<ChartStep> OrderCharts(const std::vector<coverage::SweepPlan>& plans
     return c.reversed ? std::make_pair(pts.back().p, pts.front().p) : std::make_pair(pts.front().p, pts.back().p);
   };
   if (plans.size() >= 3 && plans.size() <= kExactChartOrder) {  // (two: the nearest is the best)
-    std::vector<ChartStep> node{{0, first, false}};
+    // A generalised TSP over charts 1..n-1 (site ci - 1), starting from chart 0's exit.
+    const geometry::Vec3 start = ends(order.front()).second;
+    std::vector<ChartStep> node;
     mission::ModelData data;
-    data.num_sites = static_cast<int>(plans.size());
-    data.variants.push_back({0, -1, 0.0, 0.0});
+    data.num_sites = static_cast<int>(plans.size()) - 1;
     for (std::size_t ci = 1; ci < plans.size(); ++ci)
-      for (int v = 0; v < static_cast<int>(plans[ci].variants.size()); ++v) {
-        const int k = static_cast<int>(node.size());
-        node.push_back({ci, v, false});
-        node.push_back({ci, v, true});
-        // Only chart 0 may come first: every other chart's start costs more than any path.
-        data.variants.push_back({static_cast<int>(ci), k + 1, 1e9, 0.0});
-        data.variants.push_back({static_cast<int>(ci), k, 1e9, 0.0});
-      }
+      for (int v = 0; v < static_cast<int>(plans[ci].variants.size()); ++v)
+        for (bool rev : {false, true}) {
+          const int k = static_cast<int>(node.size());
+          node.push_back({ci, v, rev});
+          data.variants.push_back({static_cast<int>(ci) - 1, rev ? k - 1 : k + 1,
+                                   (start - ends(node.back()).first).norm(), 0.0});
+        }
     const std::size_t V = node.size();
     data.transit.assign(V * V, 0.0);
     for (std::size_t x = 0; x < V; ++x)
       for (std::size_t y = 0; y < V; ++y)
         if (node[x].chart != node[y].chart) data.transit[x * V + y] = (ends(node[x]).second - ends(node[y]).first).norm();
-    const mission::MissionModel model = mission::MissionModel::Create(std::move(data));
-    const auto hk = mission::SolveHeldKarp(model, StopCondition{}, 1LL << 22);
-    if (hk.ok() && !hk->plan.empty() && hk->plan.front() == 0) {
-      order.clear();
+    const auto hk = mission::SolveHeldKarp(mission::MissionModel::Create(std::move(data)), StopCondition{}, 1LL << 22);
+    if (hk.ok()) {
       for (const int v : hk->plan) order.push_back(node[v]);
       return order;
     }
-    log::Debug("coverage: exact chart order unavailable ({}); nearest chart first", hk.ok() ? "chart 0 not first" : hk.message());
+    log::Debug("coverage: exact chart order unavailable ({}); nearest chart first", hk.message());
   }
   std::vector<char> used(plans.size(), 0);
   used[0] = 1;
