@@ -962,8 +962,15 @@ PreparedSurface PrepareSurface(const TriangleMesh& mesh, const SurfaceOptions& o
     auto parts = SplitAtFeatureEdges(s.surface, options.feature_angle_rad);
     // Scan noise makes speckle of the feature-edge split (thousands of charts of a few
     // triangles, each its own little path): then the whole surface is decomposed on smoothed
-    // normals instead.
-    if (parts.size() > 20) {
+    // normals instead. So it is when the split gives more than 50 parts, however much of the
+    // area the largest 20 hold: the rest are hundreds of separate little sweeps.
+    if (parts.size() > 50) {
+      log::Info("feature-edge split gives {} charts: decomposing the surface on smoothed normals instead",
+                parts.size());
+      parts.assign(1, s.surface);
+      parts[0].vertex_normals = geometry::ComputeVertexNormals(parts[0]);
+      s.speckled = true;
+    } else if (parts.size() > 20) {
       double total = 0, top = 0;
       for (std::size_t i = 0; i < parts.size(); ++i) {
         const double a = geometry::MeshArea(parts[i]);

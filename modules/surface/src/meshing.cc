@@ -11,6 +11,7 @@
 
 #include "sweep/core/check.h"
 #include "sweep/core/log.h"
+#include "sweep/geometry/distance.h"
 #include "sweep/surface/surface.h"
 #include "surface_internal.h"
 
@@ -87,6 +88,35 @@ double LargestPieceFraction(const TriangleMesh& m, int n) {
     if (used[v]) best = std::max(best, ++size[find(static_cast<int>(v))]);
   }
   return static_cast<double>(best) / n;
+}
+
+// Fraction of `points` within `tol` of the largest face-connected piece of `m`.
+double FractionNearLargestPiece(const TriangleMesh& m, const std::vector<Vec3>& points, double tol) {
+  if (m.faces.empty() || points.empty()) return 0;
+  std::vector<int> parent(m.vertices.size());
+  std::iota(parent.begin(), parent.end(), 0);
+  auto find = [&](int x) {
+    while (parent[x] != x) x = parent[x] = parent[parent[x]];
+    return x;
+  };
+  for (const auto& f : m.faces) {
+    parent[find(f[0])] = find(f[1]);
+    parent[find(f[1])] = find(f[2]);
+  }
+  std::unordered_map<int, int> count;
+  int best = -1, best_n = 0;
+  for (const auto& f : m.faces) {
+    const int r = find(f[0]);
+    if (++count[r] > best_n) best_n = count[r], best = r;
+  }
+  TriangleMesh piece;
+  piece.vertices = m.vertices;
+  for (const auto& f : m.faces)
+    if (find(f[0]) == best) piece.faces.push_back(f);
+  const geometry::MeshDistanceTree tree(piece);
+  std::size_t near = 0;
+  for (const auto& p : points) near += tree.Distance(p).distance <= tol;
+  return static_cast<double>(near) / static_cast<double>(points.size());
 }
 
 double Median(std::vector<double> v) {
@@ -444,8 +474,28 @@ TriangleMesh MeshPointCloud(const PointCloud& cloud, const MeshingOptions& optio
         if (ok) af.faces.push_back(t);
       }
       const double af_held = LargestPieceFraction(af, n);
-      log::Info("height field holds {:.1f} % of the {} points in one piece; advancing front {:.1f} %", 100 * held, n,
-                100 * af_held);
+      // With oriented normals (every scan's), the zero level set of the points' signed distance:
+      // one sheet where noisy frames left two, its largest piece judged as the planner keeps it.
+      double im_held = 0;
+      TriangleMesh im;
+      if (has_normals) {
+        // Trimmed to the points (no rim beyond them), unless the trimming cuts off pieces that
+        // only the untrimmed surface joins to the largest one (which alone is planned).
+        im = MeshOrientedPoints(cloud, 2 * spacing, 1.6);
+        im_held = FractionNearLargestPiece(im, P, 2 * spacing);
+        TriangleMesh untrimmed = MeshOrientedPoints(cloud, 2 * spacing);
+        const double untrimmed_held = FractionNearLargestPiece(untrimmed, P, 2 * spacing);
+        if (untrimmed_held > im_held + 0.01) {
+          im = std::move(untrimmed);
+          im_held = untrimmed_held;
+        }
+      }
+      log::Info("height field holds {:.1f} % of the {} points in one piece; advancing front {:.1f} %, implicit {:.1f} %",
+                100 * held, n, 100 * af_held, 100 * im_held);
+      if (im_held > held && im_held >= af_held - 0.05) {
+        if (model_out) *model_out = "implicit";
+        return im;
+      }
       if (af_held > held) {
         // Orientation: consistent per piece; towards the normals (or the PCA hint) on the whole.
         double agree = 0;

@@ -308,6 +308,52 @@ TEST(Meshing, ScannedPlaneWithAHoleAndSpeckleBecomesOneManifoldDiskWithAHole) {
   EXPECT_NO_THROW(CutToDisk(m));
 }
 
+TEST(Meshing, TwoNoisySheetsOfAnObjectBecomeOneImplicitSheet) {
+  // A sphere cap down to 30 degrees below the equator (no height field over any plane), scanned
+  // twice by frames that registered 4 mm apart: two sheets of points with their normals, as a
+  // TSDF of a real object gives them. A reconstruction through the points (advancing front)
+  // keeps both sheets and doubles the area; the implicit surface is one sheet between them.
+  const double R = 0.15, max_polar = 2 * kPi / 3;
+  std::mt19937 rng(3);
+  std::normal_distribution<double> noise(0, 0.0015);
+  PointCloud cloud;
+  for (double offset : {0.0, 0.004}) {
+    for (double p = 0; p <= max_polar; p += 0.006 / R) {
+      const int segs = std::max(1, static_cast<int>(2 * kPi * R * std::sin(p) / 0.006));
+      for (int i = 0; i < segs; ++i) {
+        const double a = 2 * kPi * (i + 0.5 * offset / 0.004) / segs;
+        const Vec3 n(std::sin(p) * std::cos(a), std::sin(p) * std::sin(a), std::cos(p));
+        cloud.points.push_back((R + offset + noise(rng)) * n);
+        cloud.normals.push_back(n);
+      }
+    }
+  }
+  std::string model;
+  const TriangleMesh m = MeshPointCloud(cloud, MeshingOptions{}, &model);
+  EXPECT_EQ(model, "implicit");
+  const double area = 2 * kPi * R * R * (1 - std::cos(max_polar));
+  EXPECT_NEAR(MeshArea(m), area, 0.08 * area) << "one sheet, not two";
+  const Topology t = AnalyseTopology(m);
+  EXPECT_EQ(t.non_manifold_edges, 0);
+  EXPECT_EQ(t.components, 1);
+  EXPECT_EQ(t.genus, 0);
+  EXPECT_EQ(t.boundary_loops, 1);
+  int outward = 0;
+  for (const auto& f : m.faces) {
+    const Vec3 fn = (m.vertices[f[1]] - m.vertices[f[0]]).cross(m.vertices[f[2]] - m.vertices[f[0]]);
+    outward += fn.dot(m.vertices[f[0]]) > 0;
+    EXPECT_NEAR(m.vertices[f[0]].norm(), R + 0.002, 0.004);  // between the sheets
+  }
+  // Faces along the points' normals (a few at the rim, where the level set bends round the
+  // sheet's edge, may face sideways).
+  EXPECT_GE(outward, 0.995 * static_cast<double>(m.faces.size()));
+  EXPECT_NO_THROW(PrepareSurface(m, SurfaceOptions{}));
+  PointCloud bare;
+  bare.points = cloud.points;
+  EXPECT_THROW(MeshOrientedPoints(bare, 0.01), sweep::Error);
+  EXPECT_THROW(MeshOrientedPoints(cloud, 0.0), sweep::Error);
+}
+
 TEST(Prepare, ClosedCylinderSplitsIntoSideAndCaps) {
   // A closed cylinder (tube + two fan caps): one seam-cut LSCM chart would be badly
   // distorted, so it is split at its 90 degree rims into a side (cut, hinge-unrolled) and caps.

@@ -97,10 +97,24 @@ struct MeshingOptions {
 /// than `max_edge_factor` x the median nearest-neighbour spacing (in 2D or 3D) are culled.
 /// A height field whose culled mesh keeps less than 90 % of the points in its largest piece (an
 /// object seen from several sides) is reconstructed in 3D by CGAL's advancing front instead
-/// when that keeps more. `model` (optional) gets "plane", "cylinder", "height-field" or
-/// "advancing-front". Throws sweep::Error
+/// when that keeps more; with normals, first as the zero level set of the points' signed
+/// distance (MeshOrientedPoints, grid step 2 spacings, trimmed at 1.6 steps unless trimming
+/// loses more than 1 % of the points from its largest piece), kept when that passes within 2 spacings
+/// of at least as many points as the advancing front's holds, less 5 %. `model` (optional) gets
+/// "plane", "cylinder", "height-field", "implicit" or "advancing-front". Throws sweep::Error
 /// (kInvalidArgument) for fewer than 3 points or a cloud too sparse to mesh.
 TriangleMesh MeshPointCloud(const PointCloud& cloud, const MeshingOptions& options, std::string* model = nullptr);
+
+/// Meshes an oriented point set (one normal per point, pointing out of the material, as a
+/// scan's normals point towards its cameras) as the zero level set of its signed distance
+/// estimate on a grid of step `h` (m): a single sheet through noisy, doubled layers, open where
+/// the points end (nodes farther than 2.5 h from every point are left out, and with `trim` > 0
+/// faces farther than trim x h from every point are cut off; cutting can split the sheet where
+/// only such faces joined its pieces), manifold (no edge
+/// with three faces, no vertex joining two sheets), faces oriented along the normals; edges
+/// shorter than 0.3 h collapsed and the vertices smoothed on the level set (even faces whose
+/// normals do not scatter). Vertices are not the input points. Throws sweep::Error (kInvalidArgument) without normals or h <= 0.
+TriangleMesh MeshOrientedPoints(const PointCloud& cloud, double h, double trim = 0);
 
 /// Flattening settings.
 struct FlattenOptions {
