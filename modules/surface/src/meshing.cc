@@ -66,9 +66,9 @@ class PointGrid {
   std::unordered_map<std::uint64_t, std::vector<int>> grid_;
 };
 
-// Fraction of the n points that are vertices of the largest face-connected piece of `m`.
-double LargestPieceFraction(const TriangleMesh& m, int n) {
-  if (m.faces.empty() || n <= 0) return 0;
+// The face-connected piece of each vertex of `m` (a representative vertex; -1 when no face
+// uses it).
+std::vector<int> PieceOfVertex(const TriangleMesh& m) {
   std::vector<int> parent(m.vertices.size());
   std::iota(parent.begin(), parent.end(), 0);
   auto find = [&](int x) {
@@ -82,38 +82,37 @@ double LargestPieceFraction(const TriangleMesh& m, int n) {
       parent[find(f[k])] = find(f[(k + 1) % 3]);
     }
   }
+  std::vector<int> piece(m.vertices.size(), -1);
+  for (std::size_t v = 0; v < m.vertices.size(); ++v)
+    if (used[v]) piece[v] = find(static_cast<int>(v));
+  return piece;
+}
+
+// The piece of `m` with the most vertices, and how many it has.
+std::pair<int, int> LargestPiece(const std::vector<int>& piece) {
   std::unordered_map<int, int> size;
-  int best = 0;
-  for (std::size_t v = 0; v < m.vertices.size(); ++v) {
-    if (used[v]) best = std::max(best, ++size[find(static_cast<int>(v))]);
-  }
-  return static_cast<double>(best) / n;
+  std::pair<int, int> best{-1, 0};
+  for (const int r : piece)
+    if (r >= 0 && ++size[r] > best.second) best = {r, size[r]};
+  return best;
+}
+
+// Fraction of the n points that are vertices of the largest face-connected piece of `m`.
+double LargestPieceFraction(const TriangleMesh& m, int n) {
+  if (m.faces.empty() || n <= 0) return 0;
+  return static_cast<double>(LargestPiece(PieceOfVertex(m)).second) / n;
 }
 
 // Fraction of `points` within `tol` of the largest face-connected piece of `m`.
 double FractionNearLargestPiece(const TriangleMesh& m, const std::vector<Vec3>& points, double tol) {
   if (m.faces.empty() || points.empty()) return 0;
-  std::vector<int> parent(m.vertices.size());
-  std::iota(parent.begin(), parent.end(), 0);
-  auto find = [&](int x) {
-    while (parent[x] != x) x = parent[x] = parent[parent[x]];
-    return x;
-  };
-  for (const auto& f : m.faces) {
-    parent[find(f[0])] = find(f[1]);
-    parent[find(f[1])] = find(f[2]);
-  }
-  std::unordered_map<int, int> count;
-  int best = -1, best_n = 0;
-  for (const auto& f : m.faces) {
-    const int r = find(f[0]);
-    if (++count[r] > best_n) best_n = count[r], best = r;
-  }
-  TriangleMesh piece;
-  piece.vertices = m.vertices;
+  const std::vector<int> piece = PieceOfVertex(m);
+  const int largest = LargestPiece(piece).first;
+  TriangleMesh kept;
+  kept.vertices = m.vertices;
   for (const auto& f : m.faces)
-    if (find(f[0]) == best) piece.faces.push_back(f);
-  const geometry::MeshDistanceTree tree(piece);
+    if (piece[f[0]] == largest) kept.faces.push_back(f);
+  const geometry::MeshDistanceTree tree(kept);
   std::size_t near = 0;
   for (const auto& p : points) near += tree.Distance(p).distance <= tol;
   return static_cast<double>(near) / static_cast<double>(points.size());
