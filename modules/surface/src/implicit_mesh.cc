@@ -80,7 +80,8 @@ void SplitNonManifoldVertices(geometry::TriangleMesh& m) {
 /// few per cent of a grid step of one node: slivers whose flattening degenerates). An edge is
 /// collapsed only when the topology stays that of a manifold (the link condition: the two ends
 /// share no neighbour but the opposite corners of the edge's faces; two boundary vertices only
-/// along a boundary edge) and no face turns over; a boundary end keeps its place. Unused
+/// along a boundary edge; no closed tetrahedron) and no face turns over; an end on the boundary
+/// keeps its place (an edge along the boundary collapses to its midpoint). Unused
 /// vertices and collapsed faces are removed.
 void CollapseShortEdges(geometry::TriangleMesh& m, double min_edge) {
   const int nv = static_cast<int>(m.vertices.size());
@@ -112,13 +113,17 @@ void CollapseShortEdges(geometry::TriangleMesh& m, double min_edge) {
       if (faces_with(v, w) == 1) return true;
     return false;
   };
-  std::vector<std::pair<int, int>> edges;
-  for (const auto& f : m.faces)
-    for (int k = 0; k < 3; ++k)
-      if (f[k] < f[(k + 1) % 3]) edges.push_back({f[k], f[(k + 1) % 3]});
-  std::sort(edges.begin(), edges.end());
-  edges.erase(std::unique(edges.begin(), edges.end()), edges.end());
-  for (int pass = 0; pass < 2; ++pass) {
+  for (int pass = 0; pass < 3; ++pass) {
+    // The edges of the faces left, each pass (a collapse makes new ones).
+    std::vector<std::pair<int, int>> edges;
+    for (int f = 0; f < static_cast<int>(m.faces.size()); ++f) {
+      if (!face_alive[f]) continue;
+      const auto& fc = m.faces[f];
+      for (int k = 0; k < 3; ++k)
+        edges.push_back(std::minmax(fc[k], fc[(k + 1) % 3]));
+    }
+    std::sort(edges.begin(), edges.end());
+    edges.erase(std::unique(edges.begin(), edges.end()), edges.end());
     for (auto [a, b] : edges) {
       if (!vertex_alive[a] || !vertex_alive[b]) continue;
       if ((m.vertices[a] - m.vertices[b]).norm() >= min_edge) continue;
@@ -136,6 +141,7 @@ void CollapseShortEdges(geometry::TriangleMesh& m, double min_edge) {
       const bool ba = on_boundary(a), bb = on_boundary(b);
       if (ba && bb && !boundary_edge) continue;
       const auto na = neighbours(a), nb = neighbours(b);
+      if (!boundary_edge && na.size() == 3 && nb.size() == 3) continue;  // a closed tetrahedron: no pillow
       std::vector<int> common;
       std::set_intersection(na.begin(), na.end(), nb.begin(), nb.end(), std::back_inserter(common));
       std::sort(opposite.begin(), opposite.end());
@@ -190,9 +196,10 @@ void CollapseShortEdges(geometry::TriangleMesh& m, double min_edge) {
 /// normals scatter (a feature-edge split then makes speckle of a smooth surface). A few rounds
 /// of umbrella smoothing (each vertex to the mean of its neighbours; boundary vertices along
 /// the boundary only), each vertex then projected back onto the level set along the local
-/// normal (one Newton step), give even faces on the same surface.
+/// normal (one Newton step, taken only where the normals around agree and the step is at most
+/// `step_limit`), give even faces on the same surface.
 template <typename Estimate>
-void SmoothOnLevelSet(geometry::TriangleMesh& m, const Estimate& estimate, int rounds = 4) {
+void SmoothOnLevelSet(geometry::TriangleMesh& m, const Estimate& estimate, double step_limit, int rounds = 4) {
   const int nv = static_cast<int>(m.vertices.size());
   std::unordered_map<std::uint64_t, int> edge_count;
   auto ekey = [](int a, int b) {
@@ -224,7 +231,10 @@ void SmoothOnLevelSet(geometry::TriangleMesh& m, const Estimate& estimate, int r
       next[v] = 0.5 * m.vertices[v] + 0.5 * mean / static_cast<double>(use.size());
       double value = 0;
       Vec3 normal;
-      if (estimate(next[v], &value, &normal) && normal.norm() > 1e-6) {
+      // Only where the normals around agree (their weighted mean is long) and the step is short:
+      // where opposite normals mix (both sides of a thin part) the step would throw it away.
+      if (estimate(next[v], &value, &normal) && normal.norm() > 0.5 &&
+          std::abs(value) / normal.norm() <= step_limit) {
         next[v] -= value * normal / normal.squaredNorm();
       } else {
         next[v] = m.vertices[v];  // outside the defined band: where it was
@@ -241,11 +251,24 @@ geometry::TriangleMesh MeshOrientedPoints(const geometry::PointCloud& cloud, dou
   SWEEP_THROW_UNLESS(cloud.normals.size() == P.size(), "implicit meshing needs one normal per point ({} of {})",
                      cloud.normals.size(), P.size());
   SWEEP_THROW_UNLESS(h > 0 && std::isfinite(h), "implicit meshing: grid step must be > 0, got {}", h);
+  SWEEP_THROW_UNLESS(trim >= 0 && trim <= 3, "implicit meshing: trim must be in [0, 3] grid steps, got {}", trim);
   geometry::TriangleMesh mesh;
-  if (P.empty()) return mesh;
+  // Points that take part: finite, with a finite non-zero normal.
+  std::vector<Vec3> N(P.size(), Vec3::Zero());
+  Vec3 lo = Vec3::Constant(std::numeric_limits<double>::infinity()), hi = -lo;
+  for (std::size_t i = 0; i < P.size(); ++i) {
+    const double len = cloud.normals[i].norm();
+    if (!(len > 0) || !std::isfinite(len) || !P[i].allFinite()) continue;
+    N[i] = cloud.normals[i] / len;
+    lo = lo.cwiseMin(P[i]);
+    hi = hi.cwiseMax(P[i]);
+  }
+  if (!lo.allFinite()) return mesh;  // no usable point
+  // Grid cells are keyed by 21 bits per axis: the cloud must span fewer than 2^20 steps.
+  const double span = (hi - lo).maxCoeff() / h;
+  SWEEP_THROW_UNLESS(span < 1048576.0, "implicit meshing: the points span {:.3g} grid steps of {:.3g} m; at most 2^20",
+                     span, h);
   const double support = 3.0 * h, defined = 2.5 * h, sigma2 = h * h;
-  Vec3 lo = P[0];
-  for (const auto& p : P) lo = lo.cwiseMin(p);
   lo -= Vec3::Constant(4 * h);
   auto cell_of = [&](const Vec3& p, double s) {
     const Vec3 q = (p - lo) / s;
@@ -254,11 +277,8 @@ geometry::TriangleMesh MeshOrientedPoints(const geometry::PointCloud& cloud, dou
   };
   // Points bucketed in cells of the support radius.
   std::unordered_map<std::uint64_t, std::vector<int>> buckets;
-  std::vector<Vec3> N(P.size());
   for (std::size_t i = 0; i < P.size(); ++i) {
-    const double len = cloud.normals[i].norm();
-    N[i] = len > 0 ? Vec3(cloud.normals[i] / len) : Vec3::Zero();
-    if (len == 0 || !P[i].allFinite() || !N[i].allFinite()) continue;
+    if (N[i].isZero()) continue;
     const Cell c = cell_of(P[i], support);
     buckets[Key(c[0], c[1], c[2])].push_back(static_cast<int>(i));
   }
@@ -393,7 +413,8 @@ geometry::TriangleMesh MeshOrientedPoints(const geometry::PointCloud& cloud, dou
   }
   SplitNonManifoldVertices(mesh);
   CollapseShortEdges(mesh, 0.3 * h);
-  SmoothOnLevelSet(mesh, [&](const Vec3& x, double* value, Vec3* normal) { return estimate(x, value, normal); });
+  SmoothOnLevelSet(
+      mesh, [&](const Vec3& x, double* value, Vec3* normal) { return estimate(x, value, normal); }, h);
   return mesh;
 }
 

@@ -480,13 +480,18 @@ TriangleMesh MeshPointCloud(const PointCloud& cloud, const MeshingOptions& optio
       if (has_normals) {
         // Trimmed to the points (no rim beyond them), unless the trimming cuts off pieces that
         // only the untrimmed surface joins to the largest one (which alone is planned).
-        im = MeshOrientedPoints(cloud, 2 * spacing, 1.6);
-        im_held = FractionNearLargestPiece(im, P, 2 * spacing);
-        TriangleMesh untrimmed = MeshOrientedPoints(cloud, 2 * spacing);
-        const double untrimmed_held = FractionNearLargestPiece(untrimmed, P, 2 * spacing);
-        if (untrimmed_held > im_held + 0.01) {
-          im = std::move(untrimmed);
-          im_held = untrimmed_held;
+        try {
+          im = MeshOrientedPoints(cloud, 2 * spacing, 1.6);
+          im_held = FractionNearLargestPiece(im, P, 2 * spacing);
+          TriangleMesh untrimmed = MeshOrientedPoints(cloud, 2 * spacing);
+          const double untrimmed_held = FractionNearLargestPiece(untrimmed, P, 2 * spacing);
+          if (untrimmed_held > im_held + 0.01) {
+            im = std::move(untrimmed);
+            im_held = untrimmed_held;
+          }
+        } catch (const Error& e) {  // e.g. near-duplicate points: a grid too fine for the cloud's extent
+          log::Info("implicit meshing not used: {}", e.what());
+          im_held = 0;
         }
       }
       log::Info("height field holds {:.1f} % of the {} points in one piece; advancing front {:.1f} %, implicit {:.1f} %",

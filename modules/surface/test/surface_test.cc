@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <filesystem>
+#include <limits>
 #include <random>
 
 #include "sweep/core/check.h"
@@ -352,6 +353,21 @@ TEST(Meshing, TwoNoisySheetsOfAnObjectBecomeOneImplicitSheet) {
   bare.points = cloud.points;
   EXPECT_THROW(MeshOrientedPoints(bare, 0.01), sweep::Error);
   EXPECT_THROW(MeshOrientedPoints(cloud, 0.0), sweep::Error);
+  EXPECT_THROW(MeshOrientedPoints(cloud, 0.01, 4.0), sweep::Error);  // trim beyond 3 steps
+  EXPECT_THROW(MeshOrientedPoints(cloud, 1e-8), sweep::Error);  // 0.3 m in 1e-8 m steps: too many
+  // Points that are not finite or have no normal take no part (and do not crash the grid).
+  PointCloud dirty = cloud;
+  dirty.points.emplace_back(std::nan(""), 0.0, 0.0);
+  dirty.normals.emplace_back(0.0, 0.0, 1.0);
+  dirty.points.emplace_back(std::numeric_limits<double>::infinity(), 0.0, 0.0);
+  dirty.normals.emplace_back(0.0, 0.0, 1.0);
+  dirty.points.emplace_back(0.0, 0.0, 0.5);
+  dirty.normals.emplace_back(0.0, 0.0, 0.0);
+  const TriangleMesh dm = MeshOrientedPoints(dirty, 0.01, 1.6), clean = MeshOrientedPoints(cloud, 0.01, 1.6);
+  EXPECT_EQ(dm.faces.size(), clean.faces.size());
+  EXPECT_DOUBLE_EQ(MeshArea(dm), MeshArea(clean));
+  EXPECT_NEAR(MeshArea(dm), area, 0.1 * area);
+  for (const auto& v : dm.vertices) EXPECT_TRUE(v.allFinite());
 }
 
 TEST(Prepare, ClosedCylinderSplitsIntoSideAndCaps) {

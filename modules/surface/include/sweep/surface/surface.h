@@ -99,7 +99,8 @@ struct MeshingOptions {
 /// object seen from several sides) is reconstructed in 3D by CGAL's advancing front instead
 /// when that keeps more; with normals, first as the zero level set of the points' signed
 /// distance (MeshOrientedPoints, grid step 2 spacings, trimmed at 1.6 steps unless trimming
-/// loses more than 1 % of the points from its largest piece), kept when that passes within 2 spacings
+/// loses more than 1 % of the points from its largest piece), kept when that largest piece
+/// passes within 2 spacings of more points than the height field's holds as vertices and
 /// of at least as many points as the advancing front's holds, less 5 %. `model` (optional) gets
 /// "plane", "cylinder", "height-field", "implicit" or "advancing-front". Throws sweep::Error
 /// (kInvalidArgument) for fewer than 3 points or a cloud too sparse to mesh.
@@ -113,7 +114,9 @@ TriangleMesh MeshPointCloud(const PointCloud& cloud, const MeshingOptions& optio
 /// only such faces joined its pieces), manifold (no edge
 /// with three faces, no vertex joining two sheets), faces oriented along the normals; edges
 /// shorter than 0.3 h collapsed and the vertices smoothed on the level set (even faces whose
-/// normals do not scatter). Vertices are not the input points. Throws sweep::Error (kInvalidArgument) without normals or h <= 0.
+/// normals do not scatter). Vertices are not the input points; points that are not finite or
+/// have no normal take no part. Throws sweep::Error (kInvalidArgument) without normals, for
+/// h <= 0, trim outside [0, 3], or points spanning 2^20 grid steps or more.
 TriangleMesh MeshOrientedPoints(const PointCloud& cloud, double h, double trim = 0);
 
 /// Flattening settings.
