@@ -202,12 +202,8 @@ template <typename Estimate>
 void SmoothOnLevelSet(geometry::TriangleMesh& m, const Estimate& estimate, double step_limit, int rounds = 4) {
   const int nv = static_cast<int>(m.vertices.size());
   std::unordered_map<std::uint64_t, int> edge_count;
-  auto ekey = [](int a, int b) {
-    return a < b ? (static_cast<std::uint64_t>(a) << 32) | static_cast<std::uint32_t>(b)
-                 : (static_cast<std::uint64_t>(b) << 32) | static_cast<std::uint32_t>(a);
-  };
   for (const auto& f : m.faces)
-    for (int k = 0; k < 3; ++k) ++edge_count[ekey(f[k], f[(k + 1) % 3])];
+    for (int k = 0; k < 3; ++k) ++edge_count[EdgeKey(f[k], f[(k + 1) % 3])];
   std::vector<std::vector<int>> nbr(nv), boundary_nbr(nv);
   for (const auto& [k, count] : edge_count) {
     const int a = static_cast<int>(k >> 32), b = static_cast<int>(k & 0xffffffffu);
@@ -246,12 +242,14 @@ void SmoothOnLevelSet(geometry::TriangleMesh& m, const Estimate& estimate, doubl
 
 }  // namespace
 
-geometry::TriangleMesh MeshOrientedPoints(const geometry::PointCloud& cloud, double h, double trim) {
+std::vector<geometry::TriangleMesh> MeshOrientedPoints(const geometry::PointCloud& cloud, double h,
+                                                       const std::vector<double>& trims) {
   const auto& P = cloud.points;
   SWEEP_THROW_UNLESS(cloud.normals.size() == P.size(), "implicit meshing needs one normal per point ({} of {})",
                      cloud.normals.size(), P.size());
   SWEEP_THROW_UNLESS(h > 0 && std::isfinite(h), "implicit meshing: grid step must be > 0, got {}", h);
-  SWEEP_THROW_UNLESS(trim >= 0 && trim <= 3, "implicit meshing: trim must be in [0, 3] grid steps, got {}", trim);
+  for (const double trim : trims)
+    SWEEP_THROW_UNLESS(trim >= 0 && trim <= 3, "implicit meshing: trim must be in [0, 3] grid steps, got {}", trim);
   geometry::TriangleMesh mesh;
   // Points that take part: finite, with a finite non-zero normal.
   std::vector<Vec3> N(P.size(), Vec3::Zero());
@@ -263,7 +261,7 @@ geometry::TriangleMesh MeshOrientedPoints(const geometry::PointCloud& cloud, dou
     lo = lo.cwiseMin(P[i]);
     hi = hi.cwiseMax(P[i]);
   }
-  if (!lo.allFinite()) return mesh;  // no usable point
+  if (!lo.allFinite()) return std::vector<geometry::TriangleMesh>(trims.size());  // no usable point
   // Grid cells are keyed by 21 bits per axis: the cloud must span fewer than 2^20 steps.
   const double span = (hi - lo).maxCoeff() / h;
   SWEEP_THROW_UNLESS(span < 1048576.0, "implicit meshing: the points span {:.3g} grid steps of {:.3g} m; at most 2^20",
@@ -303,26 +301,34 @@ geometry::TriangleMesh MeshOrientedPoints(const geometry::PointCloud& cloud, dou
   // The distance estimate at x, and the weighted mean normal there (the direction of its
   // gradient, up to the weights' own variation); false when x is farther than `defined` from
   // every point.
-  auto estimate = [&](const Vec3& x, double* value, Vec3* normal) {
+  // Calls visit(i) for the points in the buckets around x (all within `support` of x among
+  // them) until it returns false.
+  auto visit_near = [&](const Vec3& x, const auto& visit) {
     const Cell c = cell_of(x, support);
-    double sw = 0, swd = 0, nearest2 = 1e300;
-    Vec3 swn = Vec3::Zero();
     for (int dx = -1; dx <= 1; ++dx)
       for (int dy = -1; dy <= 1; ++dy)
         for (int dz = -1; dz <= 1; ++dz) {
           const auto it = buckets.find(Key(c[0] + dx, c[1] + dy, c[2] + dz));
           if (it == buckets.end()) continue;
-          for (int i : it->second) {
-            const Vec3 d = x - P[i];
-            const double d2 = d.squaredNorm();
-            nearest2 = std::min(nearest2, d2);
-            if (d2 > support * support) continue;
-            const double w = std::exp(-d2 / sigma2);
-            sw += w;
-            swd += w * N[i].dot(d);
-            swn += w * N[i];
-          }
+          for (int i : it->second)
+            if (!visit(i)) return;
         }
+  };
+  auto estimate = [&](const Vec3& x, double* value, Vec3* normal) {
+    double sw = 0, swd = 0, nearest2 = 1e300;
+    Vec3 swn = Vec3::Zero();
+    visit_near(x, [&](int i) {
+      const Vec3 d = x - P[i];
+      const double d2 = d.squaredNorm();
+      nearest2 = std::min(nearest2, d2);
+      if (d2 <= support * support) {
+        const double w = std::exp(-d2 / sigma2);
+        sw += w;
+        swd += w * N[i].dot(d);
+        swn += w * N[i];
+      }
+      return true;
+    });
     if (!(nearest2 <= defined * defined && sw > 0)) return false;
     *value = swd / sw;
     if (normal) *normal = swn / sw;
@@ -339,8 +345,7 @@ geometry::TriangleMesh MeshOrientedPoints(const geometry::PointCloud& cloud, dou
                                       {0, 2, 6, 7}, {0, 4, 5, 7}, {0, 4, 6, 7}};
   std::unordered_map<std::uint64_t, int> edge_vertex;  // (node a, node b) -> mesh vertex
   auto vertex_on = [&](int a, int b) {
-    const std::uint64_t k = a < b ? (static_cast<std::uint64_t>(a) << 32) | static_cast<std::uint32_t>(b)
-                                  : (static_cast<std::uint64_t>(b) << 32) | static_cast<std::uint32_t>(a);
+    const std::uint64_t k = EdgeKey(a, b);
     const auto it = edge_vertex.find(k);
     if (it != edge_vertex.end()) return it->second;
     // Zero crossing, kept off the nodes so that no face degenerates to a point.
@@ -389,33 +394,35 @@ geometry::TriangleMesh MeshOrientedPoints(const geometry::PointCloud& cloud, dou
     }
   }
   // The level set also runs on where the band of defined nodes does (up to 2.5 h beyond the
-  // points' edge, and round gaps): faces farther than `trim` x h from every point are cut off.
-  if (trim > 0) {
-    std::vector<std::array<int, 3>> kept;
-    for (const auto& fc : mesh.faces) {
-      const Vec3 x = (mesh.vertices[fc[0]] + mesh.vertices[fc[1]] + mesh.vertices[fc[2]]) / 3.0;
-      const Cell c = cell_of(x, support);
-      bool near = false;
-      for (int dx = -1; dx <= 1 && !near; ++dx)
-        for (int dy = -1; dy <= 1 && !near; ++dy)
-          for (int dz = -1; dz <= 1 && !near; ++dz) {
-            const auto it = buckets.find(Key(c[0] + dx, c[1] + dy, c[2] + dz));
-            if (it == buckets.end()) continue;
-            for (int i : it->second)
-              if ((x - P[i]).squaredNorm() <= trim * trim * h * h) {
-                near = true;
-                break;
-              }
-          }
-      if (near) kept.push_back(fc);
+  // points' edge, and round gaps): faces farther than trim x h from every point are cut off.
+  // One extraction serves every trim.
+  std::vector<geometry::TriangleMesh> out;
+  for (const double trim : trims) {
+    geometry::TriangleMesh m = mesh;
+    if (trim > 0) {
+      std::vector<std::array<int, 3>> kept;
+      for (const auto& fc : m.faces) {
+        const Vec3 x = (m.vertices[fc[0]] + m.vertices[fc[1]] + m.vertices[fc[2]]) / 3.0;
+        bool near = false;
+        visit_near(x, [&](int i) {
+          near = (x - P[i]).squaredNorm() <= trim * trim * h * h;
+          return !near;
+        });
+        if (near) kept.push_back(fc);
+      }
+      m.faces.swap(kept);
     }
-    mesh.faces.swap(kept);
+    SplitNonManifoldVertices(m);
+    CollapseShortEdges(m, 0.3 * h);
+    SmoothOnLevelSet(
+        m, [&](const Vec3& x, double* value, Vec3* normal) { return estimate(x, value, normal); }, h);
+    out.push_back(std::move(m));
   }
-  SplitNonManifoldVertices(mesh);
-  CollapseShortEdges(mesh, 0.3 * h);
-  SmoothOnLevelSet(
-      mesh, [&](const Vec3& x, double* value, Vec3* normal) { return estimate(x, value, normal); }, h);
-  return mesh;
+  return out;
+}
+
+geometry::TriangleMesh MeshOrientedPoints(const geometry::PointCloud& cloud, double h, double trim) {
+  return MeshOrientedPoints(cloud, h, std::vector<double>{trim}).front();
 }
 
 }  // namespace sweep::surface

@@ -22,12 +22,6 @@ namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 
-std::uint64_t EdgeKey(int a, int b) {
-  const auto lo = static_cast<std::uint32_t>(std::min(a, b));
-  const auto hi = static_cast<std::uint32_t>(std::max(a, b));
-  return (static_cast<std::uint64_t>(lo) << 32) | hi;
-}
-
 double Diagonal(const TriangleMesh& m) {
   Eigen::AlignedBox3d box;
   for (const auto& v : m.vertices) box.extend(v);
@@ -964,20 +958,14 @@ PreparedSurface PrepareSurface(const TriangleMesh& mesh, const SurfaceOptions& o
     // triangles, each its own little path): then the whole surface is decomposed on smoothed
     // normals instead. So it is when the split gives more than 50 parts, however much of the
     // area the largest 20 hold: the rest are hundreds of separate little sweeps.
-    if (parts.size() > 50) {
-      log::Info("feature-edge split gives {} charts: decomposing the surface on smoothed normals instead",
-                parts.size());
-      parts.assign(1, s.surface);
-      parts[0].vertex_normals = geometry::ComputeVertexNormals(parts[0]);
-      s.speckled = true;
-    } else if (parts.size() > 20) {
+    if (parts.size() > 20) {
       double total = 0, top = 0;
       for (std::size_t i = 0; i < parts.size(); ++i) {
         const double a = geometry::MeshArea(parts[i]);
         total += a;
         if (i < 20) top += a;  // parts are sorted by decreasing area
       }
-      if (top < 0.9 * total) {
+      if (parts.size() > 50 || top < 0.9 * total) {
         log::Info("feature-edge split gives {} charts, the largest 20 hold {:.0f} % of the area: decomposing the "
                   "surface on smoothed normals instead",
                   parts.size(), 100 * top / total);

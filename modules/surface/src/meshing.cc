@@ -481,12 +481,12 @@ TriangleMesh MeshPointCloud(const PointCloud& cloud, const MeshingOptions& optio
         // Trimmed to the points (no rim beyond them), unless the trimming cuts off pieces that
         // only the untrimmed surface joins to the largest one (which alone is planned).
         try {
-          im = MeshOrientedPoints(cloud, 2 * spacing, 1.6);
+          auto meshes = MeshOrientedPoints(cloud, 2 * spacing, std::vector<double>{1.6, 0.0});
+          im = std::move(meshes[0]);
           im_held = FractionNearLargestPiece(im, P, 2 * spacing);
-          TriangleMesh untrimmed = MeshOrientedPoints(cloud, 2 * spacing);
-          const double untrimmed_held = FractionNearLargestPiece(untrimmed, P, 2 * spacing);
+          const double untrimmed_held = FractionNearLargestPiece(meshes[1], P, 2 * spacing);
           if (untrimmed_held > im_held + 0.01) {
-            im = std::move(untrimmed);
+            im = std::move(meshes[1]);
             im_held = untrimmed_held;
           }
         } catch (const Error& e) {  // e.g. near-duplicate points: a grid too fine for the cloud's extent

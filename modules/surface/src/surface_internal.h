@@ -10,6 +10,13 @@
 
 namespace sweep::surface {
 
+/// Key of the undirected edge (a, b): the smaller index in the high 32 bits.
+inline std::uint64_t EdgeKey(int a, int b) {
+  const auto lo = static_cast<std::uint32_t>(a < b ? a : b);
+  const auto hi = static_cast<std::uint32_t>(a < b ? b : a);
+  return (static_cast<std::uint64_t>(lo) << 32) | hi;
+}
+
 /// Undirected edge -> incident faces.
 struct EdgeFaces {
   explicit EdgeFaces(const geometry::TriangleMesh& m);

@@ -118,6 +118,9 @@ TriangleMesh MeshPointCloud(const PointCloud& cloud, const MeshingOptions& optio
 /// have no normal take no part. Throws sweep::Error (kInvalidArgument) without normals, for
 /// h <= 0, trim outside [0, 3], or points spanning 2^20 grid steps or more.
 TriangleMesh MeshOrientedPoints(const PointCloud& cloud, double h, double trim = 0);
+/// The same for several trims (one mesh per value, in order), the distance estimate and the
+/// level set computed once.
+std::vector<TriangleMesh> MeshOrientedPoints(const PointCloud& cloud, double h, const std::vector<double>& trims);
 
 /// Flattening settings.
 struct FlattenOptions {
