@@ -540,9 +540,17 @@ struct Pipeline {
       const auto inst = planner::MissionInstanceFromJson(planner::ParseJson(ReadBlob(d, "plan", plan_id), "plan instance"), "");
       for (const auto& sf : inst.surfaces) {
         std::vector<geometry::Vec3> planned_path, performed_path;
+        std::vector<std::size_t> lifts;  // the planned tool leaves the surface between pieces
+        bool lifted = false;
         double t0 = 1e300, t1 = -1e300;
         for (const auto& p : traj.points) {
-          if (p.surface != sf.id || p.waypoint < 0) continue;
+          if (p.surface != sf.id) continue;
+          if (p.waypoint < 0) {
+            lifted |= p.why == "lift";
+            continue;
+          }
+          if (lifted && !planned_path.empty()) lifts.push_back(planned_path.size());
+          lifted = false;
           planned_path.push_back(fk(p.q));
           t0 = std::min(t0, p.t);
           t1 = std::max(t1, p.t);
@@ -554,7 +562,9 @@ struct Pipeline {
         coverage::MeasureOptions mo;
         mo.width_m = inst.sensor_width;
         mo.samples_per_m2 = 2e5;
-        const auto rp = coverage::MeasureCoverage(mesh, planned_path, mo);
+        coverage::MeasureOptions planned_mo = mo;
+        planned_mo.lifts = lifts;
+        const auto rp = coverage::MeasureCoverage(mesh, planned_path, planned_mo);
         const double performed_cov =
             performed_path.size() >= 2 ? coverage::MeasureCoverage(mesh, performed_path, mo).coverage : 0.0;
         cov.push_back({{"surface", sf.id}, {"planned", rp.coverage}, {"performed", performed_cov},

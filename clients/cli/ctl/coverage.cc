@@ -22,6 +22,12 @@ const bool kRegistered = sweep::cli::Register(22, [](CLI::App& root, const sweep
       fmt::print("surface {}: path {:.3f} m over {:.4f} m2, coverage {:.2f} %, largest gap {:.1f} mm, {} waypoints ({:.2f} s)\n",
                  j.value("surface", ""), j.value("length", 0.0), j.value("area", 0.0), 100 * j.value("coverage", 0.0),
                  1000 * j.value("max_gap", 0.0), j["waypoints"].size(), j.value("seconds", 0.0));
+      if (j.value("pieces", 1) > 1)
+        fmt::print("  {} separate pieces, covered one after the other: the tool lifts off {} times\n",
+                   j.value("pieces", 1), j.value("lifts", nlohmann::json::array()).size());
+      if (j.contains("model_fraction") && j.value("model_fraction", 1.0) < 0.9)
+        fmt::print("  the planner's mesh stands for only {:.1f} % of the {} selected points: coverage is judged on "
+                   "all of them\n", 100 * j.value("model_fraction", 1.0), j.value("input_points", 0));
     });
   }};
 });

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <numeric>
 #include <random>
 #include <unordered_map>
 
@@ -43,7 +44,17 @@ double SegmentDistance(const Vec3& p, const Vec3& a, const Vec3& b) {
 // Uniform grid of path segments (CSR layout).
 class SegmentGrid {
  public:
-  SegmentGrid(const std::vector<Vec3>& path, const Eigen::AlignedBox3d& box, double cell) : path_(path) {
+  // `lifts`: the steps into these points leave no footprint; each is kept as the point itself
+  // (a zero-length segment), so that a piece of one point still counts.
+  SegmentGrid(const std::vector<Vec3>& path, const Eigen::AlignedBox3d& box, double cell,
+              const std::vector<std::size_t>& lifts = {})
+      : path_(path), from_(path.size() > 0 ? path.size() - 1 : 0) {
+    std::iota(from_.begin(), from_.end(), 0);
+    for (const std::size_t i : lifts) {
+      SWEEP_THROW_UNLESS(i >= 1 && i < path.size(), "coverage measure: lift at point {} of a {}-point path", i,
+                         path.size());
+      from_[i - 1] = static_cast<int>(i);
+    }
     cell_ = cell;
     const Vec3 ext = box.diagonal();
     auto dims = [&](double c) {
@@ -57,7 +68,7 @@ class SegmentGrid {
     std::vector<int> count(ncell + 1, 0);
     auto for_cells = [&](int s, auto&& fn) {
       Eigen::AlignedBox3d sb;
-      sb.extend(path_[s]);
+      sb.extend(path_[from_[s]]);
       sb.extend(path_[s + 1]);
       const Eigen::Vector3i lo = Cell(sb.min()), hi = Cell(sb.max());
       for (int z = lo.z(); z <= hi.z(); ++z) {
@@ -103,9 +114,12 @@ class SegmentGrid {
   int MaxRing() const { return std::max({n_.x(), n_.y(), n_.z()}); }
   double cell() const { return cell_; }
   double Arc(int s) const { return arc_[s]; }
+  // The first point of segment s (s + 1 itself where the tool lifts into s + 1).
+  int From(int s) const { return from_[s]; }
 
  private:
   const std::vector<Vec3>& path_;
+  std::vector<int> from_;
   double cell_ = 1;
   Eigen::Vector3i n_;
   Vec3 min_;
@@ -122,7 +136,7 @@ double PathDistance(const SegmentGrid& grid, const std::vector<Vec3>& poly, cons
   double dmin = std::numeric_limits<double>::infinity();
   if (arcs) arcs->clear();
   auto visit = [&](int s) {
-    const double d = SegmentDistance(p, poly[s], poly[s + 1]);
+    const double d = SegmentDistance(p, poly[grid.From(s)], poly[s + 1]);
     dmin = std::min(dmin, d);
     if (arcs && d <= r) arcs->push_back(grid.Arc(s));
   };
@@ -175,7 +189,7 @@ CoverageReport MeasureCoverage(const geometry::TriangleMesh& surface, const std:
   for (const auto& v : surface.vertices) box.extend(v);
   for (const auto& p : poly) box.extend(p);
   const double r = 0.5 * o.width_m;
-  SegmentGrid grid(poly, box, r);
+  SegmentGrid grid(poly, box, r, o.lifts);
   std::mt19937_64 rng(o.seed);
   std::uniform_real_distribution<double> U(0.0, 1.0);
   int covered = 0;
@@ -283,10 +297,10 @@ PointCoverageReport MeasurePointCoverage(const std::vector<Vec3>& points, const 
   for (const auto& p : points) box.extend(p);
   for (const auto& p : poly) box.extend(p);
   const double r = 0.5 * o.width_m;
-  SegmentGrid grid(poly, box, r);
+  SegmentGrid grid(poly, box, r, o.lifts);
   // Points far from the path (a selection the path misses in part) are measured on a coarse
   // grid (cells 16 w): a ring search on the fine one would visit O(distance^3 / w^3) cells.
-  SegmentGrid coarse(poly, box, 16 * o.width_m);
+  SegmentGrid coarse(poly, box, 16 * o.width_m, o.lifts);
   double covered = 0;
   rep.points = static_cast<int>(points.size());
   for (std::size_t i = 0; i < points.size(); ++i) {

@@ -134,7 +134,7 @@ class SurfaceRouter {
 void AppendResampled(std::vector<coverage::PathPoint>& path, const std::vector<coverage::PathPoint>& pts,
                      double max_step) {
   for (const auto& q : pts) {
-    if (!path.empty()) {
+    if (!path.empty() && !q.lift) {  // no points in the air across a lift
       const coverage::PathPoint& last = path.back();
       const double d = (q.p - last.p).norm();
       if (d < 1e-12) continue;
@@ -165,13 +165,26 @@ struct Combined {
   double length = 0;
   std::vector<std::vector<geometry::Vec3>> lanes3d;
   std::vector<std::pair<int, int>> adjacent;
+  std::vector<std::size_t> lifts;  ///< indices of points the tool lifts off before
 };
+
+// The indices of the lifted points.
+std::vector<std::size_t> Lifts(const std::vector<coverage::PathPoint>& pts) {
+  std::vector<std::size_t> out;
+  for (std::size_t i = 1; i < pts.size(); ++i)
+    if (pts[i].lift) out.push_back(i);
+  return out;
+}
 
 }  // namespace
 
-std::vector<ChartStep> OrderCharts(const std::vector<coverage::SweepPlan>& plans, int first) {
+std::vector<ChartStep> OrderCharts(const std::vector<coverage::SweepPlan>& plans, int first,
+                                   const std::vector<int>& pieces) {
   SWEEP_THROW_UNLESS(!plans.empty() && first >= 0 && first < static_cast<int>(plans[0].variants.size()),
                      "chart order: chart 0 has no variant {}", first);
+  SWEEP_THROW_UNLESS(pieces.empty() || pieces.size() == plans.size(), "chart order: {} pieces given for {} charts",
+                     pieces.size(), plans.size());
+  auto lift = [&](std::size_t a, std::size_t b) { return pieces.empty() || pieces[a] == pieces[b] ? 0.0 : kLiftPenalty; };
   for (std::size_t ci = 0; ci < plans.size(); ++ci) {
     SWEEP_THROW_UNLESS(!plans[ci].variants.empty(), "chart order: chart {} has no sweep variant", ci);
     for (const auto& v : plans[ci].variants)
@@ -195,13 +208,15 @@ std::vector<ChartStep> OrderCharts(const std::vector<coverage::SweepPlan>& plans
           const int k = static_cast<int>(node.size());
           node.push_back({ci, v, rev});
           data.variants.push_back({static_cast<int>(ci) - 1, rev ? k - 1 : k + 1,
-                                   (start - ends(node.back()).first).norm(), 0.0});
+                                   (start - ends(node.back()).first).norm() + lift(0, ci), 0.0});
         }
     const std::size_t V = node.size();
     data.transit.assign(V * V, 0.0);
     for (std::size_t x = 0; x < V; ++x)
       for (std::size_t y = 0; y < V; ++y)
-        if (node[x].chart != node[y].chart) data.transit[x * V + y] = (ends(node[x]).second - ends(node[y]).first).norm();
+        if (node[x].chart != node[y].chart)
+          data.transit[x * V + y] =
+              (ends(node[x]).second - ends(node[y]).first).norm() + lift(node[x].chart, node[y].chart);
     const auto hk = mission::SolveHeldKarp(mission::MissionModel::Create(std::move(data)), StopCondition{}, 1LL << 22);
     if (hk.ok()) {
       for (const int v : hk->plan) order.push_back(node[v]);
@@ -219,7 +234,7 @@ std::vector<ChartStep> OrderCharts(const std::vector<coverage::SweepPlan>& plans
       if (used[ci]) continue;
       for (int v = 0; v < static_cast<int>(plans[ci].variants.size()); ++v)
         for (bool rev : {false, true}) {
-          const double d = (at - ends({ci, v, rev}).first).norm();
+          const double d = (at - ends({ci, v, rev}).first).norm() + lift(order.back().chart, ci);
           if (d < bd) bd = d, best = {ci, v, rev};
         }
     }
@@ -232,15 +247,21 @@ std::vector<ChartStep> OrderCharts(const std::vector<coverage::SweepPlan>& plans
 namespace {
 
 // The whole path: the charts in OrderCharts' order, joined by routes on the true surface.
-Combined Combine(const std::vector<coverage::SweepPlan>& plans, int first, const SurfaceRouter* router,
-                 double max_step) {
+// Between charts of different pieces the tool lifts off (no route on the surface joins them).
+Combined Combine(const std::vector<coverage::SweepPlan>& plans, const std::vector<int>& pieces, int first,
+                 const SurfaceRouter* router, double max_step) {
   Combined c;
   c.name = plans[0].variants[first].name;
-  for (const ChartStep& st : OrderCharts(plans, first)) {
+  std::size_t prev = 0;
+  for (const ChartStep& st : OrderCharts(plans, first, pieces)) {
     std::vector<coverage::PathPoint> pts = plans[st.chart].variants[st.variant].points;
     if (st.reversed) std::reverse(pts.begin(), pts.end());
     for (auto& p : pts) p.lane = -1;  // lane ids are per chart
-    if (!c.points.empty() && router) AppendResampled(c.points, router->Route(c.points.back().p, pts.front().p), max_step);
+    const bool lift = !c.points.empty() && pieces[prev] != pieces[st.chart];
+    prev = st.chart;
+    if (lift) pts.front().lift = true;
+    if (!c.points.empty() && router && !lift)
+      AppendResampled(c.points, router->Route(c.points.back().p, pts.front().p), max_step);
     AppendResampled(c.points, pts, max_step);
     // the paper measure's lanes and neighbours (those of the chart's best variant)
     const int off = static_cast<int>(c.lanes3d.size());
@@ -248,6 +269,7 @@ Combined Combine(const std::vector<coverage::SweepPlan>& plans, int first, const
     for (const auto& [x, y] : plans[st.chart].adjacent_lanes) c.adjacent.push_back({x + off, y + off});
   }
   c.length = PolylineLength(c.points);
+  c.lifts = Lifts(c.points);
   return c;
 }
 
@@ -310,7 +332,8 @@ int KeepOffTheFloor(std::vector<coverage::PathPoint>& pts, double h) {
   return moved;
 }
 
-CoveragePath Finish(const std::vector<const geometry::SurfaceMap*>& maps, const geometry::TriangleMesh& truth,
+CoveragePath Finish(const std::vector<const geometry::SurfaceMap*>& maps, const std::vector<int>& pieces,
+                    const geometry::TriangleMesh& truth,
                     const std::string& name, const std::string& kind, const std::string& flattening,
                     const CoverageOptions& o, Clock::time_point t0, CoverageDiagnostics* diag) {
   coverage::SweepOptions so;
@@ -335,7 +358,7 @@ CoveragePath Finish(const std::vector<const geometry::SurfaceMap*>& maps, const 
   auto combine_all = [&](const std::vector<coverage::SweepPlan>& ps) {
     std::vector<Combined> cs;
     for (int v = 0; v < static_cast<int>(ps[0].variants.size()); ++v) {
-      cs.push_back(Combine(ps, v, router ? &*router : nullptr, max_step));
+      cs.push_back(Combine(ps, pieces, v, router ? &*router : nullptr, max_step));
     }
     std::stable_sort(cs.begin(), cs.end(), [](const Combined& a, const Combined& b) { return a.length < b.length; });
     return cs;
@@ -354,6 +377,7 @@ CoveragePath Finish(const std::vector<const geometry::SurfaceMap*>& maps, const 
     AppendResampled(spaced, c.points, max_step);
     c.points = std::move(spaced);
     c.length = PolylineLength(c.points);
+    c.lifts = Lifts(c.points);
   }
   std::stable_sort(combos.begin(), combos.end(), [](const Combined& a, const Combined& b) { return a.length < b.length; });
   const int kept = std::min(static_cast<int>(combos.size()), so.max_variants);
@@ -381,6 +405,7 @@ CoveragePath Finish(const std::vector<const geometry::SurfaceMap*>& maps, const 
     mo.samples_per_m2 = o.samples_per_m2;
     mo.max_samples = o.max_samples;
     mo.min_samples = std::min(mo.min_samples, o.max_samples);
+    mo.lifts = best.lifts;
     rep = coverage::MeasureCoverage(truth, poly, mo);
     out.coverage = rep.coverage;
     out.max_gap = rep.max_gap_m;
@@ -391,6 +416,7 @@ CoveragePath Finish(const std::vector<const geometry::SurfaceMap*>& maps, const 
   out.flattening = flattening;
   out.surface_kind = kind;
   out.charts = static_cast<int>(plans.size());
+  out.pieces = 1 + *std::max_element(pieces.begin(), pieces.end());
   out.min_stretch = std::numeric_limits<double>::infinity();
   out.max_stretch = 0;
   for (const auto* m : maps) {
@@ -404,7 +430,7 @@ CoveragePath Finish(const std::vector<const geometry::SurfaceMap*>& maps, const 
     out.cells += p.cells;
     out.lanes += p.lanes;
   }
-  for (const auto& p : best.points) out.waypoints.push_back({p.p, p.n});
+  for (const auto& p : best.points) out.waypoints.push_back({p.p, p.n, p.lift});
   for (const auto& c : combos) {
     if (static_cast<int>(out.variants.size()) >= kept) break;
     out.variants.push_back({c.name, c.length, c.points.front().p, c.points.back().p});
@@ -452,13 +478,16 @@ CoveragePath PlanCoverage(const geometry::TriangleMesh& mesh, const std::string&
   so.orient.viewpoint = o.viewpoint;
   const surface::PreparedSurface s = surface::PrepareSurface(mesh, so);
   std::vector<const geometry::SurfaceMap*> maps;
+  std::vector<int> pieces;
   std::string methods;
   for (const auto& c : s.charts) {
     maps.push_back(&c.map);
+    pieces.push_back(c.piece);
     if (methods.find(c.flatten.method) == std::string::npos) methods += (methods.empty() ? "" : "+") + c.flatten.method;
   }
-  return Finish(maps, s.surface, name, s.split ? s.topology.kind + " (split)" : s.topology.kind, methods, o, t0,
-                diag);
+  std::string kind = s.pieces > 1 ? fmt::format("{} pieces", s.pieces) : s.topology.kind;
+  if (s.split) kind += " (split)";
+  return Finish(maps, pieces, s.surface, name, kind, methods, o, t0, diag);
 }
 
 CoveragePath PlanCoverage(const geometry::Polygon3& polygon, const std::string& name, const CoverageOptions& o,
@@ -473,7 +502,7 @@ CoveragePath PlanCoverage(const geometry::Polygon3& polygon, const std::string& 
   std::vector<geometry::Vec2> uv;
   for (const auto& v : mesh.vertices) uv.push_back(f.To2(v));
   const geometry::SurfaceMap map(mesh, std::move(uv), "plane");
-  return Finish({&map}, mesh, name, "polygon", "plane", o, t0, diag);
+  return Finish({&map}, {0}, mesh, name, "polygon", "plane", o, t0, diag);
 }
 
 CoveragePath PlanCoverageFromCloud(const geometry::PointCloud& cloud, const std::string& name,
@@ -497,13 +526,14 @@ CoveragePath PlanCoverageOfPoints(const geometry::TriangleMesh& mesh, const geom
   for (const auto& p : dg->path) poly.push_back(p.p);
   coverage::MeasureOptions mo;
   mo.width_m = o.width;
+  mo.lifts = Lifts(dg->path);
   const auto rep = coverage::MeasurePointCoverage(points.points, poly, mo);
   out.mesh_coverage = out.coverage;
   out.coverage = rep.coverage;
   out.max_gap = rep.max_gap_m;
   out.input_points = rep.points;
   out.uncovered_points = rep.uncovered_points;
-  // How much of the selection the planner's mesh (cleaned, largest component) stands for.
+  // How much of the selection the planner's mesh (cleaned, its pieces above the area fraction) stands for.
   const geometry::MeshDistanceTree tree(dg->surface);
   const double r = 0.25 * o.width;
   std::size_t near = 0;
@@ -573,6 +603,11 @@ Json ToJson(const CoveragePath& p) {
   j["lanes"] = p.lanes;
   j["samples"] = p.samples;
   j["charts"] = p.charts;
+  j["pieces"] = p.pieces;
+  Json lifts = Json::array();
+  for (std::size_t i = 0; i < p.waypoints.size(); ++i)
+    if (p.waypoints[i].lift) lifts.push_back(i);
+  j["lifts"] = lifts;
   if (p.model_fraction >= 0) {
     j["model_fraction"] = p.model_fraction;
     j["mesh_coverage"] = p.mesh_coverage;
@@ -630,6 +665,8 @@ CoveragePath CoveragePathFromJson(const Json& j) {
     SWEEP_THROW_UNLESS(w.is_object() && w.contains("p") && w.contains("n"), "{}: {} needs 'p' and 'n'", where, f);
     p.waypoints.push_back({Vec3FromJson(w["p"], f + ".p"), Vec3FromJson(w["n"], f + ".n")});
   }
+  p.pieces = static_cast<int>(IntField(j, "pieces", where, 1, 2147483647, 1));
+  for (const std::size_t i : LiftsFromJson(j, p.waypoints.size(), where)) p.waypoints[i].lift = true;
   if (j.contains("variants")) {
     SWEEP_THROW_UNLESS(j["variants"].is_array(), "{}: 'variants' must be an array", where);
     for (std::size_t i = 0; i < j["variants"].size(); ++i) {

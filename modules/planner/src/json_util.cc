@@ -67,6 +67,24 @@ long long IntField(const Json& obj, std::string_view key, std::string_view where
   return IntField(obj, key, where, lo, hi);
 }
 
+std::vector<std::size_t> LiftsFromJson(const Json& path, std::size_t waypoints, std::string_view where) {
+  std::vector<std::size_t> out;
+  const Json& l = Member(path, "lifts");
+  if (l.is_null()) return out;
+  SWEEP_THROW_UNLESS(l.is_array(), "{}.lifts must be an array of waypoint indices", where);
+  for (std::size_t i = 0; i < l.size(); ++i) {
+    const Json& v = l[i];
+    const double x = v.is_number() ? v.get<double>() : -1;
+    SWEEP_THROW_UNLESS(x == std::floor(x) && x >= 1 && x < static_cast<double>(waypoints),
+                       "{}.lifts[{}] must be a waypoint index in [1, {}), got {}", where, i, waypoints, v.dump());
+    SWEEP_THROW_UNLESS(out.empty() || static_cast<std::size_t>(x) > out.back(),
+                       "{}.lifts[{}] = {} is not above the one before ({}): lifts are increasing", where, i, x,
+                       out.back());
+    out.push_back(static_cast<std::size_t>(x));
+  }
+  return out;
+}
+
 const Json& Member(const Json& obj, std::string_view key) {
   static const Json kNull;
   if (!obj.is_object()) return kNull;

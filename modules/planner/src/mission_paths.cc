@@ -39,6 +39,7 @@ Expected<std::vector<PathInput>> MissionPaths(const MissionInstance& in, const M
     PathInput p;
     p.surface = it->id;
     for (const auto& w : path.waypoints) {
+      if (w.lift) p.lifts.push_back(p.p.size());
       p.p.push_back(w.p);
       p.n.push_back(w.n);
     }
@@ -54,6 +55,8 @@ Expected<std::vector<PathInput>> MissionPaths(const MissionInstance& in, const M
     if (reverse) {
       std::reverse(p.p.begin(), p.p.end());
       std::reverse(p.n.begin(), p.n.end());
+      for (auto& l : p.lifts) l = p.p.size() - l;  // the step into l is the step out of N - 1 - l
+      std::reverse(p.lifts.begin(), p.lifts.end());
     }
     // `total`: the path must start and end where the plan's cost put them (its ends were
     // snapped onto the surface, within millimetres); a coverage stage that now joins a surface's

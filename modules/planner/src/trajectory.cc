@@ -65,6 +65,9 @@ std::vector<motion::ToolTarget> Targets(const PathInput& path, std::size_t index
                      path.p.size(), path.n.size());
   SWEEP_THROW_UNLESS(std::isfinite(path.standoff), "{}: standoff must be finite", where);
   const std::size_t N = path.p.size();
+  for (std::size_t i = 0; i < path.lifts.size(); ++i)
+    SWEEP_THROW_UNLESS(path.lifts[i] >= 1 && path.lifts[i] < N && (i == 0 || path.lifts[i] > path.lifts[i - 1]),
+                       "{}: lifts[{}] = {} is no increasing waypoint index in [1, {})", where, i, path.lifts[i], N);
   std::vector<Vec3> n(N);
   for (std::size_t k = 0; k < N; ++k) {
     SWEEP_THROW_UNLESS(path.p[k].allFinite(), "{}: waypoints[{}].p is not finite", where, k);
@@ -77,8 +80,10 @@ std::vector<motion::ToolTarget> Targets(const PathInput& path, std::size_t index
   // either side, each neighbour oriented with the majority.
   std::vector<Vec3> axis = n;
   if (smoothing_m > 0 && N > 2) {
-    std::vector<double> s(N, 0.0);  // arc length
+    std::vector<double> s(N, 0.0);  // arc length; a lift is farther than any window
     for (std::size_t k = 1; k < N; ++k) s[k] = s[k - 1] + (path.p[k] - path.p[k - 1]).norm();
+    for (const std::size_t l : path.lifts)
+      for (std::size_t k = l; k < N; ++k) s[k] += 10.0;  // (smoothing_m <= 1)
     for (std::size_t k = 0; k < N; ++k) {
       // The majority's side from every normal within twice the window, ...
       Vec3 m0 = Vec3::Zero();
@@ -383,8 +388,10 @@ Expected<Trajectory> PlanTrajectory(const robot::RobotModel& model,
         qk = q_prev;
         held = true;
       }
+      // The first waypoint of a surface, and of each piece after the tool lifted off.
+      const bool lifted = std::binary_search(paths[s].lifts.begin(), paths[s].lifts.end(), k);
       if (have_prev && !held) {
-        const bool first = k == 0;
+        const bool first = k == 0 || lifted;
         bool jump = sk.base_moved || (qk - q_prev).cwiseAbs().maxCoeff() > options.max_joint_step;
         // On a straight step the tool may touch the scene near the waypoint q_prev serves (the
         // last one reached, which is not k-1 after unreached ones) and near k.
@@ -417,10 +424,13 @@ Expected<Trajectory> PlanTrajectory(const robot::RobotModel& model,
             qk = q_prev;
           } else {
             const std::size_t before = plan.size();
-            AppendTransit(model, vertices, first ? std::string() : paths[s].surface, plan, t);
+            AppendTransit(model, vertices, k == 0 ? std::string() : paths[s].surface, plan, t);
             // Between two waypoints of one surface with the base still: the arm reconfigures
             // (docs/formats.md#obstacle-scene), the tool having left the surface first when it could.
-            if (!first && !sk.base_moved)
+            // Between two pieces of a surface: the tool lifts off.
+            if (lifted)
+              for (std::size_t i = before; i < plan.size(); ++i) plan[i].point.why = "lift";
+            else if (!first && !sk.base_moved)
               for (std::size_t i = before; i < plan.size(); ++i) plan[i].point.why = "reconfigure";
           }
         } else {
@@ -776,6 +786,7 @@ PathInput PathInputFromJson(const Json& j) {
     SWEEP_THROW_UNLESS(n.norm() > 1e-9, "{}.n must be non-zero", where);
     in.n.push_back(n);
   }
+  in.lifts = LiftsFromJson(j, in.p.size(), "path");
   return in;
 }
 

@@ -637,45 +637,126 @@ TEST(CoveragePlan, ACloudOfPureNoiseGetsAPlanOrAClearError) {
   }
 }
 
+// Distance of p to the path, the steps into lifted waypoints left out (the tool is off the surface).
+double BruteDistance(const CoveragePath& cp, const Vec3& p) {
+  double dmin = std::numeric_limits<double>::infinity();
+  for (std::size_t k = 0; k < cp.waypoints.size(); ++k) {
+    const Vec3 b = cp.waypoints[k].p;
+    const Vec3 a = k == 0 || cp.waypoints[k].lift ? b : cp.waypoints[k - 1].p;
+    const double t = std::clamp((p - a).dot(b - a) / std::max((b - a).squaredNorm(), 1e-18), 0.0, 1.0);
+    dmin = std::min(dmin, (a + t * (b - a) - p).norm());
+  }
+  return dmin;
+}
+
 TEST(CoveragePlan, ACloudIsJudgedOnItsPointsNotOnTheMesh) {
-  // Two plates of one selection, 0.5 m apart and at an angle: the planner's mesh keeps one
-  // piece, so the path covers only the points of that piece. The mesh measure reads 100 %;
-  // `coverage` must read the fraction of the selection, checked here by brute force (uniform
-  // spacing: every point stands for the same area).
+  // Three plates of one selection: two large ones 0.5 m apart and at an angle, both planned
+  // (two pieces joined by a lift of the tool), and a crumb of 2 % of the largest's area, which
+  // the planner drops. The mesh measure reads ~100 %; `coverage` must read the fraction of the
+  // selection, checked here by brute force (uniform spacing: every point stands for the same
+  // area), the lifted step judged as no footprint.
   geometry::PointCloud cloud;
   for (int i = 0; i <= 60; ++i) {
     for (int j = 0; j <= 40; ++j) cloud.points.emplace_back(0.01 * i, 0.01 * j, 0.0);
   }
-  const std::size_t first = cloud.points.size();
   for (int i = 0; i <= 30; ++i) {
     for (int j = 0; j <= 30; ++j) cloud.points.emplace_back(0.01 * i, 0.9 + 0.01 * j * std::cos(0.6), 0.5 + 0.01 * j * std::sin(0.6));
+  }
+  const std::size_t crumb = cloud.points.size();
+  for (int i = 0; i <= 5; ++i) {
+    for (int j = 0; j <= 7; ++j) cloud.points.emplace_back(1.2 + 0.01 * i, 0.01 * j, 0.3);
   }
   CoverageOptions o;
   o.width = 0.05;
   CoverageDiagnostics d;
-  const CoveragePath cp = PlanCoverageFromCloud(cloud, "two-plates", o, &d);
-  std::size_t near_path = 0, near_mesh = 0;
-  for (const auto& p : cloud.points) {
-    double dmin = std::numeric_limits<double>::infinity();
-    for (std::size_t k = 0; k + 1 < cp.waypoints.size(); ++k) {
-      const Vec3 a = cp.waypoints[k].p, b = cp.waypoints[k + 1].p;
-      const double t = std::clamp((p - a).dot(b - a) / std::max((b - a).squaredNorm(), 1e-18), 0.0, 1.0);
-      dmin = std::min(dmin, (a + t * (b - a) - p).norm());
-    }
-    near_path += dmin <= 0.5 * o.width + 1e-9;
-    near_mesh += geometry::PointMeshDistance(p, d.surface).distance <= 0.25 * o.width;
+  const CoveragePath cp = PlanCoverageFromCloud(cloud, "three-plates", o, &d);
+  std::size_t near_path = 0, near_mesh = 0, crumb_near_mesh = 0;
+  for (std::size_t i = 0; i < cloud.points.size(); ++i) {
+    const Vec3& p = cloud.points[i];
+    near_path += BruteDistance(cp, p) <= 0.5 * o.width + 1e-9;
+    const bool on_mesh = geometry::PointMeshDistance(p, d.surface).distance <= 0.25 * o.width;
+    near_mesh += on_mesh;
+    crumb_near_mesh += i >= crumb && on_mesh;
   }
+  int lifts = 0;
+  for (const auto& w : cp.waypoints) lifts += w.lift;
   const double brute = static_cast<double>(near_path) / cloud.points.size();
   const double brute_model = static_cast<double>(near_mesh) / cloud.points.size();
-  std::printf("[ two-plates ] coverage %.4f (brute force %.4f) mesh %.4f model_fraction %.4f (brute %.4f), %zu of "
-              "%zu points in the first plate\n",
-              cp.coverage, brute, cp.mesh_coverage, cp.model_fraction, brute_model, first, cloud.points.size());
+  std::printf("[ three-plates ] %d pieces, %d lifts, coverage %.4f (brute force %.4f) mesh %.4f model_fraction %.4f "
+              "(brute %.4f), %zu of %zu points in the crumb\n",
+              cp.pieces, lifts, cp.coverage, brute, cp.mesh_coverage, cp.model_fraction, brute_model,
+              cloud.points.size() - crumb, cloud.points.size());
+  EXPECT_EQ(cp.pieces, 2);
+  EXPECT_EQ(lifts, 1);
+  EXPECT_EQ(crumb_near_mesh, 0u);  // the crumb is not planned ...
   EXPECT_NEAR(cp.model_fraction, brute_model, 1e-12);
   EXPECT_NEAR(cp.coverage, brute, 0.02);  // area weights vs. equal weights at the plates' borders
-  EXPECT_LT(cp.model_fraction, 0.9);
-  EXPECT_LT(cp.coverage, 0.9);
+  EXPECT_LT(cp.model_fraction, 1.0);      // ... and what is not planned is not covered
+  EXPECT_LT(cp.coverage, 0.995);
+  EXPECT_GE(cp.coverage, 0.95);
   EXPECT_GE(cp.mesh_coverage, 0.99);
   EXPECT_EQ(cp.uncovered_points, static_cast<int>(cloud.points.size() - near_path));
+  // The lift survives the document, and a bad one is refused naming it.
+  const Json j = ToJson(cp);
+  ASSERT_EQ(j.at("lifts").size(), 1u);
+  EXPECT_EQ(j.at("pieces"), 2);
+  const CoveragePath back = CoveragePathFromJson(j);
+  for (std::size_t k = 0; k < cp.waypoints.size(); ++k) EXPECT_EQ(back.waypoints[k].lift, cp.waypoints[k].lift) << k;
+  for (const char* bad : {"[0]", "[1, 1]", "[\"3\"]", "[1e9]", "{}"}) {
+    Json b = j;
+    b["lifts"] = Json::parse(bad);
+    try {
+      (void)CoveragePathFromJson(b);
+      ADD_FAILURE() << "lifts " << bad << " accepted";
+    } catch (const Error& e) {
+      EXPECT_NE(std::string(e.what()).find("lifts"), std::string::npos) << e.what();
+    }
+  }
+}
+
+TEST(CoveragePlan, TwoSeparateMeshPiecesAreBothCoveredWithOneLift) {
+  // Two squares of one mesh, 0.3 m apart in the same plane: both covered, each finished before
+  // the tool lifts to the other, and the lifted step covers nothing (it crosses the gap, where
+  // there is no surface, and passes over no other part).
+  TriangleMesh m;
+  for (const double x0 : {0.0, 0.7}) {
+    const int o = static_cast<int>(m.vertices.size());
+    m.vertices.insert(m.vertices.end(), {Vec3(x0, 0, 0), Vec3(x0 + 0.4, 0, 0), Vec3(x0 + 0.4, 0.4, 0), Vec3(x0, 0.4, 0)});
+    m.faces.push_back({o, o + 1, o + 2});
+    m.faces.push_back({o, o + 2, o + 3});
+  }
+  CoverageOptions o;
+  o.width = 0.05;
+  CoverageDiagnostics d;
+  const CoveragePath cp = PlanCoverage(m, "two-squares", o, &d);
+  int lifts = 0;
+  std::size_t at = 0;
+  for (std::size_t k = 0; k < cp.waypoints.size(); ++k)
+    if (cp.waypoints[k].lift) ++lifts, at = k;
+  EXPECT_EQ(cp.pieces, 2);
+  EXPECT_EQ(cp.surface_kind, "2 pieces");
+  ASSERT_EQ(lifts, 1);
+  EXPECT_NE(cp.waypoints[at].p.x() < 0.55, cp.waypoints[at - 1].p.x() < 0.55);  // the lift crosses the gap
+  for (std::size_t k = 0; k < cp.waypoints.size(); ++k)  // one piece, then the other
+    EXPECT_EQ(cp.waypoints[k].p.x() < 0.55, k < at ? cp.waypoints[0].p.x() < 0.55 : cp.waypoints[at].p.x() < 0.55) << k;
+  EXPECT_GE(cp.coverage, 0.999);
+  EXPECT_EQ(d.surface.faces.size(), 4u);
+  // Without the lift the straight step would be judged as covering the gap's strip: measured
+  // on a plate that fills the gap, the lifted path leaves it uncovered.
+  TriangleMesh gap;
+  gap.vertices = {Vec3(0.45, 0.0, 0), Vec3(0.65, 0.0, 0), Vec3(0.65, 0.4, 0), Vec3(0.45, 0.4, 0)};
+  gap.faces = {{0, 1, 2}, {0, 2, 3}};
+  std::vector<Vec3> poly;
+  for (const auto& w : cp.waypoints) poly.push_back(w.p);
+  coverage::MeasureOptions mo;
+  mo.width_m = o.width;
+  const double joined = coverage::MeasureCoverage(gap, poly, mo).coverage;
+  mo.lifts = {at};
+  const double lifted = coverage::MeasureCoverage(gap, poly, mo).coverage;
+  std::printf("[ two-squares ] %zu waypoints, lift at %zu, coverage %.4f; the gap plate: %.4f joined, %.4f lifted\n",
+              cp.waypoints.size(), at, cp.coverage, joined, lifted);
+  EXPECT_GT(joined, 0.0);
+  EXPECT_EQ(lifted, 0.0);
 }
 
 }  // namespace

@@ -140,6 +140,51 @@ TEST_P(BothModes, TwoSurfacesAreJoinedByATransit) {
   EXPECT_GT(transit, 0);
 }
 
+TEST(Trajectory, ALiftBetweenPiecesIsATransferOfThatSurface) {
+  // One surface of two pieces (two strips of a wall with a 10 cm gap): the robot reaches the
+  // second piece's first waypoint by a transfer marked `why: lift` (of the surface, not a
+  // transit between surfaces); every waypoint reached. The same path without the lift has none.
+  const auto& m = Robot();
+  PathInput path = Wall(0.95, -0.2, -0.05, 0.8, 0.9);
+  const PathInput right = Wall(0.95, 0.05, 0.2, 0.8, 0.9);
+  const std::size_t at = path.p.size();
+  path.p.insert(path.p.end(), right.p.begin(), right.p.end());
+  path.n.insert(path.n.end(), right.n.begin(), right.n.end());
+  TrajectoryOptions o;
+  o.normal_smoothing_m = 0;
+  auto count_lift = [](const motion::Trajectory& tr) {
+    int lift = 0;
+    for (const auto& p : tr.points) {
+      if (p.why != "lift") continue;
+      ++lift;
+      EXPECT_EQ(p.waypoint, -1);
+      EXPECT_EQ(p.surface, "wall");
+    }
+    return lift;
+  };
+  const auto joined = PlanTrajectory(m, {path}, o, {});
+  ASSERT_TRUE(joined.ok()) << joined.message();
+  EXPECT_EQ(count_lift(*joined), 0);
+  path.lifts = {at};
+  const auto lifted = PlanTrajectory(m, {path}, o, {});
+  ASSERT_TRUE(lifted.ok()) << lifted.message();
+  EXPECT_TRUE(FollowsWithinLimits(m, *lifted, {path}));
+  EXPECT_GT(count_lift(*lifted), 0);
+  // The lift's transfer lies between the last waypoint of the first piece and the first of the second.
+  int before = -1;
+  for (const auto& p : lifted->points) {
+    if (p.why == "lift") {
+      EXPECT_EQ(before, static_cast<int>(at) - 1);
+    } else if (p.waypoint >= 0) {
+      before = p.waypoint;
+    }
+  }
+  path.lifts = {0};
+  EXPECT_THROW(PlanTrajectory(m, {path}, o, {}), Error);
+  path.lifts = {at, at};
+  EXPECT_THROW(PlanTrajectory(m, {path}, o, {}), Error);
+}
+
 INSTANTIATE_TEST_SUITE_P(Modes, BothModes, ::testing::Values("onestep", "trajopt"));
 
 TEST(Trajectory, LongWallMovesTheBase) {
@@ -272,6 +317,11 @@ TEST(Json, PathInputFromJsonReadsAndRejects) {
                 .find("waypoints[0].p"),
             std::string::npos);
   EXPECT_NE(message(R"({"format": "sweep.scene.v1", "waypoints": []})").find("sweep.path.v1"), std::string::npos);
+  Json lifted = ok;
+  lifted["lifts"] = {1};
+  EXPECT_EQ(PathInputFromJson(lifted).lifts, std::vector<std::size_t>{1});
+  lifted["lifts"] = {2};
+  EXPECT_NE(message(lifted.dump()).find("lifts[0]"), std::string::npos);
 }
 
 TEST(Json, TrajectoryHasTheContractFieldsAndRoundTrips) {

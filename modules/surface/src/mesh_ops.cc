@@ -928,32 +928,28 @@ std::vector<std::string> SurfaceOptions::Validate() const {
   return e;
 }
 
-PreparedSurface PrepareSurface(const TriangleMesh& mesh, const SurfaceOptions& options) {
-  const auto problems = options.Validate();
-  SWEEP_THROW_UNLESS(problems.empty(), "surface options: {}", fmt::join(problems, "; "));
-  PreparedSurface s;
-  CleanOptions clean = options.clean;
-  clean.keep_largest_only = true;  // one surface = one connected patch
-  s.surface = CleanMesh(mesh, clean, &s.clean);
-  s.orientation_rule = OrientMesh(s.surface, options.orient);
-  s.topology = AnalyseTopology(s.surface);
-  SWEEP_THROW_UNLESS(s.topology.non_manifold_edges == 0, "mesh has {} non-manifold edges (used by more than two faces)",
-                     s.topology.non_manifold_edges);
-  const bool open = s.topology.kind == "disk" || s.topology.kind == "tube";
+namespace {
+
+// The disk charts of one connected, oriented piece of a surface, appended to s.charts.
+void ChartPiece(const TriangleMesh& piece, const Topology& topology, int index, const SurfaceOptions& options,
+                PreparedSurface& s) {
+  const std::size_t first_chart = s.charts.size();
+  const bool open = topology.kind == "disk" || topology.kind == "tube";
   if (open) {
     try {
-      Chart whole = MakeChart(s.surface, options.flatten);
+      Chart whole = MakeChart(piece, options.flatten);
       // The paper's flattening is kept as it is (for comparison), however distorted.
       if (options.flatten.method == "paper" || LowDistortion(whole, options.max_stretch)) {
         s.charts.push_back(std::move(whole));
+        s.charts.back().piece = index;
       }
     } catch (const Error& e) {  // e.g. a scanned tube whose seams leave a handle
       log::Debug("surface not flattened whole ({}); splitting it", e.what());
     }
   }
-  if (s.charts.empty()) {
+  if (s.charts.size() == first_chart) {
     s.split = true;
-    auto parts = SplitAtFeatureEdges(s.surface, options.feature_angle_rad);
+    auto parts = SplitAtFeatureEdges(piece, options.feature_angle_rad);
     // Scan noise makes speckle of the feature-edge split (thousands of charts of a few
     // triangles, each its own little path): then the whole surface is decomposed on smoothed
     // normals instead. So it is when the split gives more than 50 parts, however much of the
@@ -969,7 +965,7 @@ PreparedSurface PrepareSurface(const TriangleMesh& mesh, const SurfaceOptions& o
         log::Info("feature-edge split gives {} charts, the largest 20 hold {:.0f} % of the area: decomposing the "
                   "surface on smoothed normals instead",
                   parts.size(), 100 * top / total);
-        parts.assign(1, s.surface);
+        parts.assign(1, piece);
         parts[0].vertex_normals = geometry::ComputeVertexNormals(parts[0]);
         s.speckled = true;
       }
@@ -989,15 +985,85 @@ PreparedSurface PrepareSurface(const TriangleMesh& mesh, const SurfaceOptions& o
       }
       if (whole) {
         s.charts.push_back(std::move(*whole));
+        s.charts.back().piece = index;
         continue;
       }
       const std::size_t before = s.charts.size();
       s.dropped_area += DecomposeIntoDisks(parts[i], options.flatten, options.cone_rad, &s.charts);
+      for (std::size_t k = before; k < s.charts.size(); ++k) s.charts[k].piece = index;
       ++s.decomposed_parts;
       log::Info("surface part {} of {} (genus {}, {} faces) decomposed into {} disk charts", i, parts.size(), t.genus,
                 parts[i].faces.size(), s.charts.size() - before);
     }
-    SWEEP_THROW_UNLESS(!s.charts.empty(), "surface could not be charted: every face is degenerate");
+    SWEEP_THROW_UNLESS(s.charts.size() > first_chart, "surface could not be charted: every face is degenerate");
+  }
+}
+
+// The connected pieces of `m` (through shared edges), largest area first.
+std::vector<TriangleMesh> Pieces(const TriangleMesh& m) {
+  UnionFind uf(static_cast<int>(m.faces.size()));
+  EdgeFaces ef(m);
+  for (const auto& [k, fs] : ef.map)
+    for (std::size_t i = 1; i < fs.size(); ++i) uf.Unite(fs[0], fs[i]);
+  std::unordered_map<int, int> piece_of_root;
+  std::vector<std::vector<int>> faces;
+  std::vector<double> area;
+  for (int f = 0; f < static_cast<int>(m.faces.size()); ++f) {
+    const auto it = piece_of_root.emplace(uf.Find(f), static_cast<int>(faces.size())).first;
+    if (it->second == static_cast<int>(faces.size())) {
+      faces.emplace_back();
+      area.push_back(0);
+    }
+    faces[it->second].push_back(f);
+    area[it->second] += FaceArea(m, m.faces[f]);
+  }
+  std::vector<int> order(faces.size());
+  std::iota(order.begin(), order.end(), 0);
+  std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return area[a] > area[b]; });
+  SubMeshBuilder sub(m);
+  std::vector<TriangleMesh> out;
+  for (const int i : order) out.push_back(sub.Build(faces[i]));
+  return out;
+}
+
+}  // namespace
+
+PreparedSurface PrepareSurface(const TriangleMesh& mesh, const SurfaceOptions& options) {
+  const auto problems = options.Validate();
+  SWEEP_THROW_UNLESS(problems.empty(), "surface options: {}", fmt::join(problems, "; "));
+  PreparedSurface s;
+  CleanOptions clean = options.clean;
+  clean.keep_largest_only = false;  // every piece of a selection (above the area fraction) is covered
+  TriangleMesh cleaned = CleanMesh(mesh, clean, &s.clean);
+  std::vector<TriangleMesh> pieces;
+  if (s.clean.kept_components <= 1) {
+    pieces.push_back(std::move(cleaned));
+  } else {
+    pieces = Pieces(cleaned);
+  }
+  s.pieces = static_cast<int>(pieces.size());
+  for (std::size_t i = 0; i < pieces.size(); ++i) {
+    const std::string rule = OrientMesh(pieces[i], options.orient);
+    if (i == 0) s.orientation_rule = rule;
+    const Topology topology = AnalyseTopology(pieces[i]);
+    SWEEP_THROW_UNLESS(topology.non_manifold_edges == 0,
+                       "mesh has {} non-manifold edges (used by more than two faces)", topology.non_manifold_edges);
+    ChartPiece(pieces[i], topology, static_cast<int>(i), options, s);
+    if (pieces.size() == 1) {
+      s.topology = topology;
+      s.surface = std::move(pieces[0]);
+    }
+  }
+  if (pieces.size() > 1) {
+    for (const auto& p : pieces) {  // the true surface: every piece, as oriented
+      const int off = static_cast<int>(s.surface.vertices.size());
+      s.surface.vertices.insert(s.surface.vertices.end(), p.vertices.begin(), p.vertices.end());
+      s.surface.vertex_normals.insert(s.surface.vertex_normals.end(), p.vertex_normals.begin(), p.vertex_normals.end());
+      for (auto f : p.faces) s.surface.faces.push_back({f[0] + off, f[1] + off, f[2] + off});
+    }
+    s.topology = AnalyseTopology(s.surface);
+    log::Info("surface of {} pieces ({} smaller ones dropped): {} charts", pieces.size(), s.clean.dropped_components,
+              s.charts.size());
   }
   for (const auto& c : s.charts) {
     log::Debug("surface chart: {} faces, kind {}, {} seams, flattening {}, sigma [{:.4f}, {:.4f}]",

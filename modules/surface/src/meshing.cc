@@ -88,30 +88,41 @@ std::vector<int> PieceOfVertex(const TriangleMesh& m) {
   return piece;
 }
 
-// The piece of `m` with the most vertices, and how many it has.
-std::pair<int, int> LargestPiece(const std::vector<int>& piece) {
-  std::unordered_map<int, int> size;
-  std::pair<int, int> best{-1, 0};
-  for (const int r : piece)
-    if (r >= 0 && ++size[r] > best.second) best = {r, size[r]};
-  return best;
-}
-
-// Fraction of the n points that are vertices of the largest face-connected piece of `m`.
-double LargestPieceFraction(const TriangleMesh& m, int n) {
-  if (m.faces.empty() || n <= 0) return 0;
-  return static_cast<double>(LargestPiece(PieceOfVertex(m)).second) / n;
-}
-
-// Fraction of `points` within `tol` of the largest face-connected piece of `m`.
-double FractionNearLargestPiece(const TriangleMesh& m, const std::vector<Vec3>& points, double tol) {
-  if (m.faces.empty() || points.empty()) return 0;
+// The faces of `m` that the coverage planner keeps: those of every face-connected piece of at
+// least CleanOptions' min_component_area_fraction of the largest piece's area.
+std::vector<char> PlannedFaces(const TriangleMesh& m) {
   const std::vector<int> piece = PieceOfVertex(m);
-  const int largest = LargestPiece(piece).first;
+  std::unordered_map<int, double> area;
+  double largest = 0;
+  for (const auto& f : m.faces) {
+    const double a = 0.5 * (m.vertices[f[1]] - m.vertices[f[0]]).cross(m.vertices[f[2]] - m.vertices[f[0]]).norm();
+    largest = std::max(largest, area[piece[f[0]]] += a);
+  }
+  const double min_area = CleanOptions{}.min_component_area_fraction * largest;
+  std::vector<char> kept(m.faces.size(), 0);
+  for (std::size_t i = 0; i < m.faces.size(); ++i) kept[i] = area[piece[m.faces[i][0]]] >= min_area;
+  return kept;
+}
+
+// Fraction of the n points that are vertices of the pieces the planner keeps.
+double PlannedPiecesFraction(const TriangleMesh& m, int n) {
+  if (m.faces.empty() || n <= 0) return 0;
+  const std::vector<char> kept = PlannedFaces(m);
+  std::vector<char> used(m.vertices.size(), 0);
+  for (std::size_t i = 0; i < m.faces.size(); ++i)
+    if (kept[i])
+      for (const int v : m.faces[i]) used[v] = 1;
+  return static_cast<double>(std::count(used.begin(), used.end(), 1)) / n;
+}
+
+// Fraction of `points` within `tol` of the pieces of `m` the planner keeps.
+double FractionNearPlannedPieces(const TriangleMesh& m, const std::vector<Vec3>& points, double tol) {
+  if (m.faces.empty() || points.empty()) return 0;
+  const std::vector<char> keep = PlannedFaces(m);
   TriangleMesh kept;
   kept.vertices = m.vertices;
-  for (const auto& f : m.faces)
-    if (piece[f[0]] == largest) kept.faces.push_back(f);
+  for (std::size_t i = 0; i < m.faces.size(); ++i)
+    if (keep[i]) kept.faces.push_back(m.faces[i]);
   const geometry::MeshDistanceTree tree(kept);
   std::size_t near = 0;
   for (const auto& p : points) near += tree.Distance(p).distance <= tol;
@@ -460,10 +471,11 @@ TriangleMesh MeshPointCloud(const PointCloud& cloud, const MeshingOptions& optio
   }
   if (model == "height-field") {
     // An object that is no height field (seen from several sides) folds over its plane: the
-    // culled Delaunay mesh falls apart and its largest piece, the one the planner keeps, holds
-    // only part of the points. Then the points are reconstructed in 3D (advancing front) and
-    // the mesh whose largest piece holds more of them is kept.
-    const double held = LargestPieceFraction(mesh, n);
+    // culled Delaunay mesh falls apart into crumbs, and the pieces the planner keeps (those of
+    // at least 5 % of the largest's area) hold only part of the points. Then the points are
+    // reconstructed in 3D (advancing front, implicit) and the mesh whose kept pieces hold more
+    // of them is kept.
+    const double held = PlannedPiecesFraction(mesh, n);
     if (held < 0.9) {
       TriangleMesh af;
       af.vertices = P;
@@ -472,19 +484,20 @@ TriangleMesh MeshPointCloud(const PointCloud& cloud, const MeshingOptions& optio
         for (int k = 0; k < 3 && ok; ++k) ok = (P[t[k]] - P[t[(k + 1) % 3]]).norm() <= max_edge;
         if (ok) af.faces.push_back(t);
       }
-      const double af_held = LargestPieceFraction(af, n);
+      const double af_held = PlannedPiecesFraction(af, n);
       // With oriented normals (every scan's), the zero level set of the points' signed distance:
       // one sheet where noisy frames left two, its largest piece judged as the planner keeps it.
       double im_held = 0;
       TriangleMesh im;
       if (has_normals) {
-        // Trimmed to the points (no rim beyond them), unless the trimming cuts off pieces that
-        // only the untrimmed surface joins to the largest one (which alone is planned).
+        // Trimmed to the points (no rim beyond them), unless the trimming cuts crumbs off that
+        // the planner would drop (pieces below 5 % of the largest) and only the untrimmed
+        // surface holds.
         try {
           auto meshes = MeshOrientedPoints(cloud, 2 * spacing, std::vector<double>{1.6, 0.0});
           im = std::move(meshes[0]);
-          im_held = FractionNearLargestPiece(im, P, 2 * spacing);
-          const double untrimmed_held = FractionNearLargestPiece(meshes[1], P, 2 * spacing);
+          im_held = FractionNearPlannedPieces(im, P, 2 * spacing);
+          const double untrimmed_held = FractionNearPlannedPieces(meshes[1], P, 2 * spacing);
           if (untrimmed_held > im_held + 0.01) {
             im = std::move(meshes[1]);
             im_held = untrimmed_held;
@@ -494,8 +507,8 @@ TriangleMesh MeshPointCloud(const PointCloud& cloud, const MeshingOptions& optio
           im_held = 0;
         }
       }
-      log::Info("height field holds {:.1f} % of the {} points in one piece; advancing front {:.1f} %, implicit {:.1f} %",
-                100 * held, n, 100 * af_held, 100 * im_held);
+      log::Info("height field holds {:.1f} % of the {} points in the pieces planned; advancing front {:.1f} %, "
+                "implicit {:.1f} %", 100 * held, n, 100 * af_held, 100 * im_held);
       if (im_held > held && im_held >= af_held - 0.05) {
         if (model_out) *model_out = "implicit";
         return im;

@@ -38,6 +38,7 @@ struct PathPoint {
   Vec3 n = Vec3::UnitZ();
   Vec2 uv = Vec2::Zero();  ///< the point in the flattened plane
   int lane = -1;           ///< lane index into SweepPlan::lanes3d, -1 on transitions
+  bool lift = false;       ///< the tool leaves the surface between the point before and this one
 };
 
 /// A complete path variant: sweep direction x start corner (the cells' order re-optimised).
@@ -105,6 +106,9 @@ struct MeasureOptions {
   int max_samples = 2000000;
   std::uint64_t seed = 1;
   int keep_uncovered = 5000;     ///< uncovered samples returned (for pictures)
+  /// Path indices i (increasing, 1 <= i < path size) where the tool is lifted off the surface
+  /// from point i - 1 to point i (a surface of several pieces): that step leaves no footprint.
+  std::vector<std::size_t> lifts;
   std::vector<std::string> Validate() const;
 };
 

@@ -53,6 +53,7 @@ double EstimateCoverageWaypoints(double area, const CoverageOptions& o);
 /// One waypoint: p on the surface (world frame, m), n the unit normal out of the material.
 struct Waypoint {
   geometry::Vec3 p, n;
+  bool lift = false;  ///< the tool lifts off the surface before this waypoint (a new piece)
 };
 
 /// A path variant (sweep direction x start corner) for mission planning's `total` objective:
@@ -81,6 +82,7 @@ struct CoveragePath {
   double max_stretch = 1, min_stretch = 1;  ///< extreme singular values of the flattening's d p3 / d uv
   int cells = 0, lanes = 0, samples = 0;
   int charts = 1;               ///< flattened charts the surface was split into
+  int pieces = 1;               ///< connected pieces of the surface the path covers (joined by lifts)
   // Judged on input points (a point cloud or a stored selection): -1 when judged on a mesh.
   double model_fraction = -1;   ///< fraction of the input points within w/4 of the planner's mesh
   double mesh_coverage = -1;    ///< the footprint measure on the planner's mesh, for comparison
@@ -101,8 +103,14 @@ constexpr std::size_t kExactChartOrder = 12;
 /// next entry) are shortest in all, a generalised TSP over the charts' variants solved exactly
 /// by the mission module's Held-Karp for up to kExactChartOrder charts; above that, greedily the
 /// nearest unvisited chart's variant in either direction. The joins are then routed on the
-/// surface. (Before 2026-12-24 always greedily.)
-std::vector<ChartStep> OrderCharts(const std::vector<coverage::SweepPlan>& plans, int first);
+/// surface. (Before 2026-12-24 always greedily.) `pieces` (empty: all 0) gives each chart's
+/// connected piece of the surface: a join between pieces is a lift of the tool (a transfer of
+/// the robot) and costs kLiftPenalty more, so that each piece is finished before the next.
+std::vector<ChartStep> OrderCharts(const std::vector<coverage::SweepPlan>& plans, int first,
+                                   const std::vector<int>& pieces = {});
+/// The extra cost of a join between two pieces in OrderCharts (m): more than any join within
+/// a surface, so that the fewest lifts come first.
+constexpr double kLiftPenalty = 1000.0;
 
 /// What PlanCoverage saw and built, for pictures and tests.
 struct CoverageDiagnostics {

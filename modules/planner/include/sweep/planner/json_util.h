@@ -6,6 +6,7 @@
 
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include "sweep/geometry/types.h"
 
@@ -32,6 +33,9 @@ long long IntField(const Json& obj, std::string_view key, std::string_view where
 long long IntField(const Json& obj, std::string_view key, std::string_view where, long long lo, long long hi,
                    long long dflt);
 std::string StringField(const Json& obj, std::string_view key, std::string_view where);
+/// The optional "lifts" of a sweep.path.v1 document with `waypoints` waypoints: strictly
+/// increasing integers in [1, waypoints) (empty when absent); throws naming `where.lifts[i]`.
+std::vector<std::size_t> LiftsFromJson(const Json& path, std::size_t waypoints, std::string_view where);
 /// The member `key` of `obj`, or null when `obj` is no object or lacks it (never throws).
 const Json& Member(const Json& obj, std::string_view key);
 /// True when `obj` is an object whose "format" is the string `format`.

@@ -68,10 +68,14 @@ struct TrajectoryOptions {
 
 /// One surface's coverage path: points p on the surface with unit normals n (out of the
 /// material); the tool tip goes to p + standoff n with its approach axis along -n.
+/// `lifts`: waypoints the tool lifts off the surface before (a surface of several pieces,
+/// sweep.path.v1 "lifts"; increasing, each in [1, size)): the robot reaches each by a
+/// transfer (its points marked `why: lift`), and normals are not smoothed across it.
 struct PathInput {
   std::string surface;
   std::vector<geometry::Vec3> p, n;
   double standoff = 0;
+  std::vector<std::size_t> lifts;
 };
 
 /// Plans the whole-body trajectory over `paths` in order, joined by transits (waypoint -1,

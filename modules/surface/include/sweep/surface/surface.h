@@ -176,12 +176,14 @@ struct Chart {
   Topology topology;       ///< of the chart before cutting
   FlattenReport flatten;
   int seams = 0;
+  int piece = 0;           ///< the connected piece of the surface it lies on (0: the largest)
 };
 
 struct PreparedSurface {
   std::vector<Chart> charts;  ///< at least one; largest first
   TriangleMesh surface;    ///< the cleaned, oriented (uncut) mesh: the true surface
-  Topology topology;       ///< of `surface`
+  Topology topology;       ///< of `surface` (of all its pieces together)
+  int pieces = 1;          ///< connected pieces charted (each >= clean.min_component_area_fraction of the largest)
   CleanReport clean;
   std::string orientation_rule;
   bool split = false;      ///< true when the surface was split at feature edges
@@ -190,8 +192,10 @@ struct PreparedSurface {
   double dropped_area = 0;   ///< area of degenerate faces no chart holds (m^2)
 };
 
-/// Clean (keeping the largest component), orient, split into charts when needed, cut and
-/// flatten; any topology ends in disk charts (handles are cut between charts). Throws
+/// Clean (keeping every component of at least clean.min_component_area_fraction of the
+/// largest's area: a selection of two plates is two pieces), orient each piece, split into
+/// charts when needed, cut and flatten; any topology ends in disk charts (handles are cut
+/// between charts). Charts are grouped by piece, the largest piece's first. Throws
 /// sweep::Error for invalid options, non-manifold or empty meshes.
 PreparedSurface PrepareSurface(const TriangleMesh& mesh, const SurfaceOptions& options);
 
