@@ -104,6 +104,17 @@ std::vector<char> PlannedFaces(const TriangleMesh& m) {
   return kept;
 }
 
+// Fraction of the n points that are vertices of the largest face-connected piece of `m`.
+double LargestPieceFraction(const TriangleMesh& m, int n) {
+  if (m.faces.empty() || n <= 0) return 0;
+  const std::vector<int> piece = PieceOfVertex(m);
+  std::unordered_map<int, int> size;
+  int best = 0;
+  for (const int r : piece)
+    if (r >= 0) best = std::max(best, ++size[r]);
+  return static_cast<double>(best) / n;
+}
+
 // Fraction of the n points that are vertices of the pieces the planner keeps.
 double PlannedPiecesFraction(const TriangleMesh& m, int n) {
   if (m.faces.empty() || n <= 0) return 0;
@@ -471,12 +482,12 @@ TriangleMesh MeshPointCloud(const PointCloud& cloud, const MeshingOptions& optio
   }
   if (model == "height-field") {
     // An object that is no height field (seen from several sides) folds over its plane: the
-    // culled Delaunay mesh falls apart into crumbs, and the pieces the planner keeps (those of
-    // at least 5 % of the largest's area) hold only part of the points. Then the points are
-    // reconstructed in 3D (advancing front, implicit) and the mesh whose kept pieces hold more
-    // of them is kept.
-    const double held = PlannedPiecesFraction(mesh, n);
-    if (held < 0.9) {
+    // culled Delaunay mesh falls apart, its largest piece holding less than 90 % of the points.
+    // Then the points are reconstructed in 3D (advancing front, implicit) and the mesh whose
+    // pieces that the planner keeps (those of at least 5 % of the largest's area) hold more of
+    // them is kept.
+    if (LargestPieceFraction(mesh, n) < 0.9) {
+      const double held = PlannedPiecesFraction(mesh, n);
       TriangleMesh af;
       af.vertices = P;
       for (const auto& t : AdvancingFront(P)) {
@@ -490,18 +501,23 @@ TriangleMesh MeshPointCloud(const PointCloud& cloud, const MeshingOptions& optio
       double im_held = 0;
       TriangleMesh im;
       if (has_normals) {
-        // Trimmed to the points (no rim beyond them), unless the trimming cuts crumbs off that
-        // the planner would drop (pieces below 5 % of the largest) and only the untrimmed
-        // surface holds.
+        // Trimmed to the points (faces farther than 1.6 grid steps from every point cut off),
+        // unless that cuts pieces into crumbs the planner drops (below 5 % of the largest) and
+        // the untrimmed surface holds 1 % more of the points; and trimmed tighter (0.7 steps:
+        // no rim, fewer sheets bridging gaps; paths 16-26 % shorter on half the TUM objects)
+        // when that holds within 0.3 % as many (TUM fr1_rpy: 5 of 11 objects, their paths 16-26 %
+        // shorter, the coverage of their points -0.8 to +0.9 points).
         try {
-          auto meshes = MeshOrientedPoints(cloud, 2 * spacing, std::vector<double>{1.6, 0.0});
-          im = std::move(meshes[0]);
-          im_held = FractionNearPlannedPieces(im, P, 2 * spacing);
-          const double untrimmed_held = FractionNearPlannedPieces(meshes[1], P, 2 * spacing);
-          if (untrimmed_held > im_held + 0.01) {
-            im = std::move(meshes[1]);
-            im_held = untrimmed_held;
-          }
+          const std::vector<double> trims{0.7, 1.6, 0.0};
+          auto meshes = MeshOrientedPoints(cloud, 2 * spacing, trims);
+          std::vector<double> near(meshes.size());
+          for (std::size_t i = 0; i < meshes.size(); ++i) near[i] = FractionNearPlannedPieces(meshes[i], P, 2 * spacing);
+          std::size_t pick = near[2] > near[1] + 0.01 ? 2 : 1;
+          if (pick == 1 && near[0] >= near[1] - 0.003) pick = 0;
+          log::Info("implicit mesh: trims {} hold {:.4f} of the points in the pieces planned; trim {} kept",
+                    fmt::join(trims, "/"), fmt::join(near, "/"), trims[pick]);
+          im = std::move(meshes[pick]);
+          im_held = near[pick];
         } catch (const Error& e) {  // e.g. near-duplicate points: a grid too fine for the cloud's extent
           log::Info("implicit meshing not used: {}", e.what());
           im_held = 0;
