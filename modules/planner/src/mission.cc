@@ -12,14 +12,7 @@
 #include "sweep/geometry/polygon.h"
 #include "sweep/mission/paper_milp.h"
 #include "sweep/mission/solve.h"
-// The coverage stage (planner/coverage.h) provides the `total` objective's path variants; the
-// guard keeps this file building in a tree where that stage has not landed yet.
-#if __has_include("sweep/planner/coverage.h")
 #include "sweep/planner/coverage.h"
-#define SWEEP_MISSION_HAS_COVERAGE 1
-#else
-#define SWEEP_MISSION_HAS_COVERAGE 0
-#endif
 
 namespace sweep::planner {
 
@@ -134,7 +127,6 @@ Expected<MissionResult> PlanExactTransit(const MissionInstance& in, const Missio
   return r;
 }
 
-#if SWEEP_MISSION_HAS_COVERAGE
 // The `total` objective: transit plus each surface's coverage path length, entry and exit at
 // the ends of one of the surface's path variants (direction x start corner, from the coverage
 // stage, each also flown reversed). A generalised TSP: one cluster per surface, one node per
@@ -214,7 +206,6 @@ Expected<MissionResult> PlanExactTotal(const MissionInstance& in, const MissionO
   r.bound_method = res->bound_method;
   return r;
 }
-#endif
 
 Expected<MissionResult> PlanPaperMilp(const MissionInstance& in, const MissionOptions& opt, const StopCondition& stop,
                                       const std::vector<std::unique_ptr<geometry::MeshDistanceTree>>& trees,
@@ -279,11 +270,6 @@ Expected<MissionResult> PlanMission(const MissionInstance& in, const MissionOpti
   StopCondition stop = outer;
   const Deadline own = Deadline::In(opt.time_limit_s);
   if (own.at() < stop.deadline.at()) stop.deadline = own;
-#if !SWEEP_MISSION_HAS_COVERAGE
-  SWEEP_THROW_UNLESS(in.objective == Objective::kTransit,
-                     "objective total needs the coverage module (coverage path variants per surface), which is "
-                     "not available in this build; use objective \"transit\"");
-#endif
   const auto trees = BuildTrees(in);
   MissionResult r;
   r.solver = opt.solver;
@@ -294,9 +280,7 @@ Expected<MissionResult> PlanMission(const MissionInstance& in, const MissionOpti
   if (opt.solver == "paper-milp") {
     out = PlanPaperMilp(in, opt, stop, trees, r);
   } else if (in.objective == Objective::kTotal) {
-#if SWEEP_MISSION_HAS_COVERAGE
     out = PlanExactTotal(in, opt, stop, progress, trees, r);
-#endif
   } else {
     out = PlanExactTransit(in, opt, stop, progress, trees, r);
   }

@@ -13,12 +13,7 @@
 #include "sweep/core/check.h"
 #include "sweep/geometry/distance.h"
 #include "sweep/geometry/polygon.h"
-#if __has_include("sweep/planner/coverage.h")
 #include "sweep/planner/coverage.h"
-#define SWEEP_MISSION_HAS_COVERAGE 1
-#else
-#define SWEEP_MISSION_HAS_COVERAGE 0
-#endif
 #include "sweep/planner/mission.h"
 #include "sweep/planner/mission_paths.h"
 
@@ -334,9 +329,7 @@ TEST(MissionInput, TheSizeOfTheWorkIsEstimatedBeforeItIsDone) {
       ParseJson(R"({"start": [0,0,0], "surfaces": [{"id": "a", "polygon": [[0,0,0],[1,0,0],[1,1,0],[0,1,0]]}]})", "t"),
       "");
   EXPECT_NO_THROW(ValidateMissionInstance(ok));
-#if __has_include("sweep/planner/coverage.h")
   EXPECT_NEAR(EstimateCoverageWaypoints(1.0, CoverageOptions{}), 888.9, 1.0);
-#endif
 }
 
 TEST(MissionInput, FilesNameThemselvesIncludingOverflowingNumbers) {
@@ -360,7 +353,6 @@ TEST(MissionInput, FilesNameThemselvesIncludingOverflowingNumbers) {
   std::filesystem::remove_all(dir);
 }
 
-#if SWEEP_MISSION_HAS_COVERAGE
 // Independent optimum of `total`: every order, and for each order a layered DP over the
 // (variant, orientation) choices of the coverage stage's variants.
 double BruteForceTotal(const MissionInstance& in) {
@@ -491,18 +483,6 @@ TEST(MissionTotal, BranchAndCutSizeIsConsistent) {
   o.solver = "paper-milp";
   EXPECT_THROW((void)PlanMission(in, o, StopCondition{}), Error);  // the paper's MILP is transit only
 }
-#else
-TEST(MissionTotal, RefusedWithoutTheCoverageModule) {
-  MissionInstance in = RandomInstance(3, 1);
-  in.objective = Objective::kTotal;
-  try {
-    (void)PlanMission(in, MissionOptions{}, StopCondition{});
-    ADD_FAILURE() << "total accepted";
-  } catch (const Error& e) {
-    EXPECT_NE(std::string(e.what()).find("objective total needs the coverage module"), std::string::npos) << e.what();
-  }
-}
-#endif
 
 TEST(MissionInput, BadOptions) {
   MissionOptions o;
