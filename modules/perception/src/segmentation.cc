@@ -10,6 +10,7 @@
 
 #include "grid.h"
 #include "sweep/core/check.h"
+#include "sweep/geometry/graph.h"
 #include "sweep/core/log.h"
 #include "sweep/perception/filters.h"
 
@@ -19,26 +20,6 @@ using geometry::Vec3;
 using internal::PointGrid;
 
 namespace {
-
-struct UnionFind {
-  std::vector<int> parent, size;
-  explicit UnionFind(std::size_t n) : parent(n), size(n, 1) { std::iota(parent.begin(), parent.end(), 0); }
-  int Find(int x) {
-    while (parent[x] != x) {
-      parent[x] = parent[parent[x]];
-      x = parent[x];
-    }
-    return x;
-  }
-  void Union(int a, int b) {
-    a = Find(a);
-    b = Find(b);
-    if (a == b) return;
-    if (size[a] < size[b]) std::swap(a, b);
-    parent[b] = a;
-    size[a] += size[b];
-  }
-};
 
 // Least-squares plane through points (smallest eigenvector of the covariance).
 bool FitPlane(const std::vector<Vec3>& pts, const std::vector<int>& idx, Vec3* n, double* offset) {
@@ -73,11 +54,11 @@ std::vector<int> EuclideanClusters(const std::vector<Vec3>& points, const std::v
   const double cell = tolerance_m / std::sqrt(3.0) * (1 - 1e-12);
   const PointGrid grid(points, &indices, cell);
   const double t2 = tolerance_m * tolerance_m;
-  UnionFind uf(n);
+  geometry::UnionFind uf(n);
   const int cells = static_cast<int>(grid.num_cells());
   for (int c = 0; c < cells; ++c) {
     const int cb = grid.start[c], ce = grid.start[c + 1];
-    for (int a = cb + 1; a < ce; ++a) uf.Union(grid.items[cb], grid.items[a]);
+    for (int a = cb + 1; a < ce; ++a) uf.Unite(grid.items[cb], grid.items[a]);
   }
   for (int c = 0; c < cells; ++c) {
     const internal::CellCoord& k = grid.coords[c];
@@ -94,7 +75,7 @@ std::vector<int> EuclideanClusters(const std::vector<Vec3>& points, const std::v
             const Vec3& p = points[indices[grid.items[a]]];
             for (int b = nbg; b < ne; ++b) {
               if ((points[indices[grid.items[b]]] - p).squaredNorm() <= t2) {
-                uf.Union(grid.items[a], grid.items[b]);
+                uf.Unite(grid.items[a], grid.items[b]);
                 joined = true;
                 break;
               }
@@ -112,11 +93,11 @@ std::vector<int> EuclideanClusters(const std::vector<Vec3>& points, const std::v
       roots.push_back(r);
     }
   }
-  std::stable_sort(roots.begin(), roots.end(), [&](int a, int b) { return uf.size[a] > uf.size[b]; });
+  std::stable_sort(roots.begin(), roots.end(), [&](int a, int b) { return uf.Size(a) > uf.Size(b); });
   std::vector<int> label_of_root(n, -1);
   int k = 0;
   for (int r : roots) {
-    if (uf.size[r] < min_size) break;
+    if (uf.Size(r) < min_size) break;
     label_of_root[r] = k++;
   }
   for (std::size_t i = 0; i < n; ++i) labels[i] = label_of_root[uf.Find(static_cast<int>(i))];

@@ -6,11 +6,11 @@
 #include <cmath>
 #include <limits>
 #include <optional>
-#include <queue>
 
 #include "sweep/core/check.h"
 #include "sweep/core/log.h"
 #include "sweep/geometry/distance.h"
+#include "sweep/geometry/graph.h"
 #include "sweep/geometry/mesh_io.h"
 #include "sweep/geometry/polygon.h"
 #include "sweep/mission/model.h"
@@ -90,31 +90,15 @@ class SurfaceRouter {
     const int s = Nearest(a), t = Nearest(b);
     std::vector<coverage::PathPoint> out;
     if (s == t) return out;
-    const int n = static_cast<int>(m_.vertices.size());
-    std::vector<double> dist(n, std::numeric_limits<double>::infinity());
-    std::vector<int> prev(n, -1);
-    using Item = std::pair<double, int>;
-    std::priority_queue<Item, std::vector<Item>, std::greater<>> pq;
-    dist[s] = 0;
-    pq.push({0, s});
-    while (!pq.empty()) {
-      auto [d, v] = pq.top();
-      pq.pop();
-      if (d > dist[v]) continue;
-      if (v == t) break;
-      for (int w : adj_[v]) {
-        const double nd = d + (m_.vertices[v] - m_.vertices[w]).norm();
-        if (nd < dist[w]) {
-          dist[w] = nd;
-          prev[w] = v;
-          pq.push({nd, w});
-        }
-      }
-    }
-    if (prev[t] < 0) return out;  // not connected (cannot happen after clean-up): straight
-    std::vector<int> verts{t};
-    while (verts.back() != s) verts.push_back(prev[verts.back()]);
-    std::reverse(verts.begin(), verts.end());
+    const auto sp = geometry::Dijkstra(
+        m_.vertices.size(), {s},
+        [&](int v, auto&& relax) {
+          for (int w : adj_[v]) relax(w, (m_.vertices[v] - m_.vertices[w]).norm());
+        },
+        [&](int v, double) { return v == t; });
+    // Not connected (separate pieces are joined by lifts, never routed): straight.
+    const std::vector<int> verts = sp.PathTo(sp.reached);
+    if (verts.size() < 2) return out;
     for (int v : verts) {
       coverage::PathPoint pp;
       pp.p = m_.vertices[v];

@@ -22,6 +22,7 @@
 #include <vector>
 
 #include "sweep/core/check.h"
+#include "sweep/geometry/graph.h"
 #include "sweep/surface/surface.h"
 #include "surface_internal.h"
 
@@ -48,22 +49,17 @@ void SplitNonManifoldVertices(geometry::TriangleMesh& m) {
     const auto& fs = vf[v];
     if (fs.size() < 2) continue;
     // Union-find over the faces around v: two faces are joined when they share an edge (v, w).
-    std::vector<int> parent(fs.size());
-    std::iota(parent.begin(), parent.end(), 0);
-    auto find = [&](int x) {
-      while (parent[x] != x) x = parent[x] = parent[parent[x]];
-      return x;
-    };
+    geometry::UnionFind fans(fs.size());
     for (std::size_t a = 0; a < fs.size(); ++a)
       for (std::size_t b = a + 1; b < fs.size(); ++b) {
         int shared = 0;
         for (int ka = 0; ka < 3; ++ka)
           for (int kb = 0; kb < 3; ++kb) shared += m.faces[fs[a]][ka] == m.faces[fs[b]][kb];
-        if (shared >= 2) parent[find(static_cast<int>(a))] = find(static_cast<int>(b));
+        if (shared >= 2) fans.Unite(static_cast<int>(a), static_cast<int>(b));
       }
     std::unordered_map<int, int> fan_vertex;  // fan root -> vertex index
     for (std::size_t a = 0; a < fs.size(); ++a) {
-      const int root = find(static_cast<int>(a));
+      const int root = fans.Find(static_cast<int>(a));
       auto it = fan_vertex.find(root);
       if (it == fan_vertex.end()) {
         const int id = fan_vertex.empty() ? v : static_cast<int>(m.vertices.size());

@@ -13,6 +13,7 @@
 
 #include "sweep/core/check.h"
 #include "sweep/core/log.h"
+#include "sweep/geometry/graph.h"
 #include "sweep/geometry/mesh_io.h"
 #include "sweep/surface/surface.h"
 #include "surface_internal.h"
@@ -28,15 +29,7 @@ double Diagonal(const TriangleMesh& m) {
   return box.isEmpty() ? 0.0 : box.diagonal().norm();
 }
 
-struct UnionFind {
-  std::vector<int> p;
-  explicit UnionFind(int n) : p(n) { std::iota(p.begin(), p.end(), 0); }
-  int Find(int x) {
-    while (p[x] != x) x = p[x] = p[p[x]];
-    return x;
-  }
-  void Unite(int a, int b) { p[Find(a)] = Find(b); }
-};
+using geometry::UnionFind;
 
 double FaceArea(const TriangleMesh& m, const std::array<int, 3>& f) {
   return 0.5 * (m.vertices[f[1]] - m.vertices[f[0]]).cross(m.vertices[f[2]] - m.vertices[f[0]]).norm();
@@ -457,57 +450,20 @@ CutResult CutAlongEdges(const TriangleMesh& m, const std::set<std::uint64_t>& cu
 std::vector<int> ShortestPath(const TriangleMesh& m, const std::vector<std::vector<int>>& adj,
                               const std::vector<int>& sources, const std::vector<char>& is_target,
                               const std::vector<char>& blocked) {
-  const int n = static_cast<int>(m.vertices.size());
-  std::vector<double> dist(n, std::numeric_limits<double>::infinity());
-  std::vector<int> prev(n, -1);
-  using Item = std::pair<double, int>;
-  std::priority_queue<Item, std::vector<Item>, std::greater<>> pq;
-  for (int s : sources) {
-    dist[s] = 0;
-    pq.push({0, s});
-  }
-  while (!pq.empty()) {
-    auto [d, v] = pq.top();
-    pq.pop();
-    if (d > dist[v]) continue;
-    if (is_target[v] && d > 0) {
-      std::vector<int> path{v};
-      while (prev[path.back()] >= 0) path.push_back(prev[path.back()]);
-      std::reverse(path.begin(), path.end());
-      return path;
-    }
-    for (int w : adj[v]) {
-      if (blocked[w] && !is_target[w]) continue;
-      const double nd = d + (m.vertices[v] - m.vertices[w]).norm();
-      if (nd < dist[w]) {
-        dist[w] = nd;
-        prev[w] = v;
-        pq.push({nd, w});
-      }
-    }
-  }
-  return {};
+  const auto sp = geometry::Dijkstra(
+      m.vertices.size(), sources,
+      [&](int v, auto&& relax) {
+        for (int w : adj[v])
+          if (!blocked[w] || is_target[w]) relax(w, (m.vertices[v] - m.vertices[w]).norm());
+      },
+      [&](int v, double d) { return is_target[v] && d > 0; });
+  return sp.PathTo(sp.reached);
 }
 
 std::vector<double> DistancesFrom(const TriangleMesh& m, const std::vector<std::vector<int>>& adj, int s) {
-  std::vector<double> dist(m.vertices.size(), std::numeric_limits<double>::infinity());
-  using Item = std::pair<double, int>;
-  std::priority_queue<Item, std::vector<Item>, std::greater<>> pq;
-  dist[s] = 0;
-  pq.push({0, s});
-  while (!pq.empty()) {
-    auto [d, v] = pq.top();
-    pq.pop();
-    if (d > dist[v]) continue;
-    for (int w : adj[v]) {
-      const double nd = d + (m.vertices[v] - m.vertices[w]).norm();
-      if (nd < dist[w]) {
-        dist[w] = nd;
-        pq.push({nd, w});
-      }
-    }
-  }
-  return dist;
+  return geometry::Dijkstra(m.vertices.size(), {s}, [&](int v, auto&& relax) {
+           for (int w : adj[v]) relax(w, (m.vertices[v] - m.vertices[w]).norm());
+         }).dist;
 }
 
 }  // namespace

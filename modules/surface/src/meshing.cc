@@ -12,6 +12,7 @@
 #include "sweep/core/check.h"
 #include "sweep/core/log.h"
 #include "sweep/geometry/distance.h"
+#include "sweep/geometry/graph.h"
 #include "sweep/surface/surface.h"
 #include "surface_internal.h"
 
@@ -69,22 +70,17 @@ class PointGrid {
 // The face-connected piece of each vertex of `m` (a representative vertex; -1 when no face
 // uses it).
 std::vector<int> PieceOfVertex(const TriangleMesh& m) {
-  std::vector<int> parent(m.vertices.size());
-  std::iota(parent.begin(), parent.end(), 0);
-  auto find = [&](int x) {
-    while (parent[x] != x) x = parent[x] = parent[parent[x]];
-    return x;
-  };
+  geometry::UnionFind uf(m.vertices.size());
   std::vector<char> used(m.vertices.size(), 0);
   for (const auto& f : m.faces) {
     for (int k = 0; k < 3; ++k) {
       used[f[k]] = 1;
-      parent[find(f[k])] = find(f[(k + 1) % 3]);
+      uf.Unite(f[k], f[(k + 1) % 3]);
     }
   }
   std::vector<int> piece(m.vertices.size(), -1);
   for (std::size_t v = 0; v < m.vertices.size(); ++v)
-    if (used[v]) piece[v] = find(static_cast<int>(v));
+    if (used[v]) piece[v] = uf.Find(static_cast<int>(v));
   return piece;
 }
 

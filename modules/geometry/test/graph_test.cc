@@ -1,0 +1,134 @@
+// The graph toolkit against brute force: disjoint sets against a flood fill, Dijkstra against
+// Bellman-Ford, on random graphs.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <random>
+#include <vector>
+
+#include "sweep/geometry/graph.h"
+
+namespace sweep::geometry {
+namespace {
+
+struct Edge {
+  int a, b;
+  double len;
+};
+
+std::vector<Edge> RandomGraph(int n, int m, std::mt19937& rng) {
+  std::uniform_int_distribution<int> v(0, n - 1);
+  std::uniform_real_distribution<double> len(0.0, 2.0);
+  std::vector<Edge> e;
+  for (int i = 0; i < m; ++i) e.push_back({v(rng), v(rng), i % 7 == 0 ? 0.0 : len(rng)});  // zero lengths too
+  return e;
+}
+
+TEST(Graph, UnionFindGivesTheConnectedComponents) {
+  std::mt19937 rng(3);
+  for (int trial = 0; trial < 50; ++trial) {
+    const int n = 1 + trial * 3;
+    const auto edges = RandomGraph(n, trial * 2, rng);
+    UnionFind uf(n);
+    int merges = 0;
+    for (const auto& e : edges) merges += uf.Unite(e.a, e.b);
+    // Flood fill over the same edges.
+    std::vector<std::vector<int>> adj(n);
+    for (const auto& e : edges) {
+      adj[e.a].push_back(e.b);
+      adj[e.b].push_back(e.a);
+    }
+    std::vector<int> comp(n, -1);
+    int ncomp = 0;
+    for (int s = 0; s < n; ++s) {
+      if (comp[s] >= 0) continue;
+      std::vector<int> stack{s};
+      comp[s] = ncomp;
+      while (!stack.empty()) {
+        const int v = stack.back();
+        stack.pop_back();
+        for (int w : adj[v])
+          if (comp[w] < 0) comp[w] = ncomp, stack.push_back(w);
+      }
+      ++ncomp;
+    }
+    EXPECT_EQ(n - merges, ncomp) << "trial " << trial;
+    for (int a = 0; a < n; ++a) {
+      int size = 0;
+      for (int b = 0; b < n; ++b) {
+        EXPECT_EQ(uf.Find(a) == uf.Find(b), comp[a] == comp[b]) << a << " " << b;
+        size += comp[b] == comp[a];
+      }
+      EXPECT_EQ(uf.Size(a), size);
+    }
+  }
+}
+
+TEST(Graph, DijkstraMatchesBellmanFordAndStopsWhereAsked) {
+  std::mt19937 rng(5);
+  for (int trial = 0; trial < 40; ++trial) {
+    const int n = 2 + trial;
+    const auto edges = RandomGraph(n, 3 * n, rng);
+    std::vector<std::vector<std::pair<int, double>>> adj(n);
+    for (const auto& e : edges) {
+      adj[e.a].push_back({e.b, e.len});
+      adj[e.b].push_back({e.a, e.len});
+    }
+    const std::vector<int> sources = trial % 3 == 0 ? std::vector<int>{0, n - 1} : std::vector<int>{0};
+    auto neighbours = [&](int v, auto&& relax) {
+      for (const auto& [w, l] : adj[v]) relax(w, l);
+    };
+    const ShortestPaths sp = Dijkstra(n, sources, neighbours);
+    std::vector<double> bf(n, std::numeric_limits<double>::infinity());
+    for (int s : sources) bf[s] = 0;
+    for (int it = 0; it < n; ++it)
+      for (const auto& e : edges) {
+        bf[e.b] = std::min(bf[e.b], bf[e.a] + e.len);
+        bf[e.a] = std::min(bf[e.a], bf[e.b] + e.len);
+      }
+    for (int v = 0; v < n; ++v) {
+      if (std::isinf(bf[v])) {
+        EXPECT_TRUE(std::isinf(sp.dist[v]));
+        EXPECT_TRUE(sp.PathTo(v).empty());
+        continue;
+      }
+      EXPECT_NEAR(sp.dist[v], bf[v], 1e-12) << "trial " << trial << " vertex " << v;
+      // The path is made of edges and its length is the distance.
+      const std::vector<int> path = sp.PathTo(v);
+      ASSERT_FALSE(path.empty());
+      EXPECT_EQ(path.back(), v);
+      EXPECT_NE(std::find(sources.begin(), sources.end(), path.front()), sources.end());
+      double len = 0;
+      for (std::size_t i = 1; i < path.size(); ++i) {
+        double best = std::numeric_limits<double>::infinity();
+        for (const auto& [w, l] : adj[path[i - 1]])
+          if (w == path[i]) best = std::min(best, l);
+        ASSERT_TRUE(std::isfinite(best)) << "no edge " << path[i - 1] << "-" << path[i];
+        len += best;
+      }
+      EXPECT_NEAR(len, bf[v], 1e-12);
+    }
+    // Stopping at the first settled vertex of a target set: the nearest of them.
+    const int t1 = n / 2, t2 = n - 1;
+    const ShortestPaths st = Dijkstra(n, {0}, neighbours, [&](int v, double) { return v != 0 && (v == t1 || v == t2); });
+    std::vector<double> from0(n, std::numeric_limits<double>::infinity());
+    from0[0] = 0;
+    for (int it = 0; it < n; ++it)
+      for (const auto& e : edges) {
+        from0[e.b] = std::min(from0[e.b], from0[e.a] + e.len);
+        from0[e.a] = std::min(from0[e.a], from0[e.b] + e.len);
+      }
+    const double nearest = std::min(t1 != 0 ? from0[t1] : INFINITY, t2 != 0 ? from0[t2] : INFINITY);
+    if (std::isinf(nearest)) {
+      EXPECT_EQ(st.reached, -1);
+    } else {
+      ASSERT_GE(st.reached, 0);
+      EXPECT_NEAR(st.dist[st.reached], nearest, 1e-12);
+    }
+  }
+}
+
+}  // namespace
+}  // namespace sweep::geometry
