@@ -3,6 +3,7 @@
 // under a new id and replies with the contract document.
 #include <unistd.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <cmath>
@@ -540,8 +541,12 @@ struct Pipeline {
       const auto inst = planner::MissionInstanceFromJson(planner::ParseJson(ReadBlob(d, "plan", plan_id), "plan instance"), "");
       for (const auto& sf : inst.surfaces) {
         std::vector<geometry::Vec3> planned_path, performed_path;
-        std::vector<std::size_t> lifts;  // the planned tool leaves the surface between pieces
+        // The tool leaves the surface between pieces: both paths are broken there (a lift's
+        // transfer, from the waypoint before it to the one after, is no footprint).
+        std::vector<std::size_t> lifts, performed_lifts;
+        std::vector<std::pair<double, double>> lift_spans;
         bool lifted = false;
+        double last_waypoint_t = 0;
         double t0 = 1e300, t1 = -1e300;
         for (const auto& p : traj.points) {
           if (p.surface != sf.id) continue;
@@ -549,15 +554,29 @@ struct Pipeline {
             lifted |= p.why == "lift";
             continue;
           }
-          if (lifted && !planned_path.empty()) lifts.push_back(planned_path.size());
+          if (lifted && !planned_path.empty()) {
+            lifts.push_back(planned_path.size());
+            lift_spans.emplace_back(last_waypoint_t, p.t);
+          }
           lifted = false;
+          last_waypoint_t = p.t;
           planned_path.push_back(fk(p.q));
           t0 = std::min(t0, p.t);
           t1 = std::max(t1, p.t);
         }
         if (planned_path.empty()) continue;
-        for (const auto& [t, x] : performed)
-          if (t >= t0 && t <= t1) performed_path.push_back(x);
+        double prev_t = 0;
+        for (const auto& [t, x] : performed) {
+          if (t < t0 || t > t1) continue;
+          auto within = [&](double a, double b) {  // a lift span overlaps (a, b)
+            return std::any_of(lift_spans.begin(), lift_spans.end(),
+                               [&](const auto& sp) { return sp.first < b && a < sp.second; });
+          };
+          if (within(t, t)) continue;  // inside a lift
+          if (!performed_path.empty() && within(prev_t, t)) performed_lifts.push_back(performed_path.size());
+          performed_path.push_back(x);
+          prev_t = t;
+        }
         const auto mesh = sf.is_mesh ? sf.mesh : geometry::TriangulatePolygon3(sf.polygon, sf.id);
         coverage::MeasureOptions mo;
         mo.width_m = inst.sensor_width;
@@ -565,8 +584,10 @@ struct Pipeline {
         coverage::MeasureOptions planned_mo = mo;
         planned_mo.lifts = lifts;
         const auto rp = coverage::MeasureCoverage(mesh, planned_path, planned_mo);
+        coverage::MeasureOptions performed_mo = mo;
+        performed_mo.lifts = performed_lifts;
         const double performed_cov =
-            performed_path.size() >= 2 ? coverage::MeasureCoverage(mesh, performed_path, mo).coverage : 0.0;
+            performed_path.size() >= 2 ? coverage::MeasureCoverage(mesh, performed_path, performed_mo).coverage : 0.0;
         cov.push_back({{"surface", sf.id}, {"planned", rp.coverage}, {"performed", performed_cov},
                        {"planned_max_gap", rp.max_gap_m}});
       }

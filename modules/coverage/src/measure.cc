@@ -113,7 +113,7 @@ class SegmentGrid {
   }
   int MaxRing() const { return std::max({n_.x(), n_.y(), n_.z()}); }
   double cell() const { return cell_; }
-  double Arc(int s) const { return arc_[s]; }
+  double Arc(int s) const { return arc_[from_[s]]; }
   // The first point of segment s (s + 1 itself where the tool lifts into s + 1).
   int From(int s) const { return from_[s]; }
 

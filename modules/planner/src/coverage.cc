@@ -296,6 +296,7 @@ int KeepOffTheFloor(std::vector<coverage::PathPoint>& pts, double h) {
   int moved = 0;
   std::vector<coverage::PathPoint> out;
   out.reserve(pts.size());
+  bool lift = false;  // of a dropped point, carried to the next one kept
   for (coverage::PathPoint q : pts) {
     if (q.p.z() < h) {
       const geometry::Vec3 up(0, 0, 1);
@@ -309,7 +310,12 @@ int KeepOffTheFloor(std::vector<coverage::PathPoint>& pts, double h) {
         ++moved;
       }
     }
-    if (!out.empty() && (q.p - out.back().p).norm() < 1e-4) continue;
+    if (!out.empty() && (q.p - out.back().p).norm() < 1e-4) {
+      lift |= q.lift;
+      continue;
+    }
+    q.lift |= lift && !out.empty();
+    lift = false;
     out.push_back(q);
   }
   pts = std::move(out);

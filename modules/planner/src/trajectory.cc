@@ -369,6 +369,7 @@ Expected<Trajectory> PlanTrajectory(const robot::RobotModel& model,
     // it had to hold at, from the held configuration (not from a solution it never reached).
     Eigen::VectorXd qw = q;
     model.Clamp(qw.data());
+    bool pending_lift = false;
     for (std::size_t k = 0; k < targets[s].size(); ++k) {
       if (stop.should_stop()) return stopped();
       const auto t_ik = std::chrono::steady_clock::now();
@@ -388,8 +389,10 @@ Expected<Trajectory> PlanTrajectory(const robot::RobotModel& model,
         qk = q_prev;
         held = true;
       }
-      // The first waypoint of a surface, and of each piece after the tool lifted off.
-      const bool lifted = std::binary_search(paths[s].lifts.begin(), paths[s].lifts.end(), k);
+      // The first waypoint of a surface, and of each piece after the tool lifted off: the first
+      // waypoint served after a lift (the lifted one may be unreached, or held).
+      if (std::binary_search(paths[s].lifts.begin(), paths[s].lifts.end(), k)) pending_lift = true;
+      const bool lifted = pending_lift;
       if (have_prev && !held) {
         const bool first = k == 0 || lifted;
         bool jump = sk.base_moved || (qk - q_prev).cwiseAbs().maxCoeff() > options.max_joint_step;
@@ -466,7 +469,10 @@ Expected<Trajectory> PlanTrajectory(const robot::RobotModel& model,
       if (!have_prev)
         for (std::size_t j : leading) plan[j].point.q = plan.back().point.q;
       q_prev = qk;
-      if (!held && blocked.empty()) served_prev = targets[s][k];
+      if (!held && blocked.empty()) {
+        served_prev = targets[s][k];
+        pending_lift = false;
+      }
       have_prev = true;
       if (sk.ik.ok() && blocked.empty()) q = qk;
       if (!blocked.empty()) qw = qk;  // the held configuration

@@ -757,6 +757,18 @@ TEST(CoveragePlan, TwoSeparateMeshPiecesAreBothCoveredWithOneLift) {
               cp.waypoints.size(), at, cp.coverage, joined, lifted);
   EXPECT_GT(joined, 0.0);
   EXPECT_EQ(lifted, 0.0);
+  // A third piece that cannot be charted (three faces on one edge, away from the others) is
+  // left out with a warning; the two squares are still planned.
+  TriangleMesh fin = m;
+  const int o3 = static_cast<int>(fin.vertices.size());
+  fin.vertices.insert(fin.vertices.end(), {Vec3(0, 1, 0), Vec3(0.2, 1, 0), Vec3(0.1, 1.15, 0), Vec3(0.1, 1, 0.15),
+                                           Vec3(0.1, 0.9, 0.1)});
+  fin.faces.push_back({o3, o3 + 1, o3 + 2});
+  fin.faces.push_back({o3, o3 + 1, o3 + 3});
+  fin.faces.push_back({o3, o3 + 1, o3 + 4});
+  const CoveragePath with_fin = PlanCoverage(fin, "with-fin", o);
+  EXPECT_EQ(with_fin.pieces, 2);
+  EXPECT_GE(with_fin.coverage, 0.85);  // judged on every planned piece; the fin is not among them
 }
 
 }  // namespace

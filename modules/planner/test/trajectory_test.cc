@@ -179,6 +179,23 @@ TEST(Trajectory, ALiftBetweenPiecesIsATransferOfThatSurface) {
       before = p.waypoint;
     }
   }
+  // The lifted waypoint out of reach (4 m up): the lift moves on to the next one reached.
+  PathInput held = path;
+  held.p[at] = Vec3(0.95, 0.05, 4.0);
+  const auto moved = PlanTrajectory(m, {held}, o, {});
+  ASSERT_TRUE(moved.ok()) << moved.message();
+  EXPECT_GT(count_lift(*moved), 0);
+  before = -1;
+  for (const auto& p : moved->points) {
+    if (p.why == "lift") {
+      EXPECT_EQ(before, static_cast<int>(at) - 1);
+    } else if (p.waypoint >= 0) {
+      if (before == static_cast<int>(at) - 1 && p.waypoint == static_cast<int>(at)) {
+        EXPECT_FALSE(p.reached);
+      }
+      before = p.waypoint == static_cast<int>(at) ? before : p.waypoint;
+    }
+  }
   path.lifts = {0};
   EXPECT_THROW(PlanTrajectory(m, {path}, o, {}), Error);
   path.lifts = {at, at};

@@ -890,6 +890,7 @@ namespace {
 void ChartPiece(const TriangleMesh& piece, const Topology& topology, int index, const SurfaceOptions& options,
                 PreparedSurface& s) {
   const std::size_t first_chart = s.charts.size();
+  bool speckled = false;  // this piece's feature split is speckle
   const bool open = topology.kind == "disk" || topology.kind == "tube";
   if (open) {
     try {
@@ -923,7 +924,7 @@ void ChartPiece(const TriangleMesh& piece, const Topology& topology, int index, 
                   parts.size(), 100 * top / total);
         parts.assign(1, piece);
         parts[0].vertex_normals = geometry::ComputeVertexNormals(parts[0]);
-        s.speckled = true;
+        speckled = true;
       }
     }
     for (std::size_t i = 0; i < parts.size(); ++i) {
@@ -931,8 +932,8 @@ void ChartPiece(const TriangleMesh& piece, const Topology& topology, int index, 
       // A genus-0 part is cut and flattened whole (a closed one along a seam); a part with
       // handles, or one whose cut or flattening fails, is decomposed into disk charts.
       std::optional<Chart> whole;
-      if (t.genus == 0 && t.non_manifold_edges == 0 && !s.speckled) whole = TryChart(parts[i], options.flatten);
-      if (!whole && t.genus == 0 && t.non_manifold_edges == 0 && t.boundary_loops == 0 && !s.speckled) {
+      if (t.genus == 0 && t.non_manifold_edges == 0 && !speckled) whole = TryChart(parts[i], options.flatten);
+      if (!whole && t.genus == 0 && t.non_manifold_edges == 0 && t.boundary_loops == 0 && !speckled) {
         try {  // a closed genus-0 part: cut along a seam (TryChart takes open parts only)
           whole = MakeChart(parts[i], options.flatten);
         } catch (const Error& e) {
@@ -953,6 +954,7 @@ void ChartPiece(const TriangleMesh& piece, const Topology& topology, int index, 
     }
     SWEEP_THROW_UNLESS(s.charts.size() > first_chart, "surface could not be charted: every face is degenerate");
   }
+  s.speckled |= speckled;
 }
 
 // The connected pieces of `m` (through shared edges), largest area first.
@@ -997,29 +999,43 @@ PreparedSurface PrepareSurface(const TriangleMesh& mesh, const SurfaceOptions& o
   } else {
     pieces = Pieces(cleaned);
   }
-  s.pieces = static_cast<int>(pieces.size());
+  std::vector<char> planned(pieces.size(), 0);
   for (std::size_t i = 0; i < pieces.size(); ++i) {
-    const std::string rule = OrientMesh(pieces[i], options.orient);
-    if (i == 0) s.orientation_rule = rule;
-    const Topology topology = AnalyseTopology(pieces[i]);
-    SWEEP_THROW_UNLESS(topology.non_manifold_edges == 0,
-                       "mesh has {} non-manifold edges (used by more than two faces)", topology.non_manifold_edges);
-    ChartPiece(pieces[i], topology, static_cast<int>(i), options, s);
-    if (pieces.size() == 1) {
-      s.topology = topology;
-      s.surface = std::move(pieces[0]);
+    const std::size_t before = s.charts.size();
+    try {
+      const std::string rule = OrientMesh(pieces[i], options.orient);
+      if (i == 0) s.orientation_rule = rule;
+      const Topology topology = AnalyseTopology(pieces[i]);
+      SWEEP_THROW_UNLESS(topology.non_manifold_edges == 0,
+                         "mesh has {} non-manifold edges (used by more than two faces)", topology.non_manifold_edges);
+      ChartPiece(pieces[i], topology, s.pieces, options, s);
+      if (pieces.size() == 1) s.topology = topology;
+    } catch (const Error& e) {
+      if (i == 0) throw;  // the largest piece is the surface: its error is the surface's
+      // A smaller piece that cannot be charted is left out (model_fraction shows what it held)
+      // rather than failing the whole surface.
+      log::Warn("surface piece {} of {} ({} faces) left out: {}", i + 1, pieces.size(), pieces[i].faces.size(),
+                e.what());
+      s.charts.erase(s.charts.begin() + static_cast<std::ptrdiff_t>(before), s.charts.end());
+      continue;
     }
+    planned[i] = 1;
+    ++s.pieces;
   }
-  if (pieces.size() > 1) {
-    for (const auto& p : pieces) {  // the true surface: every piece, as oriented
+  if (pieces.size() == 1) {
+    s.surface = std::move(pieces[0]);
+  } else {
+    for (std::size_t i = 0; i < pieces.size(); ++i) {  // the true surface: every piece planned, as oriented
+      if (!planned[i]) continue;
+      const TriangleMesh& p = pieces[i];
       const int off = static_cast<int>(s.surface.vertices.size());
       s.surface.vertices.insert(s.surface.vertices.end(), p.vertices.begin(), p.vertices.end());
       s.surface.vertex_normals.insert(s.surface.vertex_normals.end(), p.vertex_normals.begin(), p.vertex_normals.end());
       for (auto f : p.faces) s.surface.faces.push_back({f[0] + off, f[1] + off, f[2] + off});
     }
     s.topology = AnalyseTopology(s.surface);
-    log::Info("surface of {} pieces ({} smaller ones dropped): {} charts", pieces.size(), s.clean.dropped_components,
-              s.charts.size());
+    log::Info("surface of {} pieces ({} smaller ones dropped): {} charts", s.pieces,
+              s.clean.dropped_components + static_cast<int>(pieces.size()) - s.pieces, s.charts.size());
   }
   for (const auto& c : s.charts) {
     log::Debug("surface chart: {} faces, kind {}, {} seams, flattening {}, sigma [{:.4f}, {:.4f}]",

@@ -86,17 +86,25 @@ std::vector<int> PieceOfVertex(const TriangleMesh& m) {
 
 // The faces of `m` that the coverage planner keeps: those of every face-connected piece of at
 // least CleanOptions' min_component_area_fraction of the largest piece's area.
+// Pieces are joined through shared edges, as CleanMesh joins them (not through a bow-tie vertex).
 std::vector<char> PlannedFaces(const TriangleMesh& m) {
-  const std::vector<int> piece = PieceOfVertex(m);
+  geometry::UnionFind uf(m.faces.size());
+  std::unordered_map<std::uint64_t, int> face_of_edge;
+  for (std::size_t i = 0; i < m.faces.size(); ++i)
+    for (int k = 0; k < 3; ++k) {
+      const auto [it, fresh] = face_of_edge.emplace(EdgeKey(m.faces[i][k], m.faces[i][(k + 1) % 3]), static_cast<int>(i));
+      if (!fresh) uf.Unite(it->second, static_cast<int>(i));
+    }
   std::unordered_map<int, double> area;
   double largest = 0;
-  for (const auto& f : m.faces) {
+  for (std::size_t i = 0; i < m.faces.size(); ++i) {
+    const auto& f = m.faces[i];
     const double a = 0.5 * (m.vertices[f[1]] - m.vertices[f[0]]).cross(m.vertices[f[2]] - m.vertices[f[0]]).norm();
-    largest = std::max(largest, area[piece[f[0]]] += a);
+    largest = std::max(largest, area[uf.Find(static_cast<int>(i))] += a);
   }
   const double min_area = CleanOptions{}.min_component_area_fraction * largest;
   std::vector<char> kept(m.faces.size(), 0);
-  for (std::size_t i = 0; i < m.faces.size(); ++i) kept[i] = area[piece[m.faces[i][0]]] >= min_area;
+  for (std::size_t i = 0; i < m.faces.size(); ++i) kept[i] = area[uf.Find(static_cast<int>(i))] >= min_area;
   return kept;
 }
 

@@ -180,10 +180,10 @@ struct Chart {
 };
 
 struct PreparedSurface {
-  std::vector<Chart> charts;  ///< at least one; largest first
+  std::vector<Chart> charts;  ///< at least one; grouped by piece, the largest piece's first
   TriangleMesh surface;    ///< the cleaned, oriented (uncut) mesh: the true surface
   Topology topology;       ///< of `surface` (of all its pieces together)
-  int pieces = 1;          ///< connected pieces charted (each >= clean.min_component_area_fraction of the largest)
+  int pieces = 0;          ///< connected pieces charted (each >= clean.min_component_area_fraction of the largest)
   CleanReport clean;
   std::string orientation_rule;
   bool split = false;      ///< true when the surface was split at feature edges
