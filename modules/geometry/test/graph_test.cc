@@ -120,13 +120,24 @@ TEST(Graph, DijkstraMatchesBellmanFordAndStopsWhereAsked) {
         from0[e.b] = std::min(from0[e.b], from0[e.a] + e.len);
         from0[e.a] = std::min(from0[e.a], from0[e.b] + e.len);
       }
-    const double nearest = std::min(t1 != 0 ? from0[t1] : INFINITY, t2 != 0 ? from0[t2] : INFINITY);
+    const double nearest = std::min(from0[t1], from0[t2]);
     if (std::isinf(nearest)) {
       EXPECT_EQ(st.reached, -1);
     } else {
-      ASSERT_GE(st.reached, 0);
+      ASSERT_TRUE(st.reached == t1 || st.reached == t2) << st.reached;
       EXPECT_NEAR(st.dist[st.reached], nearest, 1e-12);
+      const std::vector<int> path = st.PathTo(st.reached);
+      ASSERT_FALSE(path.empty());
+      EXPECT_EQ(path.front(), 0);
+      EXPECT_EQ(path.back(), st.reached);
     }
+    // A source that is itself a target is not where a search for d > 0 stops.
+    const ShortestPaths from_target =
+        Dijkstra(n, {t1}, neighbours, [&](int v, double d) { return (v == t1 || v == t2) && d > 0; });
+    // (t2 at distance 0 from t1, over zero-length edges, is passed over too.)
+    const double t1_t2 = Dijkstra(n, {t1}, neighbours).dist[t2];
+    EXPECT_EQ(from_target.reached, t1 != t2 && t1_t2 > 0 && std::isfinite(t1_t2) ? t2 : -1)
+        << "t1 " << t1 << " t2 " << t2 << " at " << t1_t2;
   }
 }
 

@@ -210,11 +210,15 @@ TriangleMesh CleanMesh(const TriangleMesh& input, const CleanOptions& options, C
       for (std::size_t i = 1; i < fs.size(); ++i) uf.Unite(fs[0], fs[i]);
     }
     std::unordered_map<int, double> area;
-    for (int f = 0; f < static_cast<int>(m.faces.size()); ++f) area[uf.Find(f)] += FaceArea(m, m.faces[f]);
+    std::unordered_map<int, int> first_face;  // ties of area go to the component met first
+    for (int f = 0; f < static_cast<int>(m.faces.size()); ++f) {
+      area[uf.Find(f)] += FaceArea(m, m.faces[f]);
+      first_face.emplace(uf.Find(f), f);
+    }
     double largest = 0;
     int largest_root = -1;
     for (const auto& [r, a] : area) {
-      if (a > largest) {
+      if (a > largest || (a == largest && largest_root >= 0 && first_face[r] < first_face[largest_root])) {
         largest = a;
         largest_root = r;
       }

@@ -4,6 +4,8 @@
 // (mesh edges, chart routing). Header-only so the inner loops inline.
 
 #include <algorithm>
+#include <cstddef>
+#include <functional>
 #include <limits>
 #include <numeric>
 #include <queue>
@@ -70,7 +72,8 @@ ShortestPaths Dijkstra(std::size_t n, const std::vector<int>& sources, Neighbour
     pq.push({0.0, s});
   }
   while (!pq.empty()) {
-    const auto [d, v] = pq.top();
+    const double d = pq.top().first;  // (no structured binding: clang 14 cannot capture one)
+    const int v = pq.top().second;
     pq.pop();
     if (d > sp.dist[v]) continue;
     if (stop(v, d)) {
