@@ -3,11 +3,11 @@
 // flattened boundary and the final mapping of a 2D station list to the 3D path.
 
 #include <limits>
-#include <queue>
 #include <utility>
 #include <vector>
 
 #include "sweep/coverage/coverage.h"
+#include "sweep/geometry/graph.h"
 #include "sweep/geometry/polygon.h"
 #include "sweep/geometry/surface_map.h"
 
@@ -50,33 +50,15 @@ class Router {
     pts.push_back(b);
     const int n = static_cast<int>(pts.size());
     const int src = n - 2, dst = n - 1;
-    std::vector<double> dist(n, std::numeric_limits<double>::infinity());
-    std::vector<int> prev(n, -1);
-    std::vector<char> done(n, 0);
-    dist[src] = 0;
-    using Item = std::pair<double, int>;
-    std::priority_queue<Item, std::vector<Item>, std::greater<>> pq;
-    pq.push({0, src});
-    while (!pq.empty()) {
-      auto [d, v] = pq.top();
-      pq.pop();
-      if (done[v]) continue;
-      done[v] = 1;
-      if (v == dst) break;
-      for (int w = 0; w < n; ++w) {
-        if (done[w] || w == src) continue;
-        const double nd = d + (pts[v] - pts[w]).norm();
-        if (nd >= dist[w]) continue;
-        if (!Visible(pts, v, w, src)) continue;
-        dist[w] = nd;
-        prev[w] = v;
-        pq.push({nd, w});
-      }
-    }
-    if (prev[dst] < 0) return {a, b};  // no route found (numerical corner case): go straight, clamped later
-    std::vector<Vec2> path{pts[dst]};
-    for (int v = prev[dst]; v >= 0; v = prev[v]) path.push_back(pts[v]);
-    std::reverse(path.begin(), path.end());
+    const geometry::ShortestPaths sp = geometry::Dijkstra(
+        pts.size(), {src},
+        [&](int v, auto&& relax) {
+          for (int w = 0; w < n; ++w) relax(w, (pts[v] - pts[w]).norm(), [&] { return Visible(pts, v, w, src); });
+        },
+        [&](int v, double) { return v == dst; });
+    if (sp.reached != dst) return {a, b};  // no route found (numerical corner case): go straight, clamped later
+    std::vector<Vec2> path;
+    for (const int v : sp.PathTo(dst)) path.push_back(pts[v]);
     return path;
   }
 

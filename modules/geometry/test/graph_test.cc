@@ -141,5 +141,42 @@ TEST(Graph, DijkstraMatchesBellmanFordAndStopsWhereAsked) {
   }
 }
 
+TEST(Graph, EdgesThatExistOnlyIfValidAreAskedOnlyWhenTheyWouldShortenAPath) {
+  // A complete graph on random points whose edges exist by a random symmetric rule (a
+  // visibility graph's shape): the distances match Bellman-Ford over the valid edges, and
+  // valid() is asked less often than there are edges.
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> U(0.0, 1.0);
+  for (int trial = 0; trial < 20; ++trial) {
+    const int n = 5 + 3 * trial;
+    std::vector<std::pair<double, double>> p(n);
+    for (auto& q : p) q = {U(rng), U(rng)};
+    std::vector<char> ok(static_cast<std::size_t>(n) * n);
+    for (int a = 0; a < n; ++a)
+      for (int b = a; b < n; ++b) ok[a * n + b] = ok[b * n + a] = U(rng) < 0.3;
+    auto len = [&](int a, int b) { return std::hypot(p[a].first - p[b].first, p[a].second - p[b].second); };
+    long asked = 0;
+    const ShortestPaths sp = Dijkstra(n, {0}, [&](int v, auto&& relax) {
+      for (int w = 0; w < n; ++w) relax(w, len(v, w), [&] { return ++asked, ok[v * n + w] != 0; });
+    });
+    std::vector<double> bf(n, std::numeric_limits<double>::infinity());
+    bf[0] = 0;
+    for (int it = 0; it < n; ++it)
+      for (int a = 0; a < n; ++a)
+        for (int b = 0; b < n; ++b)
+          if (ok[a * n + b]) bf[b] = std::min(bf[b], bf[a] + len(a, b));
+    for (int v = 0; v < n; ++v) {
+      if (std::isinf(bf[v])) {
+        EXPECT_TRUE(std::isinf(sp.dist[v]));
+      } else {
+        EXPECT_NEAR(sp.dist[v], bf[v], 1e-12) << "trial " << trial << " vertex " << v;
+        const std::vector<int> path = sp.PathTo(v);
+        for (std::size_t i = 1; i < path.size(); ++i) EXPECT_TRUE(ok[path[i - 1] * n + path[i]]);
+      }
+    }
+    EXPECT_LT(asked, static_cast<long>(n) * n);
+  }
+}
+
 }  // namespace
 }  // namespace sweep::geometry

@@ -57,9 +57,11 @@ struct ShortestPaths {
 };
 
 /// Dijkstra from `sources` (distance 0) over n vertices. `neighbours(v, relax)` calls
-/// relax(w, length) for each edge v -> w (length >= 0); the search stops at the first vertex
-/// settled for which `stop(v, dist)` is true (then `reached` = v). Lazy deletion: a vertex is
-/// settled when popped with its current distance.
+/// relax(w, length) for each edge v -> w (length >= 0), or relax(w, length, valid) for an edge
+/// that exists only if valid() (asked only when the edge would shorten w's distance: a
+/// visibility graph tests visibility on demand); the search stops at the first vertex settled
+/// for which `stop(v, dist)` is true (then `reached` = v). Lazy deletion: a vertex is settled
+/// when popped with its current distance.
 template <typename Neighbours, typename Stop>
 ShortestPaths Dijkstra(std::size_t n, const std::vector<int>& sources, Neighbours&& neighbours, Stop&& stop) {
   ShortestPaths sp;
@@ -80,13 +82,15 @@ ShortestPaths Dijkstra(std::size_t n, const std::vector<int>& sources, Neighbour
       sp.reached = v;
       break;
     }
-    neighbours(v, [&](int w, double length) {
+    neighbours(v, [&](int w, double length, auto&&... valid) {
       const double nd = d + length;
-      if (nd < sp.dist[w]) {
-        sp.dist[w] = nd;
-        sp.prev[w] = v;
-        pq.push({nd, w});
+      if (!(nd < sp.dist[w])) return;
+      if constexpr (sizeof...(valid) > 0) {
+        if (!(valid() && ...)) return;
       }
+      sp.dist[w] = nd;
+      sp.prev[w] = v;
+      pq.push({nd, w});
     });
   }
   return sp;
