@@ -565,13 +565,13 @@ struct Pipeline {
           t1 = std::max(t1, p.t);
         }
         if (planned_path.empty()) continue;
+        auto within = [&](double a, double b) {  // a lift span overlaps (a, b)
+          return std::any_of(lift_spans.begin(), lift_spans.end(),
+                             [&](const auto& sp) { return sp.first < b && a < sp.second; });
+        };
         double prev_t = 0;
         for (const auto& [t, x] : performed) {
           if (t < t0 || t > t1) continue;
-          auto within = [&](double a, double b) {  // a lift span overlaps (a, b)
-            return std::any_of(lift_spans.begin(), lift_spans.end(),
-                               [&](const auto& sp) { return sp.first < b && a < sp.second; });
-          };
           if (within(t, t)) continue;  // inside a lift
           if (!performed_path.empty() && within(prev_t, t)) performed_lifts.push_back(performed_path.size());
           performed_path.push_back(x);

@@ -149,7 +149,6 @@ struct Combined {
   double length = 0;
   std::vector<std::vector<geometry::Vec3>> lanes3d;
   std::vector<std::pair<int, int>> adjacent;
-  std::vector<std::size_t> lifts;  ///< indices of points the tool lifts off before
 };
 
 // The indices of the lifted points.
@@ -253,7 +252,6 @@ Combined Combine(const std::vector<coverage::SweepPlan>& plans, const std::vecto
     for (const auto& [x, y] : plans[st.chart].adjacent_lanes) c.adjacent.push_back({x + off, y + off});
   }
   c.length = PolylineLength(c.points);
-  c.lifts = Lifts(c.points);
   return c;
 }
 
@@ -367,7 +365,6 @@ CoveragePath Finish(const std::vector<const geometry::SurfaceMap*>& maps, const 
     AppendResampled(spaced, c.points, max_step);
     c.points = std::move(spaced);
     c.length = PolylineLength(c.points);
-    c.lifts = Lifts(c.points);
   }
   std::stable_sort(combos.begin(), combos.end(), [](const Combined& a, const Combined& b) { return a.length < b.length; });
   const int kept = std::min(static_cast<int>(combos.size()), so.max_variants);
@@ -395,7 +392,7 @@ CoveragePath Finish(const std::vector<const geometry::SurfaceMap*>& maps, const 
     mo.samples_per_m2 = o.samples_per_m2;
     mo.max_samples = o.max_samples;
     mo.min_samples = std::min(mo.min_samples, o.max_samples);
-    mo.lifts = best.lifts;
+    mo.lifts = Lifts(best.points);
     rep = coverage::MeasureCoverage(truth, poly, mo);
     out.coverage = rep.coverage;
     out.max_gap = rep.max_gap_m;

@@ -81,9 +81,9 @@ std::vector<motion::ToolTarget> Targets(const PathInput& path, std::size_t index
   std::vector<Vec3> axis = n;
   if (smoothing_m > 0 && N > 2) {
     std::vector<double> s(N, 0.0);  // arc length; a lift is farther than any window
-    for (std::size_t k = 1; k < N; ++k) s[k] = s[k - 1] + (path.p[k] - path.p[k - 1]).norm();
-    for (const std::size_t l : path.lifts)
-      for (std::size_t k = l; k < N; ++k) s[k] += 10.0;  // (smoothing_m <= 1)
+    for (std::size_t k = 1; k < N; ++k)
+      s[k] = s[k - 1] + (path.p[k] - path.p[k - 1]).norm() +
+             (std::binary_search(path.lifts.begin(), path.lifts.end(), k) ? 10.0 : 0.0);  // (smoothing_m <= 1)
     for (std::size_t k = 0; k < N; ++k) {
       // The majority's side from every normal within twice the window, ...
       Vec3 m0 = Vec3::Zero();

@@ -87,6 +87,32 @@ class SubMeshBuilder {
   std::vector<int> map_, touched_;
 };
 
+// The face sets of `uf` (over m's faces) as meshes of their own, largest area first (ties in
+// the order their first faces come). Each with its own compacted vertices: a noisy scan makes
+// thousands of sets, never a copy of all vertices per set.
+std::vector<TriangleMesh> FaceSetsByArea(const TriangleMesh& m, UnionFind& uf) {
+  std::unordered_map<int, int> set_of_root;
+  std::vector<std::vector<int>> faces;
+  std::vector<double> area;
+  for (int f = 0; f < static_cast<int>(m.faces.size()); ++f) {
+    const auto [it, fresh] = set_of_root.emplace(uf.Find(f), static_cast<int>(faces.size()));
+    if (fresh) {
+      faces.emplace_back();
+      area.push_back(0);
+    }
+    faces[it->second].push_back(f);
+    area[it->second] += FaceArea(m, m.faces[f]);
+  }
+  std::vector<int> order(faces.size());
+  std::iota(order.begin(), order.end(), 0);
+  std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return area[a] > area[b]; });
+  SubMeshBuilder sub(m);
+  std::vector<TriangleMesh> out;
+  out.reserve(faces.size());
+  for (const int i : order) out.push_back(sub.Build(faces[i]));
+  return out;
+}
+
 }  // namespace
 
 // ------------------------------------------------------------------------------------------
@@ -553,11 +579,9 @@ std::vector<TriangleMesh> SplitAtFeatureEdges(const TriangleMesh& m, double feat
                      feature_angle_rad);
   const int nf = static_cast<int>(m.faces.size());
   std::vector<Vec3> fn(nf);
-  std::vector<double> fa(nf);
   for (int f = 0; f < nf; ++f) {
     const auto& t = m.faces[f];
     const Vec3 n = (m.vertices[t[1]] - m.vertices[t[0]]).cross(m.vertices[t[2]] - m.vertices[t[0]]);
-    fa[f] = 0.5 * n.norm();
     fn[f] = n.norm() > 0 ? Vec3(n.normalized()) : Vec3::Zero();
   }
   const double cos_max = std::cos(feature_angle_rad);
@@ -567,33 +591,7 @@ std::vector<TriangleMesh> SplitAtFeatureEdges(const TriangleMesh& m, double feat
     if (fs.size() != 2) continue;
     if (fn[fs[0]].dot(fn[fs[1]]) >= cos_max) uf.Unite(fs[0], fs[1]);
   }
-  std::unordered_map<int, int> chart_of_root;
-  std::vector<std::vector<int>> chart_faces;
-  std::vector<double> area;
-  for (int f = 0; f < nf; ++f) {
-    const int r = uf.Find(f);
-    auto it = chart_of_root.find(r);
-    if (it == chart_of_root.end()) {
-      it = chart_of_root.emplace(r, static_cast<int>(chart_faces.size())).first;
-      chart_faces.emplace_back();
-      area.push_back(0);
-    }
-    chart_faces[it->second].push_back(f);
-    area[it->second] += fa[f];
-  }
-  // Each chart with its own vertices (a noisy scan makes thousands of charts: never a copy of
-  // all vertices per chart).
-  SubMeshBuilder sub(m);
-  std::vector<TriangleMesh> charts;
-  charts.reserve(chart_faces.size());
-  for (const auto& faces : chart_faces) charts.push_back(sub.Build(faces));
-  std::vector<int> order(charts.size());
-  std::iota(order.begin(), order.end(), 0);
-  std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return area[a] > area[b]; });
-  std::vector<TriangleMesh> out;
-  out.reserve(charts.size());
-  for (int i : order) out.push_back(std::move(charts[i]));
-  return out;
+  return FaceSetsByArea(m, uf);
 }
 
 namespace {
@@ -963,29 +961,11 @@ void ChartPiece(const TriangleMesh& piece, const Topology& topology, int index, 
 
 // The connected pieces of `m` (through shared edges), largest area first.
 std::vector<TriangleMesh> Pieces(const TriangleMesh& m) {
-  UnionFind uf(static_cast<int>(m.faces.size()));
+  UnionFind uf(m.faces.size());
   EdgeFaces ef(m);
   for (const auto& [k, fs] : ef.map)
     for (std::size_t i = 1; i < fs.size(); ++i) uf.Unite(fs[0], fs[i]);
-  std::unordered_map<int, int> piece_of_root;
-  std::vector<std::vector<int>> faces;
-  std::vector<double> area;
-  for (int f = 0; f < static_cast<int>(m.faces.size()); ++f) {
-    const auto it = piece_of_root.emplace(uf.Find(f), static_cast<int>(faces.size())).first;
-    if (it->second == static_cast<int>(faces.size())) {
-      faces.emplace_back();
-      area.push_back(0);
-    }
-    faces[it->second].push_back(f);
-    area[it->second] += FaceArea(m, m.faces[f]);
-  }
-  std::vector<int> order(faces.size());
-  std::iota(order.begin(), order.end(), 0);
-  std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return area[a] > area[b]; });
-  SubMeshBuilder sub(m);
-  std::vector<TriangleMesh> out;
-  for (const int i : order) out.push_back(sub.Build(faces[i]));
-  return out;
+  return FaceSetsByArea(m, uf);
 }
 
 }  // namespace

@@ -89,12 +89,9 @@ std::vector<int> PieceOfVertex(const TriangleMesh& m) {
 // Pieces are joined through shared edges, as CleanMesh joins them (not through a bow-tie vertex).
 std::vector<char> PlannedFaces(const TriangleMesh& m) {
   geometry::UnionFind uf(m.faces.size());
-  std::unordered_map<std::uint64_t, int> face_of_edge;
-  for (std::size_t i = 0; i < m.faces.size(); ++i)
-    for (int k = 0; k < 3; ++k) {
-      const auto [it, fresh] = face_of_edge.emplace(EdgeKey(m.faces[i][k], m.faces[i][(k + 1) % 3]), static_cast<int>(i));
-      if (!fresh) uf.Unite(it->second, static_cast<int>(i));
-    }
+  const EdgeFaces ef(m);
+  for (const auto& [k, fs] : ef.map)
+    for (std::size_t i = 1; i < fs.size(); ++i) uf.Unite(fs[0], fs[i]);
   std::unordered_map<int, double> area;
   double largest = 0;
   for (std::size_t i = 0; i < m.faces.size(); ++i) {
@@ -501,16 +498,16 @@ TriangleMesh MeshPointCloud(const PointCloud& cloud, const MeshingOptions& optio
       }
       const double af_held = PlannedPiecesFraction(af, n);
       // With oriented normals (every scan's), the zero level set of the points' signed distance:
-      // one sheet where noisy frames left two, its largest piece judged as the planner keeps it.
+      // one sheet where noisy frames left two, judged by the pieces the planner keeps.
       double im_held = 0;
       TriangleMesh im;
       if (has_normals) {
         // Trimmed to the points (faces farther than 1.6 grid steps from every point cut off),
         // unless that cuts pieces into crumbs the planner drops (below 5 % of the largest) and
         // the untrimmed surface holds 1 % more of the points; and trimmed tighter (0.7 steps:
-        // no rim, fewer sheets bridging gaps; paths 16-26 % shorter on half the TUM objects)
-        // when that holds within 0.3 % as many (TUM fr1_rpy: 5 of 11 objects, their paths 16-26 %
-        // shorter, the coverage of their points -0.8 to +0.9 points).
+        // no rim, fewer sheets bridging gaps) when that holds within 0.3 points as many (TUM
+        // fr1_rpy: 5 of 11 objects, their paths 16-26 % shorter, the coverage of their points
+        // -0.8 to +0.9 points).
         try {
           const std::vector<double> trims{0.7, 1.6, 0.0};
           auto meshes = MeshOrientedPoints(cloud, 2 * spacing, trims);
