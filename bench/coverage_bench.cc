@@ -7,10 +7,12 @@
 // cylinder). Anchors: paper 99.6 % flat, 96.0 % cylinder.
 // Usage: coverage_bench [OUT.json]
 
+#include <cctype>
 #include <chrono>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
+#include <cstdlib>
 #include <fstream>
 #include <string>
 #include <vector>
@@ -213,6 +215,16 @@ int main(int argc, char** argv) {
                              {"closed torus", ClosedTorus(0), "-", 0.98},
                              {"noisy torus", ClosedTorus(0.002), "-", 0.98},
                              {"noisy capped cyl", NoisyCappedCylinder(), "-", 0.98}};
+  // SWEEP_BENCH_MESHES=DIR writes each surface as DIR/<name>.ply, to look at one with
+  // `sweep-plan coverage` (its charts, lanes and log) outside the bench.
+  if (const char* dir = std::getenv("SWEEP_BENCH_MESHES")) {
+    for (const auto& s : surfs) {
+      std::string file = s.name;
+      for (char& c : file)
+        if (!std::isalnum(static_cast<unsigned char>(c))) c = '_';
+      sweep::geometry::SaveMeshPly(std::string(dir) + "/" + file + ".ply", s.mesh);
+    }
+  }
   Json out;
   out["bench"] = "coverage";
   out["width"] = w;

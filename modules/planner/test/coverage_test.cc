@@ -501,20 +501,30 @@ TriangleMesh Torus(double R, double r, int a, int b, double noise) {
 }
 
 TEST(CoveragePlan, HandlesNeverBlockAPlan) {
-  // A closed torus (genus 1: no seam cuts it into one disk) and the same with 2 mm of scan-like
-  // noise on every vertex: both decomposed into disk charts and covered.
+  // A closed torus (genus 1: no single seam cuts it into a disk) and the same with 2 mm of
+  // scan-like noise on every vertex: cut along a meridian and a longitude into one disk chart,
+  // covered with lanes that run round it (before the loop cut: 10 charts, length ratio 1.70).
   CoverageOptions o;
   o.width = 0.05;
   o.samples_per_m2 = 2e5;
   for (double noise : {0.0, 0.002}) {
     const TriangleMesh torus = Torus(0.4, 0.12, 96, 32, noise);
     const Case c = RunMesh(torus, noise > 0 ? "noisy-torus" : "torus", o, 0.004);
-    EXPECT_GT(c.path.charts, 1);
+    EXPECT_EQ(c.path.charts, 1);
+    EXPECT_LE(c.path.length_ratio, 1.25);  // the goal for doubly curved surfaces
     EXPECT_GE(c.path.coverage, 0.98);
     EXPECT_GE(c.ind.coverage, 0.98);
     EXPECT_NEAR(c.path.area, geometry::MeshArea(torus), 1e-9);
     EXPECT_TRUE(WellFormed(c.path, c.diag.surface));
   }
+  // A fat torus (R = 0.17, r = 0.12): its inner side is so much smaller than its outer one
+  // that one flattened chart would stretch more than 3x; whichever charts it gets, covered.
+  const TriangleMesh fat = Torus(0.17, 0.12, 64, 32, 0);
+  const Case c = RunMesh(fat, "fat-torus", o, 0.004);
+  EXPECT_GE(c.path.coverage, 0.98);
+  EXPECT_GE(c.ind.coverage, 0.98);
+  EXPECT_NEAR(c.path.area, geometry::MeshArea(fat), 1e-9);
+  EXPECT_TRUE(WellFormed(c.path, c.diag.surface));
 }
 
 TEST(CoveragePlan, RealMeshes) {

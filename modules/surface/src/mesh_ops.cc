@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <map>
 #include <numeric>
 #include <optional>
 #include <queue>
@@ -496,6 +497,106 @@ std::vector<double> DistancesFrom(const TriangleMesh& m, const std::vector<std::
          }).dist;
 }
 
+// The edges to cut so that a connected manifold mesh of genus g > 0 is left with genus 0: a
+// system of 2g loops through one root vertex, each as short as the greedy homotopy basis makes
+// it (Erickson and Whittlesey, "Greedy optimal homotopy and homology generators", SODA 2005):
+// T is the shortest-path tree from the root, C a maximum spanning tree of the dual graph over
+// the edges not in T, each weighted by the length of its loop (root to one end, the edge, the
+// other end back to the root); the 2g edges in neither close the loops. Boundary loops are
+// first filled with a fan around a far-away virtual vertex, so that the fill is a leaf of T,
+// its spokes all fall in C, and no loop goes round a hole: the loops only cut handles. The
+// union of the loops is pruned of its dangling paths (they would be slits) and of boundary
+// edges (cutting them changes nothing). `seams` gets each loop as a vertex path.
+std::set<std::uint64_t> HandleCuts(const TriangleMesh& m, std::vector<std::vector<int>>* seams) {
+  const int nv = static_cast<int>(m.vertices.size());
+  std::vector<std::array<int, 3>> faces = m.faces;
+  const auto loops = geometry::BoundaryLoops(m);
+  int n = nv;
+  for (const auto& l : loops) {  // virtual vertex n, fan faces (l[i], l[i+1], n)
+    for (std::size_t i = 0; i < l.size(); ++i) faces.push_back({l[(i + 1) % l.size()], l[i], n});
+    ++n;
+  }
+  std::vector<std::vector<int>> adj(n);
+  std::unordered_map<std::uint64_t, std::vector<int>> edge_faces;
+  for (int f = 0; f < static_cast<int>(faces.size()); ++f) {
+    for (int k = 0; k < 3; ++k) {
+      const int a = faces[f][k], b = faces[f][(k + 1) % 3];
+      auto& fs = edge_faces[EdgeKey(a, b)];
+      if (fs.empty()) {
+        adj[a].push_back(b);
+        adj[b].push_back(a);
+      }
+      fs.push_back(f);
+    }
+  }
+  const double far = 1e6 * (Diagonal(m) + 1);
+  auto length = [&](int a, int b) { return a >= nv || b >= nv ? far : (m.vertices[a] - m.vertices[b]).norm(); };
+  const auto tree = geometry::Dijkstra(n, {0}, [&](int v, auto&& relax) {
+    for (int w : adj[v]) relax(w, length(v, w));
+  });
+  auto in_tree = [&](int a, int b) { return tree.prev[a] == b || tree.prev[b] == a; };
+  struct Dual {
+    double weight;
+    std::uint64_t key;
+  };
+  std::vector<Dual> duals;
+  for (const auto& [key, fs] : edge_faces) {
+    const int a = static_cast<int>(key >> 32), b = static_cast<int>(key & 0xffffffffu);
+    if (fs.size() == 2 && !in_tree(a, b)) duals.push_back({tree.dist[a] + tree.dist[b] + length(a, b), key});
+  }
+  // Heaviest first (the longest loops are not cuts); ties by edge, so the cut is reproducible.
+  std::sort(duals.begin(), duals.end(), [](const Dual& x, const Dual& y) {
+    return x.weight != y.weight ? x.weight > y.weight : x.key < y.key;
+  });
+  UnionFind cotree(faces.size());
+  std::map<std::uint64_t, int> count;  // cut edge -> the loops through it
+  for (const Dual& d : duals) {
+    const auto& fs = edge_faces[d.key];
+    if (cotree.Unite(fs[0], fs[1])) continue;
+    const int a = static_cast<int>(d.key >> 32), b = static_cast<int>(d.key & 0xffffffffu);
+    auto up = tree.PathTo(a), down = tree.PathTo(b);  // root ... a, root ... b
+    std::size_t common = 0;
+    while (common < up.size() && common < down.size() && up[common] == down[common]) ++common;
+    std::vector<int> loop(up.begin() + static_cast<std::ptrdiff_t>(common - 1), up.end());
+    loop.insert(loop.end(), down.rbegin(), down.rend() - static_cast<std::ptrdiff_t>(common - 1));
+    for (std::size_t i = 0; i + 1 < loop.size(); ++i) ++count[EdgeKey(loop[i], loop[i + 1])];
+    if (seams) seams->push_back(loop);
+  }
+  // Keep interior edges of the original mesh, then prune vertices of degree 1 (dangling paths
+  // from the root to the loops' meeting points, or ends left at a boundary).
+  std::set<std::uint64_t> cut;
+  std::vector<int> degree(nv, 0);
+  for (const auto& [key, c] : count) {
+    const int a = static_cast<int>(key >> 32), b = static_cast<int>(key & 0xffffffffu);
+    if (a >= nv || b >= nv || edge_faces[key].size() != 2) continue;
+    bool boundary = false;
+    for (int f : edge_faces[key]) boundary |= f >= static_cast<int>(m.faces.size());
+    if (boundary) continue;
+    cut.insert(key);
+    ++degree[a];
+    ++degree[b];
+  }
+  std::vector<std::vector<int>> cut_adj(nv);
+  for (auto key : cut) {
+    cut_adj[key >> 32].push_back(static_cast<int>(key & 0xffffffffu));
+    cut_adj[key & 0xffffffffu].push_back(static_cast<int>(key >> 32));
+  }
+  std::vector<int> stack;
+  for (int v = 0; v < nv; ++v)
+    if (degree[v] == 1) stack.push_back(v);
+  while (!stack.empty()) {
+    const int v = stack.back();
+    stack.pop_back();
+    if (degree[v] != 1) continue;
+    for (int w : cut_adj[v]) {
+      if (!cut.erase(EdgeKey(v, w))) continue;
+      --degree[v];
+      if (--degree[w] == 1) stack.push_back(w);
+    }
+  }
+  return cut;
+}
+
 }  // namespace
 
 CutResult CutToDisk(const TriangleMesh& m) {
@@ -503,8 +604,22 @@ CutResult CutToDisk(const TriangleMesh& m) {
   SWEEP_THROW_UNLESS(t.non_manifold_edges == 0, "mesh has {} non-manifold edges (used by more than two faces)",
                      t.non_manifold_edges);
   SWEEP_THROW_UNLESS(t.components == 1, "mesh has {} connected components; cut needs one", t.components);
-  SWEEP_THROW_UNLESS(t.genus == 0, "surface has genus {} (handles); only genus-0 surfaces can be cut into a disk",
-                     t.genus);
+  if (t.genus > 0) {
+    // Handles first: cut along the loop system, then what is left is genus 0 (a disk, a disk
+    // with holes or a tube) and is cut as such.
+    std::vector<std::vector<int>> loops;
+    CutResult handles = CutAlongEdges(m, HandleCuts(m, &loops));
+    const Topology after = AnalyseTopology(handles.mesh);
+    SWEEP_THROW_UNLESS(after.genus == 0 && after.components == 1 && after.non_manifold_edges == 0,
+                       "surface has genus {}: cutting its handles left genus {} in {} component(s)", t.genus,
+                       after.genus, after.components);
+    CutResult rest = CutToDisk(handles.mesh);
+    for (int& v : rest.original_vertex) v = handles.original_vertex[v];
+    for (auto& seam : rest.seams)
+      for (int& v : seam) v = handles.original_vertex[v];
+    rest.seams.insert(rest.seams.begin(), loops.begin(), loops.end());
+    return rest;
+  }
   if (t.kind == "disk") {
     CutResult r;
     r.mesh = m;
@@ -634,11 +749,12 @@ std::vector<int> FaceHops(const std::vector<std::vector<int>>& nb, const std::ve
   return order;  // the reached faces, nearest first
 }
 
-// A chart that is a topological disk (or disk with holes) with a working flattening, or
-// nothing. Errors of the cut or the flattening mean "split further".
+// A chart that is a topological disk (or disk with holes), or a surface with handles cut into
+// one, with a working flattening, or nothing. Errors of the cut or the flattening mean "split
+// further".
 std::optional<Chart> TryChart(const TriangleMesh& mesh, const FlattenOptions& options) {
   const Topology t = AnalyseTopology(mesh);
-  if (t.non_manifold_edges != 0 || t.components != 1 || t.genus != 0 || t.boundary_loops < 1) return std::nullopt;
+  if (t.non_manifold_edges != 0 || t.components != 1 || (t.genus == 0 && t.boundary_loops < 1)) return std::nullopt;
   try {
     Chart c = MakeChart(mesh, options);
     // Bounded distortion: a chart whose flattening stretches more than 3x on over 5 % of its
@@ -931,10 +1047,10 @@ void ChartPiece(const TriangleMesh& piece, const Topology& topology, int index, 
     }
     for (std::size_t i = 0; i < parts.size(); ++i) {
       const Topology t = AnalyseTopology(parts[i]);
-      // A genus-0 part is cut and flattened whole (a closed one along a seam); a part with
-      // handles, or one whose cut or flattening fails, is decomposed into disk charts.
+      // A part is cut and flattened whole (a closed genus-0 one along a seam, one with handles
+      // along its loop system); one whose cut or flattening fails is decomposed into disk charts.
       std::optional<Chart> whole;
-      if (t.genus == 0 && t.non_manifold_edges == 0 && !speckled) whole = TryChart(parts[i], options.flatten);
+      if (t.non_manifold_edges == 0 && !speckled) whole = TryChart(parts[i], options.flatten);
       if (!whole && t.genus == 0 && t.non_manifold_edges == 0 && t.boundary_loops == 0 && !speckled) {
         try {  // a closed genus-0 part: cut along a seam (TryChart takes open parts only)
           whole = MakeChart(parts[i], options.flatten);

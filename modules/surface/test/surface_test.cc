@@ -4,6 +4,7 @@
 #include <filesystem>
 #include <limits>
 #include <random>
+#include <set>
 
 #include "sweep/core/check.h"
 #include "sweep/geometry/mesh_io.h"
@@ -163,29 +164,99 @@ TEST(Topology, KindsAndCuts) {
     }
     return t;
   };
+  // A torus is cut along two loops through one vertex (a meridian and a longitude of the
+  // grid) into one disk, every face kept, every vertex copy mapped to its original.
   const TriangleMesh torus = make_torus(12, 8);
-  try {
-    CutToDisk(torus);
-    ADD_FAILURE() << "torus accepted";
-  } catch (const sweep::Error& e) {
-    EXPECT_NE(std::string(e.what()).find("genus 1"), std::string::npos) << e.what();
+  const CutResult tc = CutToDisk(torus);
+  const Topology tt = AnalyseTopology(tc.mesh);
+  EXPECT_EQ(tt.kind, "disk");
+  EXPECT_EQ(tt.boundary_loops, 1);
+  EXPECT_EQ(tc.mesh.faces.size(), torus.faces.size());
+  ASSERT_EQ(tc.seams.size(), 2u);
+  std::set<std::pair<int, int>> loop_edges;
+  double loops_length = 0;
+  for (const auto& seam : tc.seams) {
+    EXPECT_EQ(seam.front(), seam.back());  // a closed loop
+    for (std::size_t i = 0; i + 1 < seam.size(); ++i) {
+      loop_edges.insert(std::minmax(seam[i], seam[i + 1]));
+      loops_length += (torus.vertices[seam[i]] - torus.vertices[seam[i + 1]]).norm();
+    }
   }
-  // ... but the surface model decomposes it (fine enough to have no feature edges at 40
-  // degrees: one part of genus 1) into disk charts that hold every face.
+  // No longer than the grid's meridian and outer longitude through the same vertex (the
+  // greedy loops are the shortest: the longitude may cut across the hole's side).
+  const double meridian = 8 * 2 * 0.3 * std::sin(kPi / 8), longitude = 12 * 2 * 1.3 * std::sin(kPi / 12);
+  EXPECT_LE(loops_length, meridian + longitude + 1e-9);
+  // The disk's boundary runs along each cut edge twice: no slit, no dangling tail.
+  EXPECT_EQ(geometry::BoundaryLoops(tc.mesh)[0].size(), 2 * loop_edges.size());
+  for (std::size_t v = 0; v < tc.mesh.vertices.size(); ++v) {
+    EXPECT_EQ(tc.mesh.vertices[v], torus.vertices[tc.original_vertex[v]]);
+  }
+  // With a hole (a face pair removed): genus 1 and a boundary loop. The loops cut the handle,
+  // not round the hole: one component, genus 0, the hole still a hole or merged with the cut.
+  TriangleMesh holed = torus;
+  holed.faces.erase(holed.faces.begin(), holed.faces.begin() + 2);
+  ASSERT_EQ(AnalyseTopology(holed).genus, 1);
+  const CutResult hc = CutToDisk(holed);
+  EXPECT_EQ(AnalyseTopology(hc.mesh).genus, 0);
+  EXPECT_EQ(AnalyseTopology(hc.mesh).components, 1);
+  EXPECT_EQ(hc.mesh.faces.size(), holed.faces.size());
+  // Genus 2: two holed tori joined by a tube between their holes. Four loops, one disk.
+  TriangleMesh two = holed;
+  {
+    TriangleMesh other = torus;
+    other.faces.erase(other.faces.begin() + 6 * 16, other.faces.begin() + 6 * 16 + 2);  // at u = pi
+    const int off = static_cast<int>(two.vertices.size());
+    for (const auto& p : other.vertices) two.vertices.emplace_back(p.x() + 2.6, p.y(), p.z());
+    for (const auto& f : other.faces) two.faces.push_back({f[0] + off, f[1] + off, f[2] + off});
+    const auto h1 = geometry::BoundaryLoops(holed)[0];
+    auto h2 = geometry::BoundaryLoops(other)[0];
+    ASSERT_EQ(h1.size(), 4u);
+    ASSERT_EQ(h2.size(), 4u);
+    for (int k = 0; k < 4; ++k) {
+      const int a = h1[k], b = h1[(k + 1) % 4], c = h2[(4 - k) % 4] + off, d = h2[(3 - k + 4) % 4] + off;
+      two.faces.push_back({b, a, c});
+      two.faces.push_back({b, c, d});
+    }
+  }
+  ASSERT_EQ(AnalyseTopology(two).genus, 2);
+  ASSERT_EQ(AnalyseTopology(two).non_manifold_edges, 0);
+  const CutResult gc = CutToDisk(two);
+  EXPECT_EQ(gc.seams.size(), 4u);
+  EXPECT_EQ(AnalyseTopology(gc.mesh).kind, "disk");
+  EXPECT_EQ(AnalyseTopology(gc.mesh).boundary_loops, 1);
+  EXPECT_EQ(gc.mesh.faces.size(), two.faces.size());
+  // The surface model keeps the fine torus as one chart (no feature edges at 40 degrees: one
+  // part of genus 1, cut along its loops and flattened with low distortion).
   const TriangleMesh fine = make_torus(64, 24);
   const PreparedSurface ps = PrepareSurface(fine, SurfaceOptions{});
   EXPECT_EQ(ps.topology.genus, 1);
-  EXPECT_GE(ps.decomposed_parts, 1);
-  EXPECT_EQ(ps.dropped_area, 0.0);
+  EXPECT_EQ(ps.decomposed_parts, 0);
+  ASSERT_EQ(ps.charts.size(), 1u);
+  EXPECT_EQ(ps.charts[0].seams, 2);
+  EXPECT_EQ(ps.charts[0].map.mesh().faces.size(), fine.faces.size());
+  EXPECT_NEAR(ps.charts[0].map.area3(), geometry::MeshArea(fine), 1e-9 * geometry::MeshArea(fine));
+  // A torus whose hole is almost closed (R = 1, r = 0.9: the inner side ~20x shorter than the
+  // outer one): however it is charted, into disk charts that hold every face.
+  const auto horn = [&] {
+    TriangleMesh t = make_torus(96, 32);
+    for (auto& p : t.vertices) {  // r 0.3 -> 0.9 about the tube's centre line
+      const Vec3 c = Vec3(p.x(), p.y(), 0).normalized();
+      p = c + 3.0 * (p - c);
+    }
+    return t;
+  }();
+  const PreparedSurface hs = PrepareSurface(horn, SurfaceOptions{});
+  EXPECT_EQ(hs.topology.genus, 1);
+  EXPECT_EQ(hs.dropped_area, 0.0);
   std::size_t faces = 0;
-  for (const auto& c : ps.charts) {
+  for (const auto& c : hs.charts) {
     const Topology ct = AnalyseTopology(c.map.mesh());
     EXPECT_EQ(ct.genus, 0);
     EXPECT_EQ(ct.components, 1);
     EXPECT_GE(ct.boundary_loops, 1);
     faces += c.map.mesh().faces.size();
   }
-  EXPECT_EQ(faces, fine.faces.size());
+  EXPECT_EQ(faces, horn.faces.size());
 }
 
 TEST(Flatten, CylinderUnrollsExactlyAndPaperShortens) {

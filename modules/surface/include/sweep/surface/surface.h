@@ -78,8 +78,11 @@ struct CutResult {
 
 /// Cuts closed and tubular surfaces into a disk: a tube (pipe, open tank) along the shortest
 /// edge path between its end loops (a generator line on a cylinder); a closed genus-0
-/// surface along the shortest path between two far-apart vertices. Disks are returned as
-/// they are. Throws sweep::Error for genus > 0 or non-manifold meshes.
+/// surface along the shortest path between two far-apart vertices; a surface of genus g > 0
+/// first along 2g short loops through one vertex that cut its handles (a torus along a
+/// meridian and a longitude; holes stay holes), then as the genus-0 surface that is left.
+/// Disks are returned as they are. Throws sweep::Error for non-manifold meshes, several
+/// components, or a handle cut that fails.
 CutResult CutToDisk(const TriangleMesh& mesh);
 
 /// Point-cloud meshing settings.
