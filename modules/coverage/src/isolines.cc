@@ -632,6 +632,25 @@ std::optional<SweepPlan> PlanGeodesicSweepIfShorter(const SurfaceMap& map, const
     for (const auto& l : loops) all.vertices.insert(all.vertices.end(), l.begin(), l.end());
     if (!all.vertices.empty()) sources.push_back(std::move(all));
   }
+  // The ends of a slit (a closed surface cut open along a seam): boundary vertices whose faces
+  // go (almost) all the way round them. From such a point the level lines are rings round it,
+  // each from one side of the seam to the other (a capsule is covered ring by ring, cap to cap).
+  if (o.rings) {
+    std::vector<double> angle(m.vertices.size(), 0.0);
+    for (const auto& f : m.faces) {
+      for (int k = 0; k < 3; ++k) {
+        const Vec3 a = m.vertices[f[(k + 1) % 3]] - m.vertices[f[k]], b = m.vertices[f[(k + 2) % 3]] - m.vertices[f[k]];
+        angle[f[k]] += std::atan2(a.cross(b).norm(), a.dot(b));
+      }
+    }
+    std::vector<std::pair<double, int>> tips;
+    for (const auto& l : loops)
+      for (int v : l)
+        if (angle[v] > 1.75 * kPi) tips.push_back({angle[v], v});
+    std::sort(tips.begin(), tips.end(), std::greater<>());
+    for (std::size_t i = 0; i < tips.size() && i < 2; ++i)
+      sources.push_back({fmt::format("geodesic-tip{}", i), {tips[i].second}});
+  }
   // Each source's lanes; when even the shortest is no shorter than max_length_m, no plan (the
   // gaps filled below only lengthen a path, so none could be kept) and nothing is measured.
   std::vector<Built> lanes;

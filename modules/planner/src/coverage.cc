@@ -320,13 +320,15 @@ int KeepOffTheFloor(std::vector<coverage::PathPoint>& pts, double h) {
   return moved;
 }
 
+// `rings`: the one chart is a closed surface cut open along one seam (lanes round its ends too).
 CoveragePath Finish(const std::vector<const geometry::SurfaceMap*>& maps, const std::vector<int>& pieces,
                     const geometry::TriangleMesh& truth,
                     const std::string& name, const std::string& kind, const std::string& flattening,
-                    const CoverageOptions& o, Clock::time_point t0, CoverageDiagnostics* diag) {
+                    const CoverageOptions& o, Clock::time_point t0, CoverageDiagnostics* diag, bool rings = false) {
   coverage::SweepOptions so;
   so.width_m = o.width;
   so.overlap = o.overlap;
+  so.rings = rings;
   // The paper's pipeline spaces lanes by w in its flattened plane (no distortion correction).
   so.correct_distortion = o.flattening != "paper";
   // Per chart the straight-lane plan and, where shorter at the same coverage, the geodesic one;
@@ -474,7 +476,53 @@ CoveragePath PlanCoverage(const geometry::TriangleMesh& mesh, const std::string&
   }
   std::string kind = s.pieces > 1 ? fmt::format("{} pieces", s.pieces) : s.topology.kind;
   if (s.split) kind += " (split)";
-  return Finish(maps, pieces, s.surface, name, kind, methods, o, t0, diag);
+  if (!s.whole) return Finish(maps, pieces, s.surface, name, kind, methods, o, t0, diag);
+  // A closed surface that was split and whose split charts' path is long (over kWholeAbove x
+  // A/w: the joins between charts cost) is planned whole as well (one chart cut along its seam,
+  // covered in rings round the seam's end where that is shorter) and the shorter plan of the
+  // two kept when it covers as much. Decided on the shortest variants and the chart-check
+  // measure whatever o.variant and o.measure, so every caller gets the same choice.
+  constexpr double kWholeAbove = 1.15;
+  CoverageOptions o0 = o;
+  o0.variant = 0;
+  CoverageDiagnostics split_diag, whole_diag;
+  CoveragePath split = Finish(maps, pieces, s.surface, name, kind, methods, o0, t0, diag ? &split_diag : nullptr);
+  if (split.length_ratio <= kWholeAbove) {
+    if (o.variant == 0) {
+      if (diag) *diag = std::move(split_diag);
+      return split;
+    }
+    return Finish(maps, pieces, s.surface, name, kind, methods, o, t0, diag);
+  }
+  const std::vector<const geometry::SurfaceMap*> whole_maps{&s.whole->map};
+  std::optional<CoveragePath> whole;
+  try {
+    whole = Finish(whole_maps, {0}, s.surface, name, s.topology.kind, s.whole->flatten.method, o0, t0,
+                   diag ? &whole_diag : nullptr, true);
+  } catch (const Error& e) {
+    log::Debug("{}: not planned whole ({})", name, e.what());
+  }
+  auto check = [&](const CoveragePath& p) {
+    std::vector<geometry::Vec3> poly;
+    poly.reserve(p.waypoints.size());
+    for (const auto& w : p.waypoints) poly.push_back(w.p);
+    return coverage::MeasureCoverage(s.surface, poly, coverage::ChartCheckOptions(o.width)).coverage;
+  };
+  bool use_whole = false;
+  if (whole && whole->length < split.length) {
+    const double cs = check(split), cw = check(*whole);
+    use_whole = cw >= cs - 5e-4;
+    log::Debug("{}: whole {:.3f} m ({:.3f} %), split {:.3f} m ({:.3f} %): {} kept", name, whole->length, 100 * cw,
+               split.length, 100 * cs, use_whole ? "whole" : "split");
+  }
+  if (o.variant != 0) {
+    return use_whole ? Finish(whole_maps, {0}, s.surface, name, s.topology.kind, s.whole->flatten.method, o, t0, diag, true)
+                     : Finish(maps, pieces, s.surface, name, kind, methods, o, t0, diag);
+  }
+  if (diag) *diag = std::move(use_whole ? whole_diag : split_diag);
+  CoveragePath& kept = use_whole ? *whole : split;
+  kept.seconds = std::chrono::duration<double>(Clock::now() - t0).count();
+  return std::move(kept);
 }
 
 CoveragePath PlanCoverage(const geometry::Polygon3& polygon, const std::string& name, const CoverageOptions& o,

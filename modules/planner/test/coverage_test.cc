@@ -441,7 +441,9 @@ TEST(CoveragePlan, DevelopableSurfaces) {
   }
 }
 
-TEST(CoveragePlan, ClosedCylinderIsSplitIntoCharts) {
+TEST(CoveragePlan, ClosedCylinderIsCoveredWholeWhenTheSplitIsLonger) {
+  // Split at its rims it is 3 charts (side and caps) whose joined path is longer than
+  // 1.15 x A/w; cut whole between the cap centres it is covered ring by ring, shorter.
   TriangleMesh closed = Tube(0.1, 0.4, 48, 16);
   const int n = 48, m = 16;
   closed.vertices.emplace_back(0, 0, 0);
@@ -454,7 +456,8 @@ TEST(CoveragePlan, ClosedCylinderIsSplitIntoCharts) {
   CoverageOptions o;
   o.width = 0.04;
   const Case c = RunMesh(closed, "closed-cylinder", o, 0.003);
-  EXPECT_EQ(c.path.charts, 3);
+  EXPECT_EQ(c.path.charts, 1);
+  EXPECT_LE(c.path.length_ratio, 1.15);
   EXPECT_GE(c.ind.coverage, 0.995);
   EXPECT_TRUE(WellFormed(c.path, c.diag.surface));
 }
@@ -525,6 +528,85 @@ TEST(CoveragePlan, HandlesNeverBlockAPlan) {
   EXPECT_GE(c.ind.coverage, 0.98);
   EXPECT_NEAR(c.path.area, geometry::MeshArea(fat), 1e-9);
   EXPECT_TRUE(WellFormed(c.path, c.diag.surface));
+}
+
+TEST(CoveragePlan, ClosedCapsuleIsCoveredRingByRing) {
+  // A closed cylinder with flat caps (r = 0.15 m, h = 0.5 m, 2 mm radial noise on the side):
+  // split into a side and two caps it is 3 charts and 1.32 x A/w (the caps' short lanes and
+  // the joins); cut whole between the cap centres it is covered in rings round one cap centre,
+  // cap to side to cap, one chart.
+  const int n = 96, m = 32;
+  TriangleMesh t;
+  std::uint64_t state = 11;
+  auto rnd = [&] {
+    state = state * 6364136223846793005ull + 1442695040888963407ull;
+    return static_cast<double>(state >> 11) / static_cast<double>(1ull << 53) * 2 - 1;
+  };
+  for (int j = 0; j <= m; ++j) {
+    for (int i = 0; i < n; ++i) {
+      const double r = 0.15 + 0.002 * rnd(), u = 2 * kPi * i / n;
+      t.vertices.emplace_back(r * std::cos(u), r * std::sin(u), 0.5 * j / m);
+    }
+  }
+  for (int j = 0; j < m; ++j) {
+    for (int i = 0; i < n; ++i) {
+      const int a = j * n + i, b = j * n + (i + 1) % n, c = a + n, d = b + n;
+      t.faces.push_back({a, b, d});
+      t.faces.push_back({a, d, c});
+    }
+  }
+  t.vertices.emplace_back(0, 0, 0);
+  t.vertices.emplace_back(0, 0, 0.5);
+  const int c0 = static_cast<int>(t.vertices.size()) - 2, c1 = c0 + 1;
+  for (int i = 0; i < n; ++i) {
+    t.faces.push_back({c0, (i + 1) % n, i});
+    t.faces.push_back({c1, m * n + i, m * n + (i + 1) % n});
+  }
+  CoverageOptions o;
+  o.width = 0.05;
+  o.samples_per_m2 = 2e5;
+  const Case c = RunMesh(t, "capsule", o, 0.004);
+  EXPECT_EQ(c.path.charts, 1);
+  EXPECT_EQ(c.path.surface_kind, "closed");
+  EXPECT_LE(c.path.length_ratio, 1.15);
+  EXPECT_GE(c.path.coverage, 0.995);
+  EXPECT_GE(c.ind.coverage, 0.995);
+  EXPECT_TRUE(WellFormed(c.path, c.diag.surface));
+  // The same choice without the measure (the mission stage plans so) and for another variant.
+  o.measure = false;
+  const CoveragePath quick = PlanCoverage(t, "capsule", o);
+  EXPECT_EQ(quick.charts, 1);
+  EXPECT_DOUBLE_EQ(quick.length, c.path.length);
+  o.variant = 1;
+  EXPECT_EQ(PlanCoverage(t, "capsule", o).charts, 1);
+  // A box is split into its six faces and stays so (its split path is short already).
+  TriangleMesh box;
+  for (int k = 0; k < 6; ++k) {
+    const int axis = k / 2;
+    const double side = k % 2 ? 0.4 : 0.0;
+    const int base = static_cast<int>(box.vertices.size());
+    for (int j = 0; j <= 10; ++j) {
+      for (int i = 0; i <= 10; ++i) {
+        Vec3 p;
+        p[axis] = side;
+        p[(axis + 1) % 3] = 0.4 * i / 10;
+        p[(axis + 2) % 3] = 0.4 * j / 10;
+        box.vertices.push_back(p);
+      }
+    }
+    for (int j = 0; j < 10; ++j) {
+      for (int i = 0; i < 10; ++i) {
+        const int a = base + j * 11 + i, b = a + 1, cc = a + 11, d = cc + 1;
+        box.faces.push_back({a, b, d});
+        box.faces.push_back({a, d, cc});
+      }
+    }
+  }
+  o.measure = true;
+  o.variant = 0;
+  const CoveragePath bp = PlanCoverage(box, "box", o);
+  EXPECT_EQ(bp.charts, 6);
+  EXPECT_GE(bp.coverage, 0.995);
 }
 
 TEST(CoveragePlan, RealMeshes) {

@@ -1,5 +1,6 @@
 // Mesh clean-up, orientation, topology and cutting into disks.
 
+#include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
 
 #include <algorithm>
@@ -23,6 +24,7 @@ namespace sweep::surface {
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
+constexpr double kInf = std::numeric_limits<double>::infinity();
 
 double Diagonal(const TriangleMesh& m) {
   Eigen::AlignedBox3d box;
@@ -531,37 +533,69 @@ std::set<std::uint64_t> HandleCuts(const TriangleMesh& m, std::vector<std::vecto
   }
   const double far = 1e6 * (Diagonal(m) + 1);
   auto length = [&](int a, int b) { return a >= nv || b >= nv ? far : (m.vertices[a] - m.vertices[b]).norm(); };
-  const auto tree = geometry::Dijkstra(n, {0}, [&](int v, auto&& relax) {
-    for (int w : adj[v]) relax(w, length(v, w));
-  });
-  auto in_tree = [&](int a, int b) { return tree.prev[a] == b || tree.prev[b] == a; };
   struct Dual {
     double weight;
     std::uint64_t key;
   };
-  std::vector<Dual> duals;
-  for (const auto& [key, fs] : edge_faces) {
-    const int a = static_cast<int>(key >> 32), b = static_cast<int>(key & 0xffffffffu);
-    if (fs.size() == 2 && !in_tree(a, b)) duals.push_back({tree.dist[a] + tree.dist[b] + length(a, b), key});
+  // The greedy system of loops through `root`: its total length; its loops and cut edges.
+  auto system = [&](int root, std::vector<std::vector<int>>* loops_out, std::map<std::uint64_t, int>* count) {
+    const auto tree = geometry::Dijkstra(n, {root}, [&](int v, auto&& relax) {
+      for (int w : adj[v]) relax(w, length(v, w));
+    });
+    auto in_tree = [&](int a, int b) { return tree.prev[a] == b || tree.prev[b] == a; };
+    std::vector<Dual> duals;
+    for (const auto& [key, fs] : edge_faces) {
+      const int a = static_cast<int>(key >> 32), b = static_cast<int>(key & 0xffffffffu);
+      if (fs.size() == 2 && !in_tree(a, b)) duals.push_back({tree.dist[a] + tree.dist[b] + length(a, b), key});
+    }
+    // Heaviest first (the longest loops are not cuts); ties by edge, so the cut is reproducible.
+    std::sort(duals.begin(), duals.end(), [](const Dual& x, const Dual& y) {
+      return x.weight != y.weight ? x.weight > y.weight : x.key < y.key;
+    });
+    UnionFind cotree(faces.size());
+    double total = 0;
+    for (const Dual& d : duals) {
+      const auto& fs = edge_faces[d.key];
+      if (cotree.Unite(fs[0], fs[1])) continue;
+      total += d.weight;
+      if (!count) continue;
+      const int a = static_cast<int>(d.key >> 32), b = static_cast<int>(d.key & 0xffffffffu);
+      auto up = tree.PathTo(a), down = tree.PathTo(b);  // root ... a, root ... b
+      std::size_t common = 0;
+      while (common < up.size() && common < down.size() && up[common] == down[common]) ++common;
+      std::vector<int> loop(up.begin() + static_cast<std::ptrdiff_t>(common - 1), up.end());
+      loop.insert(loop.end(), down.rbegin(), down.rend() - static_cast<std::ptrdiff_t>(common - 1));
+      for (std::size_t i = 0; i + 1 < loop.size(); ++i) ++(*count)[EdgeKey(loop[i], loop[i + 1])];
+      if (loops_out) loops_out->push_back(std::move(loop));
+    }
+    return total;
+  };
+  // The root: of 8 far-apart vertices (farthest-point sampling from vertex 0), the one with the
+  // shortest system. Through some roots the shortest loops share long stretches, and the disk
+  // they cut flattens badly (a torus cut through a vertex of its outer equator: 23 % of the
+  // area stretched more than 3x, through one of its inner side: none).
+  int root = 0;
+  {
+    std::vector<double> near(nv, kInf);
+    double best = kInf;
+    int sample = 0;
+    for (int k = 0; k < 8; ++k) {
+      const double total = system(sample, nullptr, nullptr);
+      if (total < best - 1e-12) {
+        best = total;
+        root = sample;
+      }
+      const auto d = geometry::Dijkstra(nv, {sample}, [&](int v, auto&& relax) {
+        for (int w : adj[v])
+          if (w < nv) relax(w, length(v, w));
+      }).dist;
+      for (int v = 0; v < nv; ++v) near[v] = std::min(near[v], d[v]);
+      sample = static_cast<int>(std::max_element(near.begin(), near.end()) - near.begin());
+      if (!(near[sample] > 0) || !std::isfinite(near[sample])) break;
+    }
   }
-  // Heaviest first (the longest loops are not cuts); ties by edge, so the cut is reproducible.
-  std::sort(duals.begin(), duals.end(), [](const Dual& x, const Dual& y) {
-    return x.weight != y.weight ? x.weight > y.weight : x.key < y.key;
-  });
-  UnionFind cotree(faces.size());
   std::map<std::uint64_t, int> count;  // cut edge -> the loops through it
-  for (const Dual& d : duals) {
-    const auto& fs = edge_faces[d.key];
-    if (cotree.Unite(fs[0], fs[1])) continue;
-    const int a = static_cast<int>(d.key >> 32), b = static_cast<int>(d.key & 0xffffffffu);
-    auto up = tree.PathTo(a), down = tree.PathTo(b);  // root ... a, root ... b
-    std::size_t common = 0;
-    while (common < up.size() && common < down.size() && up[common] == down[common]) ++common;
-    std::vector<int> loop(up.begin() + static_cast<std::ptrdiff_t>(common - 1), up.end());
-    loop.insert(loop.end(), down.rbegin(), down.rend() - static_cast<std::ptrdiff_t>(common - 1));
-    for (std::size_t i = 0; i + 1 < loop.size(); ++i) ++count[EdgeKey(loop[i], loop[i + 1])];
-    if (seams) seams->push_back(loop);
-  }
+  system(root, seams, &count);
   // Keep interior edges of the original mesh, then prune vertices of degree 1 (dangling paths
   // from the root to the loops' meeting points, or ends left at a boundary).
   std::set<std::uint64_t> cut;
@@ -599,7 +633,18 @@ std::set<std::uint64_t> HandleCuts(const TriangleMesh& m, std::vector<std::vecto
 
 }  // namespace
 
-CutResult CutToDisk(const TriangleMesh& m) {
+namespace {
+
+CutResult CutToDiskImpl(const TriangleMesh& m, const std::optional<std::pair<int, int>>& ends);
+
+}  // namespace
+
+CutResult CutToDisk(const TriangleMesh& m) { return CutToDiskImpl(m, std::nullopt); }
+
+namespace {
+
+// CutToDisk; a closed genus-0 surface is cut between `ends` when given.
+CutResult CutToDiskImpl(const TriangleMesh& m, const std::optional<std::pair<int, int>>& ends) {
   const Topology t = AnalyseTopology(m);
   SWEEP_THROW_UNLESS(t.non_manifold_edges == 0, "mesh has {} non-manifold edges (used by more than two faces)",
                      t.non_manifold_edges);
@@ -644,11 +689,13 @@ CutResult CutToDisk(const TriangleMesh& m) {
     seams.push_back(path);
   };
   if (t.kind == "closed") {
-    // Approximate geodesic diameter: farthest from vertex 0, then farthest from that.
-    auto d0 = DistancesFrom(m, adj, 0);
-    const int a = static_cast<int>(std::max_element(d0.begin(), d0.end()) - d0.begin());
-    auto da = DistancesFrom(m, adj, a);
-    const int b = static_cast<int>(std::max_element(da.begin(), da.end()) - da.begin());
+    int a = ends ? ends->first : -1, b = ends ? ends->second : -1;
+    if (!ends) {  // approximate geodesic diameter: farthest from vertex 0, then farthest from that
+      auto d0 = DistancesFrom(m, adj, 0);
+      a = static_cast<int>(std::max_element(d0.begin(), d0.end()) - d0.begin());
+      auto da = DistancesFrom(m, adj, a);
+      b = static_cast<int>(std::max_element(da.begin(), da.end()) - da.begin());
+    }
     std::vector<char> target(m.vertices.size(), 0), blocked(m.vertices.size(), 0);
     target[b] = 1;
     const auto path = ShortestPath(m, adj, {a}, target, blocked);
@@ -687,6 +734,8 @@ CutResult CutToDisk(const TriangleMesh& m) {
                      after.genus, after.boundary_loops, after.components);
   return r;
 }
+
+}  // namespace
 
 // ------------------------------------------------------------------------------------------
 std::vector<TriangleMesh> SplitAtFeatureEdges(const TriangleMesh& m, double feature_angle_rad) {
@@ -1023,7 +1072,6 @@ void ChartPiece(const TriangleMesh& piece, const Topology& topology, int index, 
     }
   }
   if (s.charts.size() == first_chart) {
-    s.split = true;
     auto parts = SplitAtFeatureEdges(piece, options.feature_angle_rad);
     // Scan noise makes speckle of the feature-edge split (thousands of charts of a few
     // triangles, each its own little path): then the whole surface is decomposed on smoothed
@@ -1071,6 +1119,8 @@ void ChartPiece(const TriangleMesh& piece, const Topology& topology, int index, 
                 parts[i].faces.size(), s.charts.size() - before);
     }
     SWEEP_THROW_UNLESS(s.charts.size() > first_chart, "surface could not be charted: every face is degenerate");
+    // Split unless it stayed one chart (a part with handles cut along its loops is whole).
+    s.split |= s.charts.size() - first_chart > 1 || parts.size() > 1 || speckled;
   }
   s.speckled |= speckled;
 }
@@ -1136,6 +1186,48 @@ PreparedSurface PrepareSurface(const TriangleMesh& mesh, const SurfaceOptions& o
     s.topology = AnalyseTopology(s.surface);
     log::Info("surface of {} pieces ({} smaller ones dropped): {} charts", s.pieces,
               s.clean.dropped_components + static_cast<int>(pieces.size()) - s.pieces, s.charts.size());
+  }
+  if (s.split && s.pieces == 1 && pieces.size() == 1 && s.topology.kind == "closed" &&
+      options.flatten.method != "paper") {
+    try {
+      // Cut between the surface's two ends along its principal axis (a capsule's cap centres:
+      // rings round one end are then cut once, by the seam, and close round the other end).
+      const auto& v = s.surface.vertices;
+      Vec3 c = Vec3::Zero();
+      for (const auto& p : v) c += p;
+      c /= static_cast<double>(v.size());
+      Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+      for (const auto& p : v) cov += (p - c) * (p - c).transpose();
+      const Vec3 axis = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(cov).eigenvectors().col(2);
+      double lo = kInf, hi = -kInf;
+      for (const auto& p : v) {
+        lo = std::min(lo, (p - c).dot(axis));
+        hi = std::max(hi, (p - c).dot(axis));
+      }
+      // The end: among the vertices within 1 % of the extent of the extreme, the nearest to the axis.
+      auto end = [&](double extreme) {
+        int best = 0;
+        double bd = kInf;
+        for (int i = 0; i < static_cast<int>(v.size()); ++i) {
+          const double x = (v[i] - c).dot(axis);
+          if (std::abs(x - extreme) > 0.01 * (hi - lo)) continue;
+          const double d = ((v[i] - c) - x * axis).squaredNorm();
+          if (d < bd) {
+            bd = d;
+            best = i;
+          }
+        }
+        return best;
+      };
+      Chart whole;
+      whole.topology = s.topology;
+      const CutResult cut = CutToDiskImpl(s.surface, std::make_pair(end(lo), end(hi)));
+      whole.seams = static_cast<int>(cut.seams.size());
+      whole.map = Flatten(cut.mesh, options.flatten, &whole.flatten);
+      s.whole = std::move(whole);
+    } catch (const Error& e) {
+      log::Debug("closed surface not flattened whole ({})", e.what());
+    }
   }
   for (const auto& c : s.charts) {
     log::Debug("surface chart: {} faces, kind {}, {} seams, flattening {}, sigma [{:.4f}, {:.4f}]",

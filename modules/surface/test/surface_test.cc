@@ -478,6 +478,31 @@ TEST(Prepare, ClosedCylinderSplitsIntoSideAndCaps) {
       }
     }
   }
+  // ... and it is also cut whole, between its cap centres (the ends along its axis), for a
+  // planner that covers it ring by ring: one chart holding every face, its seam running from
+  // one cap centre to the other.
+  ASSERT_TRUE(s.whole.has_value());
+  const auto& wm = s.whole->map.mesh();
+  EXPECT_EQ(wm.faces.size(), closed.faces.size());
+  EXPECT_EQ(s.whole->seams, 1);
+  EXPECT_EQ(AnalyseTopology(wm).kind, "disk");
+  std::vector<double> angle(wm.vertices.size(), 0.0);
+  for (const auto& f : wm.faces) {
+    for (int k = 0; k < 3; ++k) {
+      const Vec3 a = wm.vertices[f[(k + 1) % 3]] - wm.vertices[f[k]], b = wm.vertices[f[(k + 2) % 3]] - wm.vertices[f[k]];
+      angle[f[k]] += std::atan2(a.cross(b).norm(), a.dot(b));
+    }
+  }
+  std::vector<Vec3> tips;  // boundary vertices with faces all round them: the seam's ends
+  const auto whole_loops = geometry::BoundaryLoops(wm);
+  ASSERT_EQ(whole_loops.size(), 1u);
+  for (int v : whole_loops[0])
+    if (angle[v] > 1.9 * kPi) tips.push_back(wm.vertices[v]);
+  ASSERT_EQ(tips.size(), 2u);
+  EXPECT_NEAR(tips[0].head<2>().norm() + tips[1].head<2>().norm(), 0, 1e-12);
+  EXPECT_NEAR(std::abs(tips[0].z() - tips[1].z()), 0.5, 1e-12);
+  // An open surface, or one left whole, has no such alternative.
+  EXPECT_FALSE(PrepareSurface(Tube(0.1, 0.5, 32, 10), SurfaceOptions{}).whole.has_value());
   // SplitAtFeatureEdges alone: a flat sheet stays one chart
   EXPECT_EQ(SplitAtFeatureEdges(Tube(0.1, 0.5, 400, 2), 0.7).size(), 1u);
 }

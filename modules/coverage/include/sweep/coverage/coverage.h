@@ -29,6 +29,9 @@ struct SweepOptions {
   /// true: lane spacing in the plane corrected by the map's measured distortion so lanes stay
   /// w (1 - overlap) apart on the 3D surface; false: the paper's spacing (w in the plane).
   bool correct_distortion = true;
+  /// PlanGeodesicSweep also tries rings: level lines round each end of a slit (a boundary
+  /// vertex with faces all round it, as a closed surface cut open along one seam has two).
+  bool rings = false;
   std::vector<std::string> Validate() const;
 };
 
@@ -82,7 +85,8 @@ SweepPlan PlanSweep(const geometry::SurfaceMap& map, const SweepOptions& options
 /// Plans lanes along geodesic offsets instead of straight lines in the plane: the lanes are
 /// level lines of the geodesic distance on the 3D surface (fast marching on the map's mesh,
 /// Kimmel and Sethian, PNAS 1998) from one of the chart's longest boundary sides (split at
-/// corners turning more than 35 degrees) or from its whole boundary, spaced w (1 - overlap) on
+/// corners turning more than 35 degrees), from its whole boundary, or (options.rings) from each
+/// end of a slit, spaced w (1 - overlap) on
 /// the surface itself, so that no distortion correction crowds them; by the coarea formula their
 /// total length is about area / spacing. Pieces are joined nearest end first, routed inside the
 /// boundary as in PlanSweep. Each source's path is measured on the chart (MeasureCoverage, ~3 mm

@@ -4,6 +4,7 @@
 // flattened to the plane with its back-reference (geometry::SurfaceMap).
 
 #include <optional>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -193,6 +194,10 @@ struct PreparedSurface {
   int decomposed_parts = 0;  ///< parts that were no disk and were decomposed into disk charts
   bool speckled = false;   ///< the feature-edge split was speckle (scan noise): decomposed whole
   double dropped_area = 0;   ///< area of degenerate faces no chart holds (m^2)
+  /// A closed genus-0 surface of one piece that was split is also cut whole along its seam and
+  /// flattened however stretched: a planner may cover it in rings round the seam's end (a
+  /// capsule cap to cap) where that is shorter than the split charts joined.
+  std::optional<Chart> whole;
 };
 
 /// Clean (keeping every component of at least clean.min_component_area_fraction of the
