@@ -485,6 +485,7 @@ CoveragePath PlanCoverage(const geometry::TriangleMesh& mesh, const std::string&
   constexpr double kWholeAbove = 1.15;
   CoverageOptions o0 = o;
   o0.variant = 0;
+  o0.measure = o.measure && o.variant == 0;  // else the kept plan is planned again, measured
   CoverageDiagnostics split_diag, whole_diag;
   CoveragePath split = Finish(maps, pieces, s.surface, name, kind, methods, o0, t0, diag ? &split_diag : nullptr);
   if (split.length_ratio <= kWholeAbove) {

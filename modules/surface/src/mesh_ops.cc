@@ -561,11 +561,17 @@ std::set<std::uint64_t> HandleCuts(const TriangleMesh& m, std::vector<std::vecto
       if (!count) continue;
       const int a = static_cast<int>(d.key >> 32), b = static_cast<int>(d.key & 0xffffffffu);
       auto up = tree.PathTo(a), down = tree.PathTo(b);  // root ... a, root ... b
+      SWEEP_THROW_UNLESS(!up.empty() && !down.empty(), "handle cut: edge ({}, {}) not reached from the root", a, b);
+      // The cut takes the whole loop through the root (the loops of different handles meet
+      // there, so the cut is one graph and what it leaves one disk); the seam reported is the
+      // loop from where its two tree paths part.
+      for (std::size_t i = 0; i + 1 < up.size(); ++i) ++(*count)[EdgeKey(up[i], up[i + 1])];
+      for (std::size_t i = 0; i + 1 < down.size(); ++i) ++(*count)[EdgeKey(down[i], down[i + 1])];
+      ++(*count)[d.key];
       std::size_t common = 0;
       while (common < up.size() && common < down.size() && up[common] == down[common]) ++common;
       std::vector<int> loop(up.begin() + static_cast<std::ptrdiff_t>(common - 1), up.end());
       loop.insert(loop.end(), down.rbegin(), down.rend() - static_cast<std::ptrdiff_t>(common - 1));
-      for (std::size_t i = 0; i + 1 < loop.size(); ++i) ++(*count)[EdgeKey(loop[i], loop[i + 1])];
       if (loops_out) loops_out->push_back(std::move(loop));
     }
     return total;
@@ -578,7 +584,8 @@ std::set<std::uint64_t> HandleCuts(const TriangleMesh& m, std::vector<std::vecto
   {
     std::vector<double> near(nv, kInf);
     double best = kInf;
-    int sample = 0;
+    int sample = m.faces.front()[0];  // a vertex some face uses
+    root = sample;
     for (int k = 0; k < 8; ++k) {
       const double total = system(sample, nullptr, nullptr);
       if (total < best - 1e-12) {
@@ -589,15 +596,28 @@ std::set<std::uint64_t> HandleCuts(const TriangleMesh& m, std::vector<std::vecto
         for (int w : adj[v])
           if (w < nv) relax(w, length(v, w));
       }).dist;
+      if (k == 7) break;
       for (int v = 0; v < nv; ++v) near[v] = std::min(near[v], d[v]);
-      sample = static_cast<int>(std::max_element(near.begin(), near.end()) - near.begin());
-      if (!(near[sample] > 0) || !std::isfinite(near[sample])) break;
+      // The farthest used vertex (unused ones are never reached: infinite, skipped).
+      double far_d = -1;
+      for (int v = 0; v < nv; ++v) {
+        if (std::isfinite(near[v]) && near[v] > far_d) {
+          far_d = near[v];
+          sample = v;
+        }
+      }
+      if (!(far_d > 0)) break;
     }
   }
   std::map<std::uint64_t, int> count;  // cut edge -> the loops through it
   system(root, seams, &count);
-  // Keep interior edges of the original mesh, then prune vertices of degree 1 (dangling paths
-  // from the root to the loops' meeting points, or ends left at a boundary).
+  // Keep interior edges of the original mesh, then prune interior vertices of degree 1: the
+  // stems from the root to where a loop's tree paths part, when no other loop needs them (a
+  // stem would be a slit). A cut that ends on the boundary is no slit (the vertex is split
+  // there, which opens the handle when the loop ran along a hole's rim) and stays.
+  std::vector<char> on_boundary(nv, 0);
+  for (const auto& l : loops)
+    for (int v : l) on_boundary[v] = 1;
   std::set<std::uint64_t> cut;
   std::vector<int> degree(nv, 0);
   for (const auto& [key, c] : count) {
@@ -617,7 +637,7 @@ std::set<std::uint64_t> HandleCuts(const TriangleMesh& m, std::vector<std::vecto
   }
   std::vector<int> stack;
   for (int v = 0; v < nv; ++v)
-    if (degree[v] == 1) stack.push_back(v);
+    if (degree[v] == 1 && !on_boundary[v]) stack.push_back(v);
   while (!stack.empty()) {
     const int v = stack.back();
     stack.pop_back();
@@ -625,7 +645,7 @@ std::set<std::uint64_t> HandleCuts(const TriangleMesh& m, std::vector<std::vecto
     for (int w : cut_adj[v]) {
       if (!cut.erase(EdgeKey(v, w))) continue;
       --degree[v];
-      if (--degree[w] == 1) stack.push_back(w);
+      if (--degree[w] == 1 && !on_boundary[w]) stack.push_back(w);
     }
   }
   return cut;
@@ -760,7 +780,7 @@ std::vector<TriangleMesh> SplitAtFeatureEdges(const TriangleMesh& m, double feat
 
 namespace {
 
-// Cut (if needed) and flatten one open or closed genus-0 chart.
+// Cut (if needed: a tube, a closed surface, handles) and flatten one chart.
 Chart MakeChart(const TriangleMesh& mesh, const FlattenOptions& options) {
   Chart c;
   c.topology = AnalyseTopology(mesh);
@@ -1187,8 +1207,9 @@ PreparedSurface PrepareSurface(const TriangleMesh& mesh, const SurfaceOptions& o
     log::Info("surface of {} pieces ({} smaller ones dropped): {} charts", s.pieces,
               s.clean.dropped_components + static_cast<int>(pieces.size()) - s.pieces, s.charts.size());
   }
+  // (Up to 200000 faces: a speckled scan of millions is not flattened a second time.)
   if (s.split && s.pieces == 1 && pieces.size() == 1 && s.topology.kind == "closed" &&
-      options.flatten.method != "paper") {
+      options.flatten.method != "paper" && s.surface.faces.size() <= 200000) {
     try {
       // Cut between the surface's two ends along its principal axis (a capsule's cap centres:
       // rings round one end are then cut once, by the seam, and close round the other end).

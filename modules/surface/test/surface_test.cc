@@ -3,6 +3,7 @@
 #include <cmath>
 #include <filesystem>
 #include <limits>
+#include <map>
 #include <random>
 #include <set>
 
@@ -186,8 +187,17 @@ TEST(Topology, KindsAndCuts) {
   // greedy loops are the shortest: the longitude may cut across the hole's side).
   const double meridian = 8 * 2 * 0.3 * std::sin(kPi / 8), longitude = 12 * 2 * 1.3 * std::sin(kPi / 12);
   EXPECT_LE(loops_length, meridian + longitude + 1e-9);
-  // The disk's boundary runs along each cut edge twice: no slit, no dangling tail.
-  EXPECT_EQ(geometry::BoundaryLoops(tc.mesh)[0].size(), 2 * loop_edges.size());
+  // No slit: every original edge on the disk's boundary is there exactly twice (both sides of
+  // the cut), and the loops' edges are all cut.
+  {
+    const auto bl = geometry::BoundaryLoops(tc.mesh);
+    ASSERT_EQ(bl.size(), 1u);
+    std::map<std::pair<int, int>, int> sides;
+    for (std::size_t i = 0; i < bl[0].size(); ++i)
+      ++sides[std::minmax(tc.original_vertex[bl[0][i]], tc.original_vertex[bl[0][(i + 1) % bl[0].size()]])];
+    for (const auto& [e, k] : sides) EXPECT_EQ(k, 2) << e.first << "-" << e.second;
+    for (const auto& e : loop_edges) EXPECT_EQ(sides.count(e), 1u) << e.first << "-" << e.second;
+  }
   for (std::size_t v = 0; v < tc.mesh.vertices.size(); ++v) {
     EXPECT_EQ(tc.mesh.vertices[v], torus.vertices[tc.original_vertex[v]]);
   }
@@ -200,6 +210,21 @@ TEST(Topology, KindsAndCuts) {
   EXPECT_EQ(AnalyseTopology(hc.mesh).genus, 0);
   EXPECT_EQ(AnalyseTopology(hc.mesh).components, 1);
   EXPECT_EQ(hc.mesh.faces.size(), holed.faces.size());
+  // A torus whose hole's rim lies on the shortest loops (a row of faces removed along the
+  // inner equator: the meridians all pass by the rim): still cut, one component, genus 0.
+  {
+    TriangleMesh rim = torus;
+    std::vector<std::array<int, 3>> keep;
+    for (std::size_t f = 0; f < rim.faces.size(); ++f)
+      if ((f / 2) % 8 != 4 || (f / 2) / 8 >= 6) keep.push_back(rim.faces[f]);  // j = 4, i < 6
+    rim.faces = keep;  // half of the inner equator's band: a long hole, the handle still there
+    const Topology rt = AnalyseTopology(rim);
+    ASSERT_EQ(rt.components, 1);
+    ASSERT_EQ(rt.genus, 1);
+    const CutResult rc = CutToDisk(rim);
+    EXPECT_EQ(AnalyseTopology(rc.mesh).genus, 0);
+    EXPECT_EQ(AnalyseTopology(rc.mesh).components, 1);
+  }
   // Genus 2: two holed tori joined by a tube between their holes. Four loops, one disk.
   TriangleMesh two = holed;
   {

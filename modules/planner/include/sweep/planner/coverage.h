@@ -121,9 +121,10 @@ struct CoverageDiagnostics {
   coverage::CoverageReport report;
 };
 
-/// Coverage path of a triangle mesh (cleaned, oriented, cut into a disk, flattened).
-/// Throws sweep::Error: kInvalidArgument for invalid options, an empty/invalid mesh, a width
-/// larger than the surface (its bounding-box diagonal), genus > 0 or non-manifold surfaces.
+/// Coverage path of a triangle mesh (cleaned, oriented, cut into disk charts, flattened; any
+/// genus: handles are cut along their loops, or the part decomposed). Throws sweep::Error:
+/// kInvalidArgument for invalid options, an empty/invalid mesh, a width larger than the
+/// surface (its bounding-box diagonal), or a largest piece with non-manifold edges.
 CoveragePath PlanCoverage(const geometry::TriangleMesh& mesh, const std::string& name, const CoverageOptions& options,
                           CoverageDiagnostics* diagnostics = nullptr);
 /// Coverage path of a planar polygon with holes (validated: see geometry::ValidatePolygon3).

@@ -4,7 +4,6 @@
 // flattened to the plane with its back-reference (geometry::SurfaceMap).
 
 #include <optional>
-#include <optional>
 #include <string>
 #include <vector>
 
