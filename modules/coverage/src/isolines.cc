@@ -636,13 +636,7 @@ std::optional<SweepPlan> PlanGeodesicSweepIfShorter(const SurfaceMap& map, const
   // go (almost) all the way round them. From such a point the level lines are rings round it,
   // each from one side of the seam to the other (a capsule is covered ring by ring, cap to cap).
   if (o.rings) {
-    std::vector<double> angle(m.vertices.size(), 0.0);
-    for (const auto& f : m.faces) {
-      for (int k = 0; k < 3; ++k) {
-        const Vec3 a = m.vertices[f[(k + 1) % 3]] - m.vertices[f[k]], b = m.vertices[f[(k + 2) % 3]] - m.vertices[f[k]];
-        angle[f[k]] += std::atan2(a.cross(b).norm(), a.dot(b));
-      }
-    }
+    const std::vector<double> angle = geometry::VertexAngleSums(m);
     std::vector<std::pair<double, int>> tips;
     for (const auto& l : loops)
       for (int v : l)

@@ -85,6 +85,18 @@ std::vector<Vec3> ComputeVertexNormals(const TriangleMesh& mesh) {
   return n;
 }
 
+std::vector<double> VertexAngleSums(const TriangleMesh& mesh) {
+  std::vector<double> sum(mesh.vertices.size(), 0.0);
+  for (const auto& f : mesh.faces) {
+    for (int k = 0; k < 3; ++k) {
+      const Vec3 a = mesh.vertices[f[(k + 1) % 3]] - mesh.vertices[f[k]];
+      const Vec3 b = mesh.vertices[f[(k + 2) % 3]] - mesh.vertices[f[k]];
+      sum[f[k]] += std::atan2(a.cross(b).norm(), a.dot(b));
+    }
+  }
+  return sum;
+}
+
 double MeshArea(const TriangleMesh& mesh) {
   double a = 0;
   for (const auto& f : mesh.faces) {

@@ -150,6 +150,18 @@ TriangleMesh Tube(double r, double h, int n, int m) {
   return t;
 }
 
+// Tube(r, h, n, m) closed by two flat fan caps round its axis.
+TriangleMesh Capped(TriangleMesh tube, double h, int n, int m) {
+  tube.vertices.emplace_back(0, 0, 0);
+  tube.vertices.emplace_back(0, 0, h);
+  const int c0 = static_cast<int>(tube.vertices.size()) - 2, c1 = c0 + 1;
+  for (int i = 0; i < n; ++i) {
+    tube.faces.push_back({c0, (i + 1) % n, i});
+    tube.faces.push_back({c1, m * n + i, m * n + (i + 1) % n});
+  }
+  return tube;
+}
+
 TriangleMesh WithoutFacesNear(const TriangleMesh& t, const Vec3& c, double r) {
   TriangleMesh out = t;
   out.faces.clear();
@@ -444,15 +456,7 @@ TEST(CoveragePlan, DevelopableSurfaces) {
 TEST(CoveragePlan, ClosedCylinderIsCoveredWholeWhenTheSplitIsLonger) {
   // Split at its rims it is 3 charts (side and caps) whose joined path is longer than
   // 1.15 x A/w; cut whole between the cap centres it is covered ring by ring, shorter.
-  TriangleMesh closed = Tube(0.1, 0.4, 48, 16);
-  const int n = 48, m = 16;
-  closed.vertices.emplace_back(0, 0, 0);
-  closed.vertices.emplace_back(0, 0, 0.4);
-  const int c0 = static_cast<int>(closed.vertices.size()) - 2, c1 = c0 + 1;
-  for (int i = 0; i < n; ++i) {
-    closed.faces.push_back({c0, (i + 1) % n, i});
-    closed.faces.push_back({c1, m * n + i, m * n + (i + 1) % n});
-  }
+  const TriangleMesh closed = Capped(Tube(0.1, 0.4, 48, 16), 0.4, 48, 16);
   CoverageOptions o;
   o.width = 0.04;
   const Case c = RunMesh(closed, "closed-cylinder", o, 0.003);
@@ -535,33 +539,15 @@ TEST(CoveragePlan, ClosedCapsuleIsCoveredRingByRing) {
   // split into a side and two caps it is 3 charts and 1.32 x A/w (the caps' short lanes and
   // the joins); cut whole between the cap centres it is covered in rings round one cap centre,
   // cap to side to cap, one chart.
-  const int n = 96, m = 32;
-  TriangleMesh t;
+  TriangleMesh side = Tube(0.15, 0.5, 96, 32);
   std::uint64_t state = 11;
-  auto rnd = [&] {
+  for (auto& p : side.vertices) {  // radius 0.15 + 0.002 x [-1, 1]
     state = state * 6364136223846793005ull + 1442695040888963407ull;
-    return static_cast<double>(state >> 11) / static_cast<double>(1ull << 53) * 2 - 1;
-  };
-  for (int j = 0; j <= m; ++j) {
-    for (int i = 0; i < n; ++i) {
-      const double r = 0.15 + 0.002 * rnd(), u = 2 * kPi * i / n;
-      t.vertices.emplace_back(r * std::cos(u), r * std::sin(u), 0.5 * j / m);
-    }
+    const double k = (0.15 + 0.002 * (static_cast<double>(state >> 11) / static_cast<double>(1ull << 53) * 2 - 1)) / 0.15;
+    p.x() *= k;
+    p.y() *= k;
   }
-  for (int j = 0; j < m; ++j) {
-    for (int i = 0; i < n; ++i) {
-      const int a = j * n + i, b = j * n + (i + 1) % n, c = a + n, d = b + n;
-      t.faces.push_back({a, b, d});
-      t.faces.push_back({a, d, c});
-    }
-  }
-  t.vertices.emplace_back(0, 0, 0);
-  t.vertices.emplace_back(0, 0, 0.5);
-  const int c0 = static_cast<int>(t.vertices.size()) - 2, c1 = c0 + 1;
-  for (int i = 0; i < n; ++i) {
-    t.faces.push_back({c0, (i + 1) % n, i});
-    t.faces.push_back({c1, m * n + i, m * n + (i + 1) % n});
-  }
+  const TriangleMesh t = Capped(side, 0.5, 96, 32);
   CoverageOptions o;
   o.width = 0.05;
   o.samples_per_m2 = 2e5;

@@ -149,14 +149,7 @@ SurfaceMap Flatten(const TriangleMesh& disk, const FlattenOptions& options, Flat
                      t.kind, t.components, t.genus, t.boundary_loops, t.non_manifold_edges);
   FlattenReport rep;
   // Angle defect at interior vertices (discrete Gaussian curvature).
-  std::vector<double> angle_sum(disk.vertices.size(), 0.0);
-  for (const auto& f : disk.faces) {
-    for (int k = 0; k < 3; ++k) {
-      const Vec3 a = disk.vertices[f[(k + 1) % 3]] - disk.vertices[f[k]];
-      const Vec3 b = disk.vertices[f[(k + 2) % 3]] - disk.vertices[f[k]];
-      angle_sum[f[k]] += std::atan2(a.cross(b).norm(), a.dot(b));
-    }
-  }
+  const std::vector<double> angle_sum = geometry::VertexAngleSums(disk);
   std::vector<char> boundary(disk.vertices.size(), 0);
   for (const auto& l : geometry::BoundaryLoops(disk)) {
     for (int v : l) boundary[v] = 1;

@@ -291,14 +291,7 @@ Topology AnalyseTopology(const TriangleMesh& m) {
   t.euler = t.vertices - t.edges + t.faces;
   t.genus = (2 * t.components - t.euler - t.boundary_loops) / 2;
   // Discrete geodesic turning: sum over a loop's vertices of (pi - interior angle sum).
-  std::vector<double> angle_sum(m.vertices.size(), 0.0);
-  for (const auto& f : m.faces) {
-    for (int k = 0; k < 3; ++k) {
-      const Vec3 a = m.vertices[f[(k + 1) % 3]] - m.vertices[f[k]];
-      const Vec3 b = m.vertices[f[(k + 2) % 3]] - m.vertices[f[k]];
-      angle_sum[f[k]] += std::atan2(a.cross(b).norm(), a.dot(b));
-    }
-  }
+  const std::vector<double> angle_sum = geometry::VertexAngleSums(m);
   int end_loops = 0;
   for (const auto& l : loops) {
     double turning = 0, length = 0;

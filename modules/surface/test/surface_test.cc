@@ -511,13 +511,7 @@ TEST(Prepare, ClosedCylinderSplitsIntoSideAndCaps) {
   EXPECT_EQ(wm.faces.size(), closed.faces.size());
   EXPECT_EQ(s.whole->seams, 1);
   EXPECT_EQ(AnalyseTopology(wm).kind, "disk");
-  std::vector<double> angle(wm.vertices.size(), 0.0);
-  for (const auto& f : wm.faces) {
-    for (int k = 0; k < 3; ++k) {
-      const Vec3 a = wm.vertices[f[(k + 1) % 3]] - wm.vertices[f[k]], b = wm.vertices[f[(k + 2) % 3]] - wm.vertices[f[k]];
-      angle[f[k]] += std::atan2(a.cross(b).norm(), a.dot(b));
-    }
-  }
+  const std::vector<double> angle = geometry::VertexAngleSums(wm);
   std::vector<Vec3> tips;  // boundary vertices with faces all round them: the seam's ends
   const auto whole_loops = geometry::BoundaryLoops(wm);
   ASSERT_EQ(whole_loops.size(), 1u);

@@ -84,5 +84,8 @@ std::vector<std::vector<int>> BoundaryLoops(const TriangleMesh& mesh, int* non_m
 std::vector<Vec3> ComputeVertexNormals(const TriangleMesh& mesh);
 /// Total 3D area of a mesh.
 double MeshArea(const TriangleMesh& mesh);
+/// Per vertex, the sum of its faces' corner angles (2 pi inside a flat region; the angle
+/// defect 2 pi - sum is the discrete Gaussian curvature).
+std::vector<double> VertexAngleSums(const TriangleMesh& mesh);
 
 }  // namespace sweep::geometry
