@@ -89,9 +89,17 @@ std::vector<std::pair<double, double>> LineIntervals(const Polygon2& p, double y
   scan(p.outer);
   for (const auto& h : p.holes) scan(h);
   std::sort(xs.begin(), xs.end());
+  // A line through a hole's vertex that only touches the hole crosses it twice at one x: the
+  // intervals on either side are one (apart, the touch would be a cell of zero width).
+  const double eps = xs.empty() ? 0 : 1e-9 * std::max(1.0, xs.back() - xs.front());
   std::vector<std::pair<double, double>> out;
   for (std::size_t i = 0; i + 1 < xs.size(); i += 2) {
-    if (xs[i + 1] > xs[i]) out.push_back({xs[i], xs[i + 1]});
+    if (!(xs[i + 1] > xs[i])) continue;
+    if (!out.empty() && xs[i] - out.back().second <= eps) {
+      out.back().second = xs[i + 1];
+    } else {
+      out.push_back({xs[i], xs[i + 1]});
+    }
   }
   return out;
 }
@@ -100,6 +108,8 @@ struct Interval {
   double xa, xb;  // on the lane's centre line
   double ea, eb;  // extended to the boundary within the lane's band
   int cell = -1;
+  double detour = 0;         // bridged holes: the routes around them minus the straight gaps
+  std::vector<double> gaps;  // bridged holes: where the centre line leaves and meets the polygon again
 };
 
 struct Cell {
@@ -125,6 +135,7 @@ struct DirectionPlan {
   std::vector<std::vector<Interval>> lanes;
   std::vector<Cell> cells;
   std::vector<std::array<CellVariant, 4>> variants;
+  bool round_holes = false;  // lanes go round small holes (BridgeHoles)
 };
 
 // Lane positions along the sweep frame's y so that neighbouring lanes are at most `s3` apart
@@ -166,7 +177,53 @@ std::vector<double> PlaceLanes(const SurfaceMap& map, const DirectionPlan& d, do
   return ys;
 }
 
-DirectionPlan BuildDirection(const SurfaceMap& map, const Polygon2& poly, double theta, double s3, bool correct) {
+// A lane interrupted by a small hole can go round it instead of ending there: the cells on
+// either side of the hole become one, which saves the transit between them (with an even
+// number of lanes beside the hole, a boustrophedon of each cell ends on the side it began).
+// A gap is bridged when it lies in a hole, is at most kBridgeGap lane spacings wide and the
+// way round adds at most as much again (or one spacing, for a tooth of a jagged hole); the
+// detour counts in the cell's length.
+constexpr double kBridgeGap = 4;
+constexpr int kMaxBridgeRoutes = 256;
+
+void BridgeHoles(DirectionPlan& d, const Polygon2& poly, const Router& router, double s3) {
+  int routes = 0;
+  for (std::size_t k = 0; k < d.lanes.size(); ++k) {
+    auto& ivs = d.lanes[k];
+    const double y = d.lane_y[k];
+    for (std::size_t j = 0; j + 1 < ivs.size();) {
+      const double gap = ivs[j + 1].xa - ivs[j].xb;
+      bool bridged = false;
+      if (gap > 0 && gap <= kBridgeGap * s3 && routes < kMaxBridgeRoutes) {
+        const Vec2 mid = Unrot(Vec2(0.5 * (ivs[j].xb + ivs[j + 1].xa), y), d.c, d.s);
+        const bool in_hole = std::any_of(poly.holes.begin(), poly.holes.end(),
+                                         [&](const std::vector<Vec2>& h) { return geometry::InsideRing(h, mid); });
+        if (in_hole) {
+          ++routes;
+          const Vec2 a = Unrot(Vec2(ivs[j].xb, y), d.c, d.s), b = Unrot(Vec2(ivs[j + 1].xa, y), d.c, d.s);
+          // A notch narrower than the boundary's tolerance is crossed straight.
+          const bool straight = geometry::SegmentInside(poly, a, b);
+          const auto route = straight ? std::vector<Vec2>{a, b} : router.Route(a, b);
+          double len = 0;
+          for (std::size_t i = 1; i < route.size(); ++i) len += (route[i] - route[i - 1]).norm();
+          if ((straight || route.size() > 2) && len - gap <= std::max(gap, s3)) {
+            ivs[j].gaps.insert(ivs[j].gaps.end(), {ivs[j].xb, ivs[j + 1].xa});
+            ivs[j].gaps.insert(ivs[j].gaps.end(), ivs[j + 1].gaps.begin(), ivs[j + 1].gaps.end());
+            ivs[j].xb = ivs[j + 1].xb;
+            ivs[j].eb = ivs[j + 1].eb;
+            ivs[j].detour += ivs[j + 1].detour + (len - gap);
+            ivs.erase(ivs.begin() + static_cast<std::ptrdiff_t>(j) + 1);
+            bridged = true;
+          }
+        }
+      }
+      if (!bridged) ++j;
+    }
+  }
+}
+
+DirectionPlan BuildDirection(const SurfaceMap& map, const Polygon2& poly, double theta, double s3, bool correct,
+                             const Router* bridge) {
   DirectionPlan d;
   d.theta = theta;
   d.c = std::cos(theta);
@@ -201,6 +258,10 @@ DirectionPlan BuildDirection(const SurfaceMap& map, const Polygon2& poly, double
         }
       }
     }
+  }
+  if (bridge != nullptr) {
+    BridgeHoles(d, poly, *bridge, s3);
+    d.round_holes = true;
   }
   // Cells: an interval continues its neighbour's cell when they overlap one to one.
   auto overlaps = [](const Interval& a, const Interval& b) { return a.xa <= b.xb && b.xa <= a.xb; };
@@ -249,7 +310,7 @@ DirectionPlan BuildDirection(const SurfaceMap& map, const Polygon2& poly, double
         } else {
           cv.length += (a - last).norm();
         }
-        cv.length += (b - a).norm();
+        cv.length += (b - a).norm() + iv.detour;
         last = b;
         rtl = !rtl;
       }
@@ -335,12 +396,15 @@ Candidate OrderCells(const DirectionPlan& d, int fixed_start) {
 
 std::vector<double> CandidateDirections(const Polygon2& poly, int max_dirs) {
   std::map<int, double> weight;  // 1-degree bins modulo 180
+  std::map<int, Vec2> doubled;   // per bin: the edges' doubled-angle unit vectors weighted by length
   auto add = [&](const std::vector<Vec2>& r) {
     for (std::size_t i = 0; i < r.size(); ++i) {
       const Vec2 e = r[(i + 1) % r.size()] - r[i];
       double a = std::atan2(e.y(), e.x());
       if (a < 0) a += kPi;
-      weight[static_cast<int>(std::lround(a * 180 / kPi)) % 180] += e.norm();
+      const int bin = static_cast<int>(std::lround(a * 180 / kPi)) % 180;
+      weight[bin] += e.norm();
+      doubled.try_emplace(bin, Vec2::Zero()).first->second += e.norm() * Vec2(std::cos(2 * a), std::sin(2 * a));
     }
   };
   add(poly.outer);
@@ -365,9 +429,13 @@ std::vector<double> CandidateDirections(const Polygon2& poly, int max_dirs) {
     }
     dirs.push_back(a);
   };
+  // A bin's direction is its edges' mean direction: the whole degree can be off by half a
+  // degree, which over a long chart adds a lane (a 0.6 m wide band tilted by 0.4 degrees
+  // spans 0.604 m: 13 lanes of 0.05 m instead of 12).
   for (const auto& [w, deg] : ranked) {
     if (static_cast<int>(dirs.size()) >= std::max(1, max_dirs - 2)) break;
-    push(deg * kPi / 180);
+    const Vec2 m = doubled[deg];
+    push(m.norm() > 0 ? 0.5 * std::atan2(m.y(), m.x()) : deg * kPi / 180);
   }
   const double pa = std::atan2(ax.y(), ax.x());
   push(pa);
@@ -435,7 +503,8 @@ Built Assemble(const SurfaceMap& map, const Polygon2& poly, const Router& router
         for (int i = 0; i <= n; ++i) xs.push_back(x0 + (x1 - x0) * i / n);
       };
       add_range(iv.ea, iv.xa, true);
-      add_range(iv.xa, iv.xb, false);
+      xs.insert(xs.end(), iv.gaps.begin(), iv.gaps.end());  // each gap's ends: routed round its hole below
+      xs.push_back(iv.xb);
       add_range(iv.xb, iv.eb, true);
       if (rtl) std::reverse(xs.begin(), xs.end());
       std::vector<Vec2> lane_pts;
@@ -462,7 +531,8 @@ Built Assemble(const SurfaceMap& map, const Polygon2& poly, const Router& router
   SweepVariant& var = out.variant;
   var.direction_rad = d.theta;
   const Vec2 start_sweep = Rot(pts.front().uv, d.c, d.s);
-  var.name = fmt::format("dir{:.0f}deg-{}", d.theta * 180 / kPi, CornerName(d, start_sweep));
+  var.name = fmt::format("dir{:.0f}deg-{}{}", d.theta * 180 / kPi, CornerName(d, start_sweep),
+                         d.round_holes ? "-round-holes" : "");
   return out;
 }
 
@@ -571,26 +641,29 @@ SweepPlan PlanSweep(const SurfaceMap& map, const SweepOptions& o) {
   std::vector<DirectionPlan> dirs;
   std::vector<Scored> scored;
   for (double theta : CandidateDirections(poly, o.max_directions)) {
-    dirs.push_back(BuildDirection(map, poly, theta, s3, o.correct_distortion));
-    const DirectionPlan& d = dirs.back();
-    const int C = static_cast<int>(d.cells.size());
-    std::map<std::string, Candidate> best_per_corner;
-    auto consider = [&](Candidate c) {
-      const Vec2 start = d.variants[c.order.front().first][c.order.front().second].start;
-      const std::string corner = CornerName(d, start);
-      auto it = best_per_corner.find(corner);
-      if (it == best_per_corner.end() || c.cost < it->second.cost) best_per_corner[corner] = std::move(c);
-    };
-    if (C <= 6) {
-      for (int a = 0; a < 4 * C; ++a) consider(OrderCells(d, a));
-    } else {
-      consider(OrderCells(d, -1));
-      for (int v = 0; v < 4; ++v) consider(OrderCells(d, v));  // cell 0 (the lowest) in each variant
-    }
-    for (auto& [corner, c] : best_per_corner) {
-      log::Debug("sweep candidate: direction {:.1f} deg, corner {}, {} cells, {} lanes, plane length {:.4f}",
-                 theta * 180 / kPi, corner, C, d.lane_y.size(), c.cost);
-      scored.push_back({c.cost, static_cast<int>(dirs.size()) - 1, c, corner});
+    for (const bool bridged : {false, true}) {
+      if (bridged && poly.holes.empty()) break;
+      dirs.push_back(BuildDirection(map, poly, theta, s3, o.correct_distortion, bridged ? &router : nullptr));
+      const DirectionPlan& d = dirs.back();
+      const int C = static_cast<int>(d.cells.size());
+      std::map<std::string, Candidate> best_per_corner;
+      auto consider = [&](Candidate c) {
+        const Vec2 start = d.variants[c.order.front().first][c.order.front().second].start;
+        const std::string corner = CornerName(d, start);
+        auto it = best_per_corner.find(corner);
+        if (it == best_per_corner.end() || c.cost < it->second.cost) best_per_corner[corner] = std::move(c);
+      };
+      if (C <= 6) {
+        for (int a = 0; a < 4 * C; ++a) consider(OrderCells(d, a));
+      } else {
+        consider(OrderCells(d, -1));
+        for (int v = 0; v < 4; ++v) consider(OrderCells(d, v));  // cell 0 (the lowest) in each variant
+      }
+      for (auto& [corner, c] : best_per_corner) {
+        log::Debug("sweep candidate: direction {:.1f} deg{}, corner {}, {} cells, {} lanes, plane length {:.4f}",
+                   theta * 180 / kPi, bridged ? " round holes" : "", corner, C, d.lane_y.size(), c.cost);
+        scored.push_back({c.cost, static_cast<int>(dirs.size()) - 1, c, corner});
+      }
     }
   }
   std::sort(scored.begin(), scored.end(), [](const Scored& a, const Scored& b) { return a.cost < b.cost; });
@@ -602,9 +675,43 @@ SweepPlan PlanSweep(const SurfaceMap& map, const SweepOptions& o) {
     built.push_back(Assemble(map, poly, router, dirs[scored[i].dir], scored[i].cand, o, sigma_max));
     built_dir.push_back(scored[i].dir);
   }
+  // The plane length is an estimate (distortion, clamped stations): a direction plan whose best
+  // is within 5 % of the best but not among them (the same direction round holes) is built too.
+  for (int i = build; i < static_cast<int>(scored.size()); ++i) {
+    if (scored[i].cost > 1.05 * scored[0].cost) break;
+    if (std::find(built_dir.begin(), built_dir.end(), scored[i].dir) != built_dir.end()) continue;
+    built.push_back(Assemble(map, poly, router, dirs[scored[i].dir], scored[i].cand, o, sigma_max));
+    built_dir.push_back(scored[i].dir);
+  }
+  // Lanes round holes are checked against the best split plan (below): that one is built too.
+  auto split = [&](int dir) { return !dirs[dir].round_holes; };
+  if (std::none_of(built_dir.begin(), built_dir.end(), split)) {
+    const auto it = std::find_if(scored.begin(), scored.end(), [&](const Scored& c) { return split(c.dir); });
+    if (it != scored.end()) {
+      built.push_back(Assemble(map, poly, router, dirs[it->dir], it->cand, o, sigma_max));
+      built_dir.push_back(it->dir);
+    }
+  }
   std::vector<int> idx(built.size());
   std::iota(idx.begin(), idx.end(), 0);
   std::sort(idx.begin(), idx.end(), [&](int a, int b) { return built[a].variant.length_m < built[b].variant.length_m; });
+  // Round a hole the band's ends beside it are not extended: on a jagged hole the taut way
+  // round can leave some of them out. Lanes round holes are kept only when they cover as much
+  // of the chart as the best split plan (measured with ~3 mm samples).
+  auto round = [&](int i) { return dirs[built_dir[i]].round_holes; };
+  const auto split_best = std::find_if(idx.begin(), idx.end(), [&](int i) { return !round(i); });
+  if (round(idx[0]) && split_best != idx.end()) {
+    const MeasureOptions mo = ChartCheckOptions(o.width_m);
+    auto covered = [&](int i) {
+      std::vector<Vec3> path;
+      for (const auto& p : built[i].variant.points) path.push_back(p.p);
+      return MeasureCoverage(map.mesh(), path, mo).coverage;
+    };
+    const double c_round = covered(idx[0]), c_split = covered(*split_best);
+    log::Debug("sweep: round holes {:.3f} m covering {:.3f} %, split {:.3f} m covering {:.3f} %",
+               built[idx[0]].variant.length_m, 100 * c_round, built[*split_best].variant.length_m, 100 * c_split);
+    if (c_round < c_split - 1e-4) idx.erase(std::remove_if(idx.begin(), idx.end(), round), idx.end());
+  }
   SweepPlan plan;
   for (int i = 0; i < static_cast<int>(idx.size()) && static_cast<int>(plan.variants.size()) < o.max_variants; ++i) {
     plan.variants.push_back(built[idx[i]].variant);

@@ -257,6 +257,37 @@ TEST(Sweep, PipeWithValveHoleIsCoveredAroundTheHole) {
   }
 }
 
+TEST(Sweep, LanesGoRoundASmallHoleInsteadOfSplittingTheSweep) {
+  // A half cylinder 0.63 x 0.6 m with a hole of radius 0.09 m: lanes along the circumference
+  // (12 at w = 0.05) of which 4 meet the hole. Split at the hole, the sweep is 4 cells whose
+  // even lane counts force a transit across the chart; round the hole, it is one cell.
+  const Vec3 centre(0, 0.2, 0.3);
+  const SurfaceMap map = CylinderMap(0.2, 0.6, kPi, 96, 60, centre, 0.09);
+  ASSERT_EQ(map.boundary().holes.size(), 1u);
+  SweepOptions so;
+  so.width_m = 0.05;
+  const SweepPlan plan = PlanSweep(map, so);
+  const SweepVariant& v = plan.variants.front();
+  EXPECT_NE(v.name.find("round-holes"), std::string::npos) << v.name;
+  EXPECT_EQ(plan.cells, 1);
+  EXPECT_EQ(plan.lanes, 12);
+  EXPECT_TRUE(PathIsWellFormed(map, v, so.width_m));
+  MeasureOptions mo;
+  mo.width_m = so.width_m;
+  const CoverageReport r = MeasureCoverage(map.mesh(), Positions(v), mo);
+  EXPECT_GE(r.coverage, 0.995);
+  EXPECT_LE(r.length_ratio, 1.18);  // 8.22 m; split, the shortest is 8.43 m (13 lanes along z)
+  for (const auto& p : v.points) EXPECT_GT((p.p - centre).norm(), 0.09 - 0.02);
+  // The split plans are still there to choose from, and longer.
+  bool split_seen = false;
+  for (const auto& other : plan.variants) {
+    if (other.name.find("round-holes") != std::string::npos) continue;
+    split_seen = true;
+    EXPECT_GT(other.length_m, 1.02 * v.length_m);
+  }
+  EXPECT_TRUE(split_seen);
+}
+
 // A cone frustum (radius r0 at z = 0 to r1 at z = h) cut open along one generator, uv by
 // unrolling: an annular sector, on which no family of straight lanes is parallel to the rims.
 SurfaceMap ConeMap(double r0, double r1, double h, int n, int m) {

@@ -104,7 +104,10 @@ Independent IndependentMeasure(const TriangleMesh& m, const std::vector<Waypoint
           }
           dmin = std::sqrt(dmin);
           out.max_gap = std::max(out.max_gap, dmin);
-          if (dmin <= 0.5 * w) covered += sub;
+          // The polyline between waypoints is a chord under a curved surface, sagitta s: a point
+          // of the surface w/2 beside a lane is sqrt(w^2/4 + s^2) from it (2 um more for s =
+          // 0.3 mm), and lanes exactly w apart put whole rows of samples on their midlines.
+          if (dmin <= 0.5 * w * (1 + 1e-4)) covered += sub;
           out.area += sub;
         }
       }
