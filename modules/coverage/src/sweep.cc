@@ -10,6 +10,7 @@
 #include <queue>
 
 #include "sweep/core/check.h"
+#include "sweep/core/graph.h"
 #include "sweep/core/log.h"
 #include "sweep/coverage/coverage.h"
 #include "sweep/geometry/polygon.h"
@@ -321,7 +322,7 @@ DirectionPlan BuildDirection(const SurfaceMap& map, const Polygon2& poly, double
   return d;
 }
 
-// GTSP over cells (one of 4 variants each): exact DP over subsets for up to 12 cells.
+// GTSP over cells (one of 4 variants each): exact (Held-Karp) for up to 12 cells.
 // `fixed_start` >= 0 forces the first (cell * 4 + variant).
 Candidate OrderCells(const DirectionPlan& d, int fixed_start) {
   const int C = static_cast<int>(d.cells.size());
@@ -331,42 +332,15 @@ Candidate OrderCells(const DirectionPlan& d, int fixed_start) {
   Candidate cand;
   cand.direction = d.theta;
   if (C <= 12) {
-    const int full = (1 << C) - 1;
-    std::vector<double> dp(static_cast<std::size_t>(1 << C) * S, std::numeric_limits<double>::infinity());
-    std::vector<int> parent(dp.size(), -1);
-    for (int a = 0; a < S; ++a) {
-      if (fixed_start >= 0 && a != fixed_start) continue;
-      dp[static_cast<std::size_t>(1 << (a / 4)) * S + a] = inner(a);
-    }
-    for (int mask = 1; mask <= full; ++mask) {
-      for (int a = 0; a < S; ++a) {
-        const double cur = dp[static_cast<std::size_t>(mask) * S + a];
-        if (!std::isfinite(cur)) continue;
-        for (int b = 0; b < S; ++b) {
-          if (mask & (1 << (b / 4))) continue;
-          const int nm = mask | (1 << (b / 4));
-          const double nc = cur + dist(a, b) + inner(b);
-          double& slot = dp[static_cast<std::size_t>(nm) * S + b];
-          if (nc < slot) {
-            slot = nc;
-            parent[static_cast<std::size_t>(nm) * S + b] = a;
-          }
-        }
-      }
-    }
-    int best = -1;
-    for (int a = 0; a < S; ++a) {
-      if (best < 0 || dp[static_cast<std::size_t>(full) * S + a] < dp[static_cast<std::size_t>(full) * S + best]) best = a;
-    }
-    cand.cost = dp[static_cast<std::size_t>(full) * S + best];
-    int mask = full, a = best;
-    while (a >= 0) {
-      cand.order.push_back({a / 4, a % 4});
-      const int p = parent[static_cast<std::size_t>(mask) * S + a];
-      mask &= ~(1 << (a / 4));
-      a = p;
-    }
-    std::reverse(cand.order.begin(), cand.order.end());
+    std::vector<int> cluster_of(S);
+    for (int a = 0; a < S; ++a) cluster_of[a] = a / 4;
+    const graph::ClusterPath path = graph::HeldKarpClusterPath(
+        C, cluster_of,
+        [&](int a) { return fixed_start < 0 || a == fixed_start ? inner(a) : std::numeric_limits<double>::infinity(); },
+        [&](int a, int b) { return dist(a, b) + inner(b); }, [] { return false; });
+    SWEEP_CHECK(!path.nodes.empty());
+    cand.cost = path.cost;
+    for (const int a : path.nodes) cand.order.push_back({a / 4, a % 4});
     return cand;
   }
   // Greedy nearest neighbour for many cells.

@@ -7,7 +7,7 @@
 #include <vector>
 
 #include "sweep/coverage/coverage.h"
-#include "sweep/geometry/graph.h"
+#include "sweep/core/graph.h"
 #include "sweep/geometry/polygon.h"
 #include "sweep/geometry/surface_map.h"
 
@@ -50,7 +50,7 @@ class Router {
     pts.push_back(b);
     const int n = static_cast<int>(pts.size());
     const int src = n - 2, dst = n - 1;
-    const geometry::ShortestPaths sp = geometry::Dijkstra(
+    const graph::ShortestPaths sp = graph::Dijkstra(
         pts.size(), {src},
         [&](int v, auto&& relax) {
           for (int w = 0; w < n; ++w) relax(w, (pts[v] - pts[w]).norm(), [&] { return Visible(pts, v, w, src); });

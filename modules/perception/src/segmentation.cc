@@ -10,7 +10,7 @@
 
 #include "grid.h"
 #include "sweep/core/check.h"
-#include "sweep/geometry/graph.h"
+#include "sweep/core/graph.h"
 #include "sweep/core/log.h"
 #include "sweep/perception/filters.h"
 
@@ -54,7 +54,7 @@ std::vector<int> EuclideanClusters(const std::vector<Vec3>& points, const std::v
   const double cell = tolerance_m / std::sqrt(3.0) * (1 - 1e-12);
   const PointGrid grid(points, &indices, cell);
   const double t2 = tolerance_m * tolerance_m;
-  geometry::UnionFind uf(n);
+  graph::UnionFind uf(n);
   const int cells = static_cast<int>(grid.num_cells());
   for (int c = 0; c < cells; ++c) {
     const int cb = grid.start[c], ce = grid.start[c + 1];

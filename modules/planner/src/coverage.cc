@@ -10,7 +10,7 @@
 #include "sweep/core/check.h"
 #include "sweep/core/log.h"
 #include "sweep/geometry/distance.h"
-#include "sweep/geometry/graph.h"
+#include "sweep/core/graph.h"
 #include "sweep/geometry/mesh_io.h"
 #include "sweep/geometry/polygon.h"
 #include "sweep/mission/model.h"
@@ -90,7 +90,7 @@ class SurfaceRouter {
     const int s = Nearest(a), t = Nearest(b);
     std::vector<coverage::PathPoint> out;
     if (s == t) return out;
-    const auto sp = geometry::Dijkstra(
+    const auto sp = graph::Dijkstra(
         m_.vertices.size(), {s},
         [&](int v, auto&& relax) {
           for (int w : adj_[v]) relax(w, (m_.vertices[v] - m_.vertices[w]).norm());

@@ -22,7 +22,7 @@
 #include <vector>
 
 #include "sweep/core/check.h"
-#include "sweep/geometry/graph.h"
+#include "sweep/core/graph.h"
 #include "sweep/surface/surface.h"
 #include "surface_internal.h"
 
@@ -49,7 +49,7 @@ void SplitNonManifoldVertices(geometry::TriangleMesh& m) {
     const auto& fs = vf[v];
     if (fs.size() < 2) continue;
     // Union-find over the faces around v: two faces are joined when they share an edge (v, w).
-    geometry::UnionFind fans(fs.size());
+    graph::UnionFind fans(fs.size());
     for (std::size_t a = 0; a < fs.size(); ++a)
       for (std::size_t b = a + 1; b < fs.size(); ++b) {
         int shared = 0;

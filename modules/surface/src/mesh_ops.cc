@@ -15,7 +15,7 @@
 
 #include "sweep/core/check.h"
 #include "sweep/core/log.h"
-#include "sweep/geometry/graph.h"
+#include "sweep/core/graph.h"
 #include "sweep/geometry/mesh_io.h"
 #include "sweep/surface/surface.h"
 #include "surface_internal.h"
@@ -32,7 +32,7 @@ double Diagonal(const TriangleMesh& m) {
   return box.isEmpty() ? 0.0 : box.diagonal().norm();
 }
 
-using geometry::UnionFind;
+using graph::UnionFind;
 
 double FaceArea(const TriangleMesh& m, const std::array<int, 3>& f) {
   return 0.5 * (m.vertices[f[1]] - m.vertices[f[0]]).cross(m.vertices[f[2]] - m.vertices[f[0]]).norm();
@@ -476,7 +476,7 @@ CutResult CutAlongEdges(const TriangleMesh& m, const std::set<std::uint64_t>& cu
 std::vector<int> ShortestPath(const TriangleMesh& m, const std::vector<std::vector<int>>& adj,
                               const std::vector<int>& sources, const std::vector<char>& is_target,
                               const std::vector<char>& blocked) {
-  const auto sp = geometry::Dijkstra(
+  const auto sp = graph::Dijkstra(
       m.vertices.size(), sources,
       [&](int v, auto&& relax) {
         for (int w : adj[v])
@@ -487,7 +487,7 @@ std::vector<int> ShortestPath(const TriangleMesh& m, const std::vector<std::vect
 }
 
 std::vector<double> DistancesFrom(const TriangleMesh& m, const std::vector<std::vector<int>>& adj, int s) {
-  return geometry::Dijkstra(m.vertices.size(), {s}, [&](int v, auto&& relax) {
+  return graph::Dijkstra(m.vertices.size(), {s}, [&](int v, auto&& relax) {
            for (int w : adj[v]) relax(w, (m.vertices[v] - m.vertices[w]).norm());
          }).dist;
 }
@@ -532,7 +532,7 @@ std::set<std::uint64_t> HandleCuts(const TriangleMesh& m, std::vector<std::vecto
   };
   // The greedy system of loops through `root`: its total length; its loops and cut edges.
   auto system = [&](int root, std::vector<std::vector<int>>* loops_out, std::map<std::uint64_t, int>* count) {
-    const auto tree = geometry::Dijkstra(n, {root}, [&](int v, auto&& relax) {
+    const auto tree = graph::Dijkstra(n, {root}, [&](int v, auto&& relax) {
       for (int w : adj[v]) relax(w, length(v, w));
     });
     auto in_tree = [&](int a, int b) { return tree.prev[a] == b || tree.prev[b] == a; };
@@ -585,7 +585,7 @@ std::set<std::uint64_t> HandleCuts(const TriangleMesh& m, std::vector<std::vecto
         best = total;
         root = sample;
       }
-      const auto d = geometry::Dijkstra(nv, {sample}, [&](int v, auto&& relax) {
+      const auto d = graph::Dijkstra(nv, {sample}, [&](int v, auto&& relax) {
         for (int w : adj[v])
           if (w < nv) relax(w, length(v, w));
       }).dist;

@@ -12,7 +12,7 @@
 #include "sweep/core/check.h"
 #include "sweep/core/log.h"
 #include "sweep/geometry/distance.h"
-#include "sweep/geometry/graph.h"
+#include "sweep/core/graph.h"
 #include "sweep/surface/surface.h"
 #include "surface_internal.h"
 
@@ -70,7 +70,7 @@ class PointGrid {
 // The face-connected piece of each vertex of `m` (a representative vertex; -1 when no face
 // uses it).
 std::vector<int> PieceOfVertex(const TriangleMesh& m) {
-  geometry::UnionFind uf(m.vertices.size());
+  graph::UnionFind uf(m.vertices.size());
   std::vector<char> used(m.vertices.size(), 0);
   for (const auto& f : m.faces) {
     for (int k = 0; k < 3; ++k) {
@@ -88,7 +88,7 @@ std::vector<int> PieceOfVertex(const TriangleMesh& m) {
 // least CleanOptions' min_component_area_fraction of the largest piece's area.
 // Pieces are joined through shared edges, as CleanMesh joins them (not through a bow-tie vertex).
 std::vector<char> PlannedFaces(const TriangleMesh& m) {
-  geometry::UnionFind uf(m.faces.size());
+  graph::UnionFind uf(m.faces.size());
   const EdgeFaces ef(m);
   for (const auto& [k, fs] : ef.map)
     for (std::size_t i = 1; i < fs.size(); ++i) uf.Unite(fs[0], fs[i]);

@@ -1,16 +1,17 @@
 // The graph toolkit against brute force: disjoint sets against a flood fill, Dijkstra against
-// Bellman-Ford, on random graphs.
+// Bellman-Ford, Held-Karp's cluster path against every order, on random graphs.
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <numeric>
 #include <random>
 #include <vector>
 
-#include "sweep/geometry/graph.h"
+#include "sweep/core/graph.h"
 
-namespace sweep::geometry {
+namespace sweep::graph {
 namespace {
 
 struct Edge {
@@ -178,5 +179,67 @@ TEST(Graph, EdgesThatExistOnlyIfValidAreAskedOnlyWhenTheyWouldShortenAPath) {
   }
 }
 
+TEST(Graph, HeldKarpClusterPathMatchesBruteForce) {
+  // Random clusters of 1-3 nodes, asymmetric costs, some starts forbidden: the DP's path and
+  // cost against every order of the clusters and every choice of node in each.
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> cost(0.0, 3.0);
+  for (int trial = 0; trial < 60; ++trial) {
+    const int N = 1 + trial % 6;
+    std::vector<int> cluster_of;
+    for (int c = 0; c < N; ++c) {
+      const int k = 1 + static_cast<int>(rng() % 3);
+      for (int i = 0; i < k; ++i) cluster_of.push_back(c);
+    }
+    const int n = static_cast<int>(cluster_of.size());
+    std::vector<double> first(n), arc(n * n);
+    for (int v = 0; v < n; ++v) first[v] = rng() % 3 == 0 ? std::numeric_limits<double>::infinity() : cost(rng);
+    for (auto& a : arc) a = cost(rng);
+    const ClusterPath got = HeldKarpClusterPath(
+        N, cluster_of, [&](int v) { return first[v]; }, [&](int u, int w) { return arc[u * n + w]; },
+        [] { return false; });
+    // brute force
+    double best = std::numeric_limits<double>::infinity();
+    std::vector<int> order(N);
+    std::iota(order.begin(), order.end(), 0);
+    std::vector<std::vector<int>> members(N);
+    for (int v = 0; v < n; ++v) members[cluster_of[v]].push_back(v);
+    do {
+      std::vector<int> pick(N, 0);
+      while (true) {
+        double c = first[members[order[0]][pick[0]]];
+        for (int i = 1; i < N; ++i) c += arc[members[order[i - 1]][pick[i - 1]] * n + members[order[i]][pick[i]]];
+        best = std::min(best, c);
+        int i = 0;
+        while (i < N && ++pick[i] == static_cast<int>(members[order[i]].size())) pick[i++] = 0;
+        if (i == N) break;
+      }
+    } while (std::next_permutation(order.begin(), order.end()));
+    ASSERT_FALSE(got.stopped);
+    if (std::isinf(best)) {
+      EXPECT_TRUE(got.nodes.empty()) << "trial " << trial;
+      continue;
+    }
+    ASSERT_EQ(static_cast<int>(got.nodes.size()), N) << "trial " << trial;
+    EXPECT_NEAR(got.cost, best, 1e-9) << "trial " << trial;
+    // the returned path is one node per cluster and costs what it says
+    std::vector<int> seen(N, 0);
+    double c = first[got.nodes[0]];
+    for (int i = 0; i < N; ++i) {
+      ++seen[cluster_of[got.nodes[i]]];
+      if (i > 0) c += arc[got.nodes[i - 1] * n + got.nodes[i]];
+    }
+    EXPECT_EQ(std::count(seen.begin(), seen.end(), 1), N);
+    EXPECT_NEAR(c, got.cost, 1e-9);
+  }
+  // A stop condition that answers true ends the search without a path (asked every 1024 subsets).
+  std::vector<int> many(11);
+  std::iota(many.begin(), many.end(), 0);
+  const ClusterPath stopped = HeldKarpClusterPath(
+      11, many, [](int) { return 0.0; }, [](int, int) { return 1.0; }, [] { return true; });
+  EXPECT_TRUE(stopped.stopped);
+  EXPECT_TRUE(stopped.nodes.empty());
+}
+
 }  // namespace
-}  // namespace sweep::geometry
+}  // namespace sweep::graph
