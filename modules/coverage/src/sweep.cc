@@ -7,6 +7,7 @@
 #include <limits>
 #include <map>
 #include <numeric>
+#include <optional>
 #include <queue>
 
 #include "sweep/core/check.h"
@@ -181,21 +182,26 @@ std::vector<double> PlaceLanes(const SurfaceMap& map, const DirectionPlan& d, do
 // A lane interrupted by a small hole can go round it instead of ending there: the cells on
 // either side of the hole become one, which saves the transit between them (with an even
 // number of lanes beside the hole, a boustrophedon of each cell ends on the side it began).
-// A gap is bridged when it lies in a hole, is at most kBridgeGap lane spacings wide and the
-// way round adds at most as much again (or one spacing, for a tooth of a jagged hole); the
-// detour counts in the cell's length.
+// A gap is bridged when it lies in a hole, is at most kBridgeGap lane spacings wide (in the
+// plane, where the lanes are placed) and the way round adds at most as much again (or one
+// spacing, for a tooth of a jagged hole); the detour counts in the cell's length. Returns the
+// number of gaps bridged.
 constexpr double kBridgeGap = 4;
 constexpr int kMaxBridgeRoutes = 256;
 
-void BridgeHoles(DirectionPlan& d, const Polygon2& poly, const Router& router, double s3) {
-  int routes = 0;
-  for (std::size_t k = 0; k < d.lanes.size(); ++k) {
+int BridgeHoles(DirectionPlan& d, const Polygon2& poly, const Router& router) {
+  int routes = 0, bridges = 0;
+  const std::size_t nl = d.lanes.size();
+  for (std::size_t k = 0; k < nl; ++k) {
     auto& ivs = d.lanes[k];
     const double y = d.lane_y[k];
+    // the lanes' spacing here, in the plane
+    const double sp = nl < 2 ? std::numeric_limits<double>::infinity()
+                             : (k + 1 < nl ? d.lane_y[k + 1] - y : y - d.lane_y[k - 1]);
     for (std::size_t j = 0; j + 1 < ivs.size();) {
       const double gap = ivs[j + 1].xa - ivs[j].xb;
       bool bridged = false;
-      if (gap > 0 && gap <= kBridgeGap * s3 && routes < kMaxBridgeRoutes) {
+      if (gap > 0 && gap <= kBridgeGap * sp && routes < kMaxBridgeRoutes) {
         const Vec2 mid = Unrot(Vec2(0.5 * (ivs[j].xb + ivs[j + 1].xa), y), d.c, d.s);
         const bool in_hole = std::any_of(poly.holes.begin(), poly.holes.end(),
                                          [&](const std::vector<Vec2>& h) { return geometry::InsideRing(h, mid); });
@@ -207,7 +213,7 @@ void BridgeHoles(DirectionPlan& d, const Polygon2& poly, const Router& router, d
           const auto route = straight ? std::vector<Vec2>{a, b} : router.Route(a, b);
           double len = 0;
           for (std::size_t i = 1; i < route.size(); ++i) len += (route[i] - route[i - 1]).norm();
-          if ((straight || route.size() > 2) && len - gap <= std::max(gap, s3)) {
+          if ((straight || route.size() > 2) && len - gap <= std::max(gap, sp)) {
             ivs[j].gaps.insert(ivs[j].gaps.end(), {ivs[j].xb, ivs[j + 1].xa});
             ivs[j].gaps.insert(ivs[j].gaps.end(), ivs[j + 1].gaps.begin(), ivs[j + 1].gaps.end());
             ivs[j].xb = ivs[j + 1].xb;
@@ -215,12 +221,14 @@ void BridgeHoles(DirectionPlan& d, const Polygon2& poly, const Router& router, d
             ivs[j].detour += ivs[j + 1].detour + (len - gap);
             ivs.erase(ivs.begin() + static_cast<std::ptrdiff_t>(j) + 1);
             bridged = true;
+            ++bridges;
           }
         }
       }
       if (!bridged) ++j;
     }
   }
+  return bridges;
 }
 
 DirectionPlan BuildDirection(const SurfaceMap& map, const Polygon2& poly, double theta, double s3, bool correct,
@@ -260,10 +268,7 @@ DirectionPlan BuildDirection(const SurfaceMap& map, const Polygon2& poly, double
       }
     }
   }
-  if (bridge != nullptr) {
-    BridgeHoles(d, poly, *bridge, s3);
-    d.round_holes = true;
-  }
+  if (bridge != nullptr) d.round_holes = BridgeHoles(d, poly, *bridge) > 0;
   // Cells: an interval continues its neighbour's cell when they overlap one to one.
   auto overlaps = [](const Interval& a, const Interval& b) { return a.xa <= b.xb && b.xa <= a.xb; };
   for (int k = 0; k < nl; ++k) {
@@ -403,13 +408,17 @@ std::vector<double> CandidateDirections(const Polygon2& poly, int max_dirs) {
     }
     dirs.push_back(a);
   };
-  // A bin's direction is its edges' mean direction: the whole degree can be off by half a
-  // degree, which over a long chart adds a lane (a 0.6 m wide band tilted by 0.4 degrees
-  // spans 0.604 m: 13 lanes of 0.05 m instead of 12).
-  for (const auto& [w, deg] : ranked) {
+  // A bin whose edges are parallel (their doubled-angle vectors' resultant at least
+  // cos(0.2 degrees) of their length: a developed rectangle, a cut panel) is swept along them,
+  // not at the whole degree: half a degree off adds a lane over a long chart (a 0.6 m band
+  // tilted by 0.4 degrees spans 0.604 m, 13 lanes of 0.05 m instead of 12). Bins of a scan's
+  // ragged boundary keep the whole degree (their mean is pulled about by noise, and the voxel
+  // grid of TSDF meshes lies at whole degrees).
+  const double parallel = std::cos(2 * 0.1 * kPi / 180);
+  for (const auto& [neg_length, deg] : ranked) {
     if (static_cast<int>(dirs.size()) >= std::max(1, max_dirs - 2)) break;
     const Vec2 m = doubled[deg];
-    push(m.norm() > 0 ? 0.5 * std::atan2(m.y(), m.x()) : deg * kPi / 180);
+    push(m.norm() >= parallel * -neg_length ? 0.5 * std::atan2(m.y(), m.x()) : deg * kPi / 180);
   }
   const double pa = std::atan2(ax.y(), ax.x());
   push(pa);
@@ -482,18 +491,26 @@ Built Assemble(const SurfaceMap& map, const Polygon2& poly, const Router& router
       add_range(iv.xb, iv.eb, true);
       if (rtl) std::reverse(xs.begin(), xs.end());
       std::vector<Vec2> lane_pts;
+      std::vector<char> bend;  // a corner of a way round a hole: kept by the 3D resampling
       for (double x : xs) {
         const Vec2 uv = clamp_in(Unrot(Vec2(x, y), d.c, d.s));
         if (!lane_pts.empty() && (uv - lane_pts.back()).norm() < 1e-12) continue;
-        // Stations clamped onto the boundary may cut a corner of a hole: go around it.
+        // Stations clamped onto the boundary may cut a corner of a hole, and a lane round
+        // small holes crosses them (BridgeHoles): go around.
         if (!lane_pts.empty() && !geometry::SegmentInside(poly, lane_pts.back(), uv)) {
           const auto route = router.Route(lane_pts.back(), uv);
-          for (std::size_t i = 1; i + 1 < route.size(); ++i) lane_pts.push_back(route[i]);
+          for (std::size_t i = 1; i + 1 < route.size(); ++i) {
+            lane_pts.push_back(route[i]);
+            bend.push_back(1);
+          }
         }
         lane_pts.push_back(uv);
+        bend.push_back(0);
       }
       go_to(lane_pts.front());
-      for (std::size_t i = 1; i < lane_pts.size(); ++i) pts.push_back({lane_pts[i], lane_id, i + 1 == lane_pts.size()});
+      for (std::size_t i = 1; i < lane_pts.size(); ++i) {
+        pts.push_back({lane_pts[i], lane_id, i + 1 == lane_pts.size() || bend[i] != 0});
+      }
       if (pts.size() >= lane_pts.size()) pts[pts.size() - lane_pts.size()].lane = lane_id;
       out.lanes2d.push_back(lane_pts);
       if (lane_id > first_lane_of_cell) out.adjacent.push_back({lane_id - 1, lane_id});
@@ -618,6 +635,10 @@ SweepPlan PlanSweep(const SurfaceMap& map, const SweepOptions& o) {
     for (const bool bridged : {false, true}) {
       if (bridged && poly.holes.empty()) break;
       dirs.push_back(BuildDirection(map, poly, theta, s3, o.correct_distortion, bridged ? &router : nullptr));
+      if (bridged && !dirs.back().round_holes) {  // no hole small enough: the same as the split plan
+        dirs.pop_back();
+        continue;
+      }
       const DirectionPlan& d = dirs.back();
       const int C = static_cast<int>(d.cells.size());
       std::map<std::string, Candidate> best_per_corner;
@@ -649,8 +670,8 @@ SweepPlan PlanSweep(const SurfaceMap& map, const SweepOptions& o) {
     built.push_back(Assemble(map, poly, router, dirs[scored[i].dir], scored[i].cand, o, sigma_max));
     built_dir.push_back(scored[i].dir);
   }
-  // The plane length is an estimate (distortion, clamped stations): a direction plan whose best
-  // is within 5 % of the best but not among them (the same direction round holes) is built too.
+  // The plane length is an estimate (distortion, clamped stations, ways round holes): the best
+  // of a direction plan within 5 % of the best but not among them is built too.
   for (int i = build; i < static_cast<int>(scored.size()); ++i) {
     if (scored[i].cost > 1.05 * scored[0].cost) break;
     if (std::find(built_dir.begin(), built_dir.end(), scored[i].dir) != built_dir.end()) continue;
@@ -669,32 +690,40 @@ SweepPlan PlanSweep(const SurfaceMap& map, const SweepOptions& o) {
   std::vector<int> idx(built.size());
   std::iota(idx.begin(), idx.end(), 0);
   std::sort(idx.begin(), idx.end(), [&](int a, int b) { return built[a].variant.length_m < built[b].variant.length_m; });
+  SWEEP_THROW_UNLESS(!idx.empty(), "coverage: the flattened surface gave no sweep (no lane crosses it)");
   // Round a hole the band's ends beside it are not extended: on a jagged hole the taut way
-  // round can leave some of them out. Lanes round holes are kept only when they cover as much
-  // of the chart as the best split plan (measured with ~3 mm samples).
+  // round can leave some of them out. Every variant with lanes round holes that would be
+  // offered is kept only when it covers as much of the chart (~3 mm samples, to 0.05 % of its
+  // area: a few samples beside the hole) as the shortest split plan.
   auto round = [&](int i) { return dirs[built_dir[i]].round_holes; };
   const auto split_best = std::find_if(idx.begin(), idx.end(), [&](int i) { return !round(i); });
-  if (round(idx[0]) && split_best != idx.end()) {
-    const MeasureOptions mo = ChartCheckOptions(o.width_m);
-    auto covered = [&](int i) {
-      std::vector<Vec3> path;
-      for (const auto& p : built[i].variant.points) path.push_back(p.p);
-      return MeasureCoverage(map.mesh(), path, mo).coverage;
-    };
-    const double c_round = covered(idx[0]), c_split = covered(*split_best);
-    log::Debug("sweep: round holes {:.3f} m covering {:.3f} %, split {:.3f} m covering {:.3f} %",
-               built[idx[0]].variant.length_m, 100 * c_round, built[*split_best].variant.length_m, 100 * c_split);
-    if (c_round < c_split - 1e-4) idx.erase(std::remove_if(idx.begin(), idx.end(), round), idx.end());
+  std::vector<int> offered;
+  std::optional<double> c_split;
+  const MeasureOptions mo = ChartCheckOptions(o.width_m);
+  auto covered = [&](int i) {
+    std::vector<Vec3> path;
+    for (const auto& p : built[i].variant.points) path.push_back(p.p);
+    return MeasureCoverage(map.mesh(), path, mo).coverage;
+  };
+  for (const int i : idx) {
+    if (static_cast<int>(offered.size()) >= o.max_variants) break;
+    if (round(i) && split_best != idx.end()) {
+      if (!c_split) c_split = covered(*split_best);
+      const double c = covered(i);
+      log::Debug("sweep: {} {:.3f} m covers {:.3f} %, the split {} {:.3f} m {:.3f} %", built[i].variant.name,
+                 built[i].variant.length_m, 100 * c, built[*split_best].variant.name,
+                 built[*split_best].variant.length_m, 100 * *c_split);
+      if (c < *c_split - 5e-4) continue;
+    }
+    offered.push_back(i);
   }
   SweepPlan plan;
-  for (int i = 0; i < static_cast<int>(idx.size()) && static_cast<int>(plan.variants.size()) < o.max_variants; ++i) {
-    plan.variants.push_back(built[idx[i]].variant);
-  }
-  const Built& best = built[idx[0]];
+  for (const int i : offered) plan.variants.push_back(built[i].variant);
+  const Built& best = built[offered[0]];
   plan.lanes3d = best.lanes3d;
   plan.lanes2d = best.lanes2d;
   plan.adjacent_lanes = best.adjacent;
-  plan.cells = static_cast<int>(dirs[built_dir[idx[0]]].cells.size());
+  plan.cells = static_cast<int>(dirs[built_dir[offered[0]]].cells.size());
   plan.lanes = static_cast<int>(best.lanes2d.size());
   plan.lane_spacing_3d_m = s3;
   return plan;

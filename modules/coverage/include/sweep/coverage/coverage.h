@@ -46,7 +46,7 @@ struct PathPoint {
 
 /// A complete path variant: sweep direction x start corner (the cells' order re-optimised).
 struct SweepVariant {
-  std::string name;            ///< "dir<deg>-<corner>", corner bl|br|tl|tr in the sweep frame
+  std::string name;            ///< "dir<deg>deg-<corner>[-round-holes]", corner bl|br|tl|tr in the sweep frame (or a geodesic source's name)
   double direction_rad = 0;    ///< lane direction in the flattened plane
   double length_m = 0;         ///< 3D length of the waypoint polyline
   std::vector<PathPoint> points;

@@ -60,7 +60,7 @@ struct Waypoint {
 /// the path runs from `start` to `end` with 3D length `length`; it may also be flown reversed
 /// (from `end` to `start`) at the same length.
 struct PathVariant {
-  std::string name;            ///< "dir<deg>deg-<corner>" of the first (largest) chart
+  std::string name;            ///< "dir<deg>deg-<corner>[-round-holes]" (or "geodesic-<source>") of the first (largest) chart
   double length = 0;           ///< 3D length of the whole path (m)
   geometry::Vec3 start = geometry::Vec3::Zero(), end = geometry::Vec3::Zero();  ///< on the surface (W, m)
 };

@@ -63,7 +63,7 @@ struct MissionStep {
   geometry::Vec3 entry = geometry::Vec3::Zero(), exit = geometry::Vec3::Zero();
   double path_length = 0;
   int variant = -1;  ///< index of the coverage variant used (`total`), -1 for `transit`
-  std::string variant_name;  ///< its name from the coverage stage ("dir<deg>deg-<corner>"), `total` only
+  std::string variant_name;  ///< its name from the coverage stage ("dir<deg>deg-<corner>[-round-holes]", "geodesic-<source>"), `total` only
   bool reversed = false;     ///< `total`: the variant is flown from its end to its start
 };
 
