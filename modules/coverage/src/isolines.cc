@@ -490,15 +490,9 @@ PathPoint ClosestOnChart(const SurfaceMap& map, const Vec3& q) {
 
 double FillGaps(const SurfaceMap& map, const MeasureOptions& mo, const SweepOptions& o, SweepVariant* v) {
   const TriangleMesh& surface = map.mesh();
-  auto polyline = [&] {
-    std::vector<Vec3> poly;
-    poly.reserve(v->points.size());
-    for (const auto& q : v->points) poly.push_back(q.p);
-    return poly;
-  };
   MeasureOptions m = mo;
   m.keep_uncovered = 2000;
-  CoverageReport rep = MeasureCoverage(surface, polyline(), m);
+  CoverageReport rep = MeasureCoverage(surface, Positions(v->points), m);
   const double r = o.width_m / 2;
   const double step = o.max_step_fraction * o.width_m;
   for (int round = 0; round < 3 && !rep.uncovered.empty(); ++round) {
@@ -568,7 +562,7 @@ double FillGaps(const SurfaceMap& map, const MeasureOptions& mo, const SweepOpti
       }
     }
     v->points = std::move(out);
-    rep = MeasureCoverage(surface, polyline(), m);
+    rep = MeasureCoverage(surface, Positions(v->points), m);
   }
   v->length_m = 0;
   for (std::size_t i = 1; i < v->points.size(); ++i) v->length_m += (v->points[i].p - v->points[i - 1].p).norm();
@@ -585,6 +579,17 @@ MeasureOptions ChartCheckOptions(double width_m) {
   mo.max_samples = 200000;
   mo.keep_uncovered = 0;
   return mo;
+}
+
+std::vector<Vec3> Positions(const std::vector<PathPoint>& points) {
+  std::vector<Vec3> p;
+  p.reserve(points.size());
+  for (const auto& q : points) p.push_back(q.p);
+  return p;
+}
+
+double ChartCoverage(const SurfaceMap& map, const SweepVariant& v, double width_m) {
+  return MeasureCoverage(map.mesh(), Positions(v.points), ChartCheckOptions(width_m)).coverage;
 }
 
 SweepPlan PlanGeodesicSweep(const SurfaceMap& map, const SweepOptions& o, double min_coverage) {

@@ -231,8 +231,9 @@ int BridgeHoles(DirectionPlan& d, const Polygon2& poly, const Router& router) {
   return bridges;
 }
 
-DirectionPlan BuildDirection(const SurfaceMap& map, const Polygon2& poly, double theta, double s3, bool correct,
-                             const Router* bridge) {
+// The lanes of one sweep direction: their positions and intervals, each extended to the
+// polygon's extent within its band (no cells yet).
+DirectionPlan BuildLanes(const SurfaceMap& map, const Polygon2& poly, double theta, double s3, bool correct) {
   DirectionPlan d;
   d.theta = theta;
   d.c = std::cos(theta);
@@ -268,8 +269,13 @@ DirectionPlan BuildDirection(const SurfaceMap& map, const Polygon2& poly, double
       }
     }
   }
-  if (bridge != nullptr) d.round_holes = BridgeHoles(d, poly, *bridge) > 0;
-  // Cells: an interval continues its neighbour's cell when they overlap one to one.
+  return d;
+}
+
+// Cells of the lanes (an interval continues its neighbour's cell when they overlap one to
+// one) and each cell's four traversals.
+void FormCells(DirectionPlan& d) {
+  const int nl = static_cast<int>(d.lanes.size());
   auto overlaps = [](const Interval& a, const Interval& b) { return a.xa <= b.xb && b.xa <= a.xb; };
   for (int k = 0; k < nl; ++k) {
     for (int j = 0; j < static_cast<int>(d.lanes[k].size()); ++j) {
@@ -324,7 +330,6 @@ DirectionPlan BuildDirection(const SurfaceMap& map, const Polygon2& poly, double
       d.variants[ci][v] = cv;
     }
   }
-  return d;
 }
 
 // GTSP over cells (one of 4 variants each): exact (Held-Karp) for up to 12 cells.
@@ -632,14 +637,19 @@ SweepPlan PlanSweep(const SurfaceMap& map, const SweepOptions& o) {
   std::vector<DirectionPlan> dirs;
   std::vector<Scored> scored;
   for (double theta : CandidateDirections(poly, o.max_directions)) {
-    for (const bool bridged : {false, true}) {
-      if (bridged && poly.holes.empty()) break;
-      dirs.push_back(BuildDirection(map, poly, theta, s3, o.correct_distortion, bridged ? &router : nullptr));
-      if (bridged && !dirs.back().round_holes) {  // no hole small enough: the same as the split plan
-        dirs.pop_back();
-        continue;
+    // The lanes split at holes and, when some hole is small enough, the same lanes round it.
+    const std::size_t first = dirs.size();
+    dirs.push_back(BuildLanes(map, poly, theta, s3, o.correct_distortion));
+    if (!poly.holes.empty()) {
+      DirectionPlan round = dirs.back();
+      if (BridgeHoles(round, poly, router) > 0) {
+        round.round_holes = true;
+        dirs.push_back(std::move(round));
       }
-      const DirectionPlan& d = dirs.back();
+    }
+    for (std::size_t di = first; di < dirs.size(); ++di) {
+      DirectionPlan& d = dirs[di];
+      FormCells(d);
       const int C = static_cast<int>(d.cells.size());
       std::map<std::string, Candidate> best_per_corner;
       auto consider = [&](Candidate c) {
@@ -656,8 +666,8 @@ SweepPlan PlanSweep(const SurfaceMap& map, const SweepOptions& o) {
       }
       for (auto& [corner, c] : best_per_corner) {
         log::Debug("sweep candidate: direction {:.1f} deg{}, corner {}, {} cells, {} lanes, plane length {:.4f}",
-                   theta * 180 / kPi, bridged ? " round holes" : "", corner, C, d.lane_y.size(), c.cost);
-        scored.push_back({c.cost, static_cast<int>(dirs.size()) - 1, c, corner});
+                   theta * 180 / kPi, d.round_holes ? " round holes" : "", corner, C, d.lane_y.size(), c.cost);
+        scored.push_back({c.cost, static_cast<int>(di), c, corner});
       }
     }
   }
@@ -699,12 +709,7 @@ SweepPlan PlanSweep(const SurfaceMap& map, const SweepOptions& o) {
   const auto split_best = std::find_if(idx.begin(), idx.end(), [&](int i) { return !round(i); });
   std::vector<int> offered;
   std::optional<double> c_split;
-  const MeasureOptions mo = ChartCheckOptions(o.width_m);
-  auto covered = [&](int i) {
-    std::vector<Vec3> path;
-    for (const auto& p : built[i].variant.points) path.push_back(p.p);
-    return MeasureCoverage(map.mesh(), path, mo).coverage;
-  };
+  auto covered = [&](int i) { return ChartCoverage(map, built[i].variant, o.width_m); };
   for (const int i : idx) {
     if (static_cast<int>(offered.size()) >= o.max_variants) break;
     if (round(i) && split_best != idx.end()) {

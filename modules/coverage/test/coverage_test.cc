@@ -96,11 +96,7 @@ SurfaceMap CylinderMap(double r, double h, double span, int n, int m, const Vec3
       [&](const Vec3& c) { return !(hole_r > 0 && (c - hole_c).norm() < hole_r); }, "hinge");
 }
 
-std::vector<Vec3> Positions(const SweepVariant& v) {
-  std::vector<Vec3> p;
-  for (const auto& q : v.points) p.push_back(q.p);
-  return p;
-}
+std::vector<Vec3> Positions(const SweepVariant& v) { return coverage::Positions(v.points); }
 
 // Contract checks of a path on a map: steps <= w/2, points on the surface, unit normals
 // consistent with the faces' orientation.

@@ -265,10 +265,7 @@ std::optional<coverage::SweepPlan> GeodesicIfShorter(const geometry::SurfaceMap&
   // lanes are shorter than it (else nothing could be kept).
   double cs = -1;
   auto straight_coverage = [&] {
-    const coverage::MeasureOptions mo = coverage::ChartCheckOptions(so.width_m);
-    std::vector<geometry::Vec3> poly;
-    for (const auto& q : straight.variants[0].points) poly.push_back(q.p);
-    cs = coverage::MeasureCoverage(map.mesh(), poly, mo).coverage;
+    cs = coverage::ChartCoverage(map, straight.variants[0], so.width_m);
     return cs - 5e-4;
   };
   try {
@@ -385,9 +382,7 @@ CoveragePath Finish(const std::vector<const geometry::SurfaceMap*>& maps, const 
   out.coverage_paper = coverage::PaperCoverage(best.lanes3d, best.adjacent, o.width);
   coverage::CoverageReport rep;
   if (o.measure) {
-    std::vector<geometry::Vec3> poly;
-    poly.reserve(best.points.size());
-    for (const auto& p : best.points) poly.push_back(p.p);
+    const std::vector<geometry::Vec3> poly = coverage::Positions(best.points);
     coverage::MeasureOptions mo;
     mo.width_m = o.width;
     mo.seed = o.seed;

@@ -120,6 +120,11 @@ struct MeasureOptions {
 /// 200000 of them, no uncovered samples kept): coarser than the final measure, fine enough to
 /// tell 0.05 percentage points apart.
 MeasureOptions ChartCheckOptions(double width_m);
+/// The positions of a path's points: the polyline MeasureCoverage takes.
+std::vector<Vec3> Positions(const std::vector<PathPoint>& points);
+/// A candidate's coverage of its chart, as candidates are compared: MeasureCoverage on the
+/// chart's mesh with ChartCheckOptions(width_m).
+double ChartCoverage(const geometry::SurfaceMap& map, const SweepVariant& v, double width_m);
 
 /// The project's coverage measure on the TRUE 3D surface.
 struct CoverageReport {
