@@ -25,22 +25,43 @@ using internal::Router;
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr double kPi = 3.14159265358979323846;
-constexpr double kLaneMargin = 0.04;
+constexpr double kLaneMargin = 0.02;
+constexpr int kRaggedSides = 6;  // an outline with more sides (35-degree corners) is ragged
 constexpr int kMaxSpursPerRound = 200;  // the rest are left to the next round (or uncovered)
 
-// The distance at C across triangle (A, B, C) from a planar front through A and B (Kimmel and
-// Sethian, "Computing geodesic paths on manifolds", PNAS 1998: the triangle unfolded, a virtual
-// source at distance dA from A and dB from B on the far side of AB). A front that does not
-// cross AB on its way to C gives the edge updates instead.
-double FrontUpdate(const Vec3& A, const Vec3& B, const Vec3& C, double dA, double dB) {
+// How the distance at C is found from A and B across triangle (A, B, C), the triangle laid flat
+// with C on the far side of AB from the front:
+// - kPlane: the front is a straight line through A and B's values (Kimmel and Sethian,
+//   "Computing geodesic paths on manifolds", PNAS 1998), exact for a distance from a line, as
+//   from a boundary side or a rim. A point source seen through one edge would need a curved
+//   front; the plane front slightly overestimates it.
+// - kPoint: the front is a circle round a virtual source at distance dA from A and dB from B,
+//   exact for a distance from a point (a slit's tip). From a line it underestimates, most where
+//   AB is long beside the distances (dA = dB = h gives cy + sqrt(h^2 - c^2/4), not cy + h):
+//   lanes from a side then drift up to 30 % of a spacing too far on a steep dome's stretched
+//   triangles.
+// A front that does not cross AB on its way to C gives the edge updates instead.
+enum class Front { kPlane, kPoint };
+
+double FrontUpdate(Front front, const Vec3& A, const Vec3& B, const Vec3& C, double dA, double dB) {
   const double edge = std::min(dA + (C - A).norm(), dB + (C - B).norm());
   const Vec3 ab = B - A, ac = C - A;
   const double c = ab.norm();
   if (c < 1e-15) return edge;
-  const double cx = ac.dot(ab) / c;
+  const double cx = ac.dot(ab) / c;  // C in the frame A = (0, 0), B = (c, 0)
   const double cy2 = ac.squaredNorm() - cx * cx;
   if (cy2 <= 0) return edge;
   const double cy = std::sqrt(cy2);
+  if (front == Front::kPlane) {
+    // d(P) = dA + g . (P - A), |g| = 1, g . (B - A) = dB - dA; the ray from C back along -g
+    // must cross AB between A and B.
+    const double gx = (dB - dA) / c;
+    if (std::abs(gx) >= 1) return edge;
+    const double gy = std::sqrt(1 - gx * gx);
+    const double x0 = cx - gx * cy / gy;
+    if (x0 < 0 || x0 > c) return edge;
+    return std::min(edge, dA + gx * cx + gy * cy);
+  }
   const double sx = (dA * dA - dB * dB + c * c) / (2 * c);
   const double sy2 = dA * dA - sx * sx;
   if (sy2 < 0) return edge;
@@ -53,7 +74,7 @@ double FrontUpdate(const Vec3& A, const Vec3& B, const Vec3& C, double dA, doubl
 
 // Fast marching of the geodesic distance from `sources` (distance 0) over the mesh.
 std::vector<double> GeodesicDistance(const TriangleMesh& m, const std::vector<std::vector<int>>& vertex_faces,
-                                     const std::vector<int>& sources) {
+                                     const std::vector<int>& sources, Front front) {
   const int n = static_cast<int>(m.vertices.size());
   std::vector<double> d(n, kInf);
   std::vector<char> alive(n, 0);
@@ -77,7 +98,7 @@ std::vector<double> GeodesicDistance(const TriangleMesh& m, const std::vector<st
       for (int r = 0; r < 2; ++r) {
         const int x = o[r], y = o[1 - r];
         if (alive[x]) continue;
-        const double cand = alive[y] ? FrontUpdate(m.vertices[v], m.vertices[y], m.vertices[x], d[v], d[y])
+        const double cand = alive[y] ? FrontUpdate(front, m.vertices[v], m.vertices[y], m.vertices[x], d[v], d[y])
                                      : d[v] + (m.vertices[x] - m.vertices[v]).norm();
         if (cand < d[x]) {
           d[x] = cand;
@@ -294,9 +315,11 @@ Built PlanFromField(const SurfaceMap& map, const Router& router, const BoundaryW
   double dmax = 0;
   for (double x : d)
     if (std::isfinite(x)) dmax = std::max(dmax, x);
-  // The field is first-order accurate (fast marching over the mesh's triangles) and the lanes
-  // are chords of the true level lines: a margin keeps the points midway between two lanes and
-  // along the source and the far rim within w/2.
+  // The field is first-order accurate (fast marching over the mesh's triangles; exact from a
+  // line only on flat triangles) and the lanes are chords of the true level lines: a margin of
+  // kLaneMargin keeps the points midway between two lanes and along the source and the far rim
+  // within w/2. (4 % while a side's distance was marched with the point front, which drifted;
+  // what the margin misses, FillGaps finds and the measure judges.)
   const double s = s3 * (1 - kLaneMargin), e = s / 2;
   std::vector<double> levels;
   if (dmax <= 2 * e) {
@@ -493,6 +516,10 @@ double FillGaps(const SurfaceMap& map, const MeasureOptions& mo, const SweepOpti
   MeasureOptions m = mo;
   m.keep_uncovered = 2000;
   CoverageReport rep = MeasureCoverage(surface, Positions(v->points), m);
+  double len0 = 0;
+  for (std::size_t i = 1; i < v->points.size(); ++i) len0 += (v->points[i].p - v->points[i - 1].p).norm();
+  const double cov0 = rep.coverage;
+  const std::size_t unc0 = rep.uncovered.size();
   const double r = o.width_m / 2;
   const double step = o.max_step_fraction * o.width_m;
   for (int round = 0; round < 3 && !rep.uncovered.empty(); ++round) {
@@ -566,6 +593,7 @@ double FillGaps(const SurfaceMap& map, const MeasureOptions& mo, const SweepOpti
   }
   v->length_m = 0;
   for (std::size_t i = 1; i < v->points.size(); ++i) v->length_m += (v->points[i].p - v->points[i - 1].p).norm();
+  log::Debug("fill gaps: {:.3f} m at {:.4f} % ({} uncovered samples) -> {:.3f} m at {:.4f} %", len0, 100 * cov0, unc0, v->length_m, 100 * rep.coverage);
   return rep.coverage;
 }
 
@@ -626,6 +654,7 @@ std::optional<SweepPlan> PlanGeodesicSweepIfShorter(const SurfaceMap& map, const
   struct Source {
     std::string name;
     std::vector<int> vertices;
+    Front front = Front::kPlane;  // a side or the rim is a line; a tip is a point
   };
   std::vector<Source> sources;
   for (std::size_t i = 0; i < sides.size() && sources.size() < 3; ++i) {
@@ -648,14 +677,27 @@ std::optional<SweepPlan> PlanGeodesicSweepIfShorter(const SurfaceMap& map, const
         if (angle[v] > 1.75 * kPi) tips.push_back({angle[v], v});
     std::sort(tips.begin(), tips.end(), std::greater<>());
     for (std::size_t i = 0; i < tips.size() && i < 2; ++i)
-      sources.push_back({fmt::format("geodesic-tip{}", i), {tips[i].second}});
+      sources.push_back({fmt::format("geodesic-tip{}", i), {tips[i].second}, Front::kPoint});
+  }
+  // On a ragged outline (more than kRaggedSides sides: a scanned chart's boundary) a side or the
+  // rim is marched with the point front too. The plane front is the right model for a smooth
+  // side (6 % shorter on a steep dome, where the point front's drift needs spurs); on a ragged
+  // outline each notch is a point the front bends round, and the point front's lanes are often
+  // the shorter (TUM fr1_rpy objects: 2-5 % shorter paths). The measure below judges.
+  const bool ragged = static_cast<int>(sides.size()) > kRaggedSides;
+  for (std::size_t i = 0, n = ragged ? sources.size() : 0; i < n; ++i) {
+    if (sources[i].front != Front::kPlane) continue;
+    Source twin = sources[i];
+    twin.name += "-point-front";
+    twin.front = Front::kPoint;
+    sources.push_back(std::move(twin));
   }
   // Each source's lanes; when even the shortest is no shorter than max_length_m, no plan (the
   // gaps filled below only lengthen a path, so none could be kept) and nothing is measured.
   std::vector<Built> lanes;
   double shortest = std::numeric_limits<double>::infinity();
   for (const Source& src : sources) {
-    const std::vector<double> d = GeodesicDistance(m, vertex_faces, src.vertices);
+    const std::vector<double> d = GeodesicDistance(m, vertex_faces, src.vertices, src.front);
     Built b = PlanFromField(map, router, walk, d, s3, o, sigma_max);
     if (b.variant.points.size() < 2) continue;
     b.variant.name = src.name;
@@ -669,9 +711,20 @@ std::optional<SweepPlan> PlanGeodesicSweepIfShorter(const SurfaceMap& map, const
   // Each source's plan, measured on the chart (~3 mm samples); those below min_coverage dropped.
   const double min_coverage = min_coverage_fn();
   const MeasureOptions mo = ChartCheckOptions(o.width_m);
+  // Shortest lanes first. Filling gaps only lengthens a plan, so once max_variants plans are
+  // kept, lanes no shorter than the longest of the best max_variants cannot be among them and
+  // are not measured (the plan is the one measuring all of them would give).
+  std::stable_sort(lanes.begin(), lanes.end(),
+                   [](const Built& a, const Built& b) { return a.variant.length_m < b.variant.length_m; });
   std::vector<Built> built;
+  std::vector<double> kept_lengths;  // sorted
   std::string refused;
   for (Built& b : lanes) {
+    if (static_cast<int>(kept_lengths.size()) >= o.max_variants &&
+        b.variant.length_m >= kept_lengths[o.max_variants - 1]) {
+      log::Debug("geodesic sweep candidate {}: lanes alone {:.3f} m, not measured", b.variant.name, b.variant.length_m);
+      continue;
+    }
     const double c = FillGaps(map, mo, o, &b.variant);
     log::Debug("geodesic sweep candidate {}: {} lanes, length {:.3f} m, coverage {:.3f} %", b.variant.name,
                b.lanes2d.size(), b.variant.length_m, 100 * c);
@@ -679,6 +732,8 @@ std::optional<SweepPlan> PlanGeodesicSweepIfShorter(const SurfaceMap& map, const
       refused += fmt::format("{}{} covers {:.2f} %", refused.empty() ? "" : ", ", b.variant.name, 100 * c);
       continue;
     }
+    kept_lengths.insert(std::upper_bound(kept_lengths.begin(), kept_lengths.end(), b.variant.length_m),
+                        b.variant.length_m);
     built.push_back(std::move(b));
   }
   SWEEP_THROW_UNLESS(!built.empty(), "coverage: no geodesic lanes cover {:.2f} % of the chart ({})", 100 * min_coverage,

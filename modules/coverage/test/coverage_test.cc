@@ -312,7 +312,7 @@ TEST(GeodesicSweep, ConeLanesFollowTheRimsAndAreShort) {
   EXPECT_GE(r.coverage, 0.999);
   EXPECT_LE(r.max_gap_m, 0.5 * so.width_m * 1.05);
   EXPECT_LE(r.length_ratio, 1.15);
-  // rings round the cone: the slant height 0.52 m over a spacing of 0.96 w is 11 levels
+  // rings round the cone: the slant height 0.52 m over a spacing of 0.98 w is 11 levels
   EXPECT_EQ(geo.lanes, 11);
   // the straight lanes of the same map cover it with a much longer path
   const SweepPlan straight = PlanSweep(map, so);

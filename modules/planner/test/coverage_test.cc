@@ -485,6 +485,38 @@ TEST(CoveragePlan, DoublyCurvedSphereCap) {
   std::printf("[ sphere-cap-paper ] coverage %.4f max_gap %.4f\n", pp.coverage, pp.max_gap);
 }
 
+// A square patch |x|, |y| <= h of the sphere of radius 0.5 (h = 0.35: near vertical at the
+// corners), an n x n grid in x and y: its triangles stretch up to 5:1 on the steep parts.
+TriangleMesh SpherePatch(double h, int n) {
+  TriangleMesh t;
+  for (int j = 0; j <= n; ++j)
+    for (int i = 0; i <= n; ++i) {
+      const double x = (2.0 * i / n - 1) * h, y = (2.0 * j / n - 1) * h;
+      t.vertices.emplace_back(x, y, std::sqrt(0.25 - x * x - y * y));
+    }
+  for (int j = 0; j < n; ++j)
+    for (int i = 0; i < n; ++i) {
+      const int a = j * (n + 1) + i, b = a + 1, c = a + n + 1, d = c + 1;
+      t.faces.push_back({a, b, d});
+      t.faces.push_back({a, d, c});
+    }
+  return t;
+}
+
+// Lanes from a side of a steep dome, one spacing apart on the surface: the distance from a side
+// is a distance from a line (marched with the plane front: 1.20 x A/w; with the point front the
+// lanes near the side drift by up to 30 % of a spacing on the stretched triangles, the gaps
+// take spurs and the path is 1.26 x A/w, 1.28 with the wider lane margin of before).
+TEST(CoveragePlan, SteepDomeLanesFromASideAreShort) {
+  CoverageOptions o;
+  o.width = 0.05;
+  const Case c = RunMesh(SpherePatch(0.35, 60), "steep-dome", o, 0.003);
+  EXPECT_GE(c.ind.coverage, 0.98);
+  EXPECT_GE(c.path.coverage, 0.98);
+  EXPECT_TRUE(WellFormed(c.path, c.diag.surface));
+  EXPECT_LE(c.path.length_ratio, 1.25);
+}
+
 TriangleMesh Torus(double R, double r, int a, int b, double noise) {
   TriangleMesh torus;
   std::uint64_t state = 12345;
