@@ -460,7 +460,12 @@ CoveragePath PlanCoverage(const geometry::TriangleMesh& mesh, const std::string&
   surface::SurfaceOptions so;
   so.flatten.method = o.flattening;
   so.orient.viewpoint = o.viewpoint;
+  // A hole at most w/2 across is charted closed: the footprint spans it, and lanes cross it
+  // instead of splitting round it. Coverage is still judged on the true surface (holes kept).
+  constexpr double kFillHolesFraction = 0.5;
+  so.fill_holes_m = kFillHolesFraction * o.width;
   const surface::PreparedSurface s = surface::PrepareSurface(mesh, so);
+  if (s.filled_holes > 0) log::Info("{}: {} holes at most {:.3f} m across charted closed", name, s.filled_holes, so.fill_holes_m);
   std::vector<const geometry::SurfaceMap*> maps;
   std::vector<int> pieces;
   std::string methods;

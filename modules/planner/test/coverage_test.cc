@@ -485,6 +485,63 @@ TEST(CoveragePlan, DoublyCurvedSphereCap) {
   std::printf("[ sphere-cap-paper ] coverage %.4f max_gap %.4f\n", pp.coverage, pp.max_gap);
 }
 
+// A hole the footprint spans (a scan's pinhole, 2 cm across for w = 6 cm) is charted closed:
+// the lanes cross it, the sweep stays one cell, and the coverage is judged on the plate with
+// its hole.
+TEST(CoveragePlan, APinholeIsSweptAcrossAndNotCoveredOnPaper) {
+  TriangleMesh plate;
+  const int nx = 60, ny = 40;
+  for (int j = 0; j <= ny; ++j)
+    for (int i = 0; i <= nx; ++i) plate.vertices.emplace_back(0.01 * i, 0.01 * j, 0);
+  for (int j = 0; j < ny; ++j)
+    for (int i = 0; i < nx; ++i) {
+      const int a = j * (nx + 1) + i, b = a + 1, c = a + nx + 1, d = c + 1;
+      plate.faces.push_back({a, b, d});
+      plate.faces.push_back({a, d, c});
+    }
+  CoverageOptions o;
+  o.width = 0.06;
+  // The hole: the cells round the grid vertex nearest to where the whole plate's path passes
+  // closest to the plate's middle, so that a lane runs over it.
+  const CoveragePath whole = PlanCoverage(plate, "plate", o);
+  Vec3 mid = whole.waypoints[0].p;
+  for (const auto& w : whole.waypoints)
+    if ((w.p - Vec3(0.3, 0.2, 0)).norm() < (mid - Vec3(0.3, 0.2, 0)).norm()) mid = w.p;
+  const Vec3 centre(0.01 * std::round(mid.x() / 0.01), 0.01 * std::round(mid.y() / 0.01), 0);
+  TriangleMesh holed = plate;  // without the 6 faces round that vertex: 2.8 cm corner to corner
+  holed.faces.clear();
+  for (const auto& f : plate.faces) {
+    bool at = false;
+    for (int v : f) at |= (plate.vertices[v] - centre).norm() < 1e-3;
+    if (!at) holed.faces.push_back(f);
+  }
+  ASSERT_EQ(holed.faces.size(), plate.faces.size() - 6);
+  CoverageDiagnostics d;
+  const CoveragePath cp = PlanCoverage(holed, "pinhole", o, &d);
+  EXPECT_EQ(cp.charts, 1);
+  EXPECT_EQ(cp.cells, 1);
+  EXPECT_NEAR(cp.area, 0.6 * 0.4 - 3 * 0.01 * 0.01, 1e-9);  // the true plate, hole and all
+  EXPECT_EQ(geometry::BoundaryLoops(d.surface).size(), 2u);
+  EXPECT_GE(cp.coverage, 0.999);
+  const Independent ind = IndependentMeasure(d.surface, cp.waypoints, o.width, 0.003);
+  EXPECT_GE(ind.coverage, 0.999);
+  // A lane runs across the hole: its waypoints there lie on the fan that closed it, in the
+  // plate's plane, at most w/4 from the plate.
+  double nearest = 1;
+  for (const auto& w : cp.waypoints) {
+    nearest = std::min(nearest, (w.p - centre).norm());
+    EXPECT_NEAR(w.p.z(), 0, 1e-9);
+    EXPECT_NEAR(w.n.z(), 1, 1e-9);
+  }
+  EXPECT_LT(nearest, 0.01);
+  // Wider than w/2 (4 x 4 cells for w = 6 cm) it is a hole the lanes go round or stop at.
+  CoverageDiagnostics dbig;
+  const CoveragePath big = PlanCoverage(WithoutFacesNear(plate, centre, 0.02), "hole", o, &dbig);
+  EXPECT_TRUE(WellFormed(big, dbig.surface));  // every waypoint on the plate itself
+  EXPECT_FALSE(WellFormed(cp, d.surface));     // (the pinhole's path crosses its hole)
+  EXPECT_GE(big.coverage, 0.999);
+}
+
 // A square patch |x|, |y| <= h of the sphere of radius 0.5 (h = 0.35: near vertical at the
 // corners), an n x n grid in x and y: its triangles stretch up to 5:1 on the steep parts.
 TriangleMesh SpherePatch(double h, int n) {

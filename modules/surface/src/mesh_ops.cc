@@ -1061,7 +1061,76 @@ std::vector<std::string> SurfaceOptions::Validate() const {
   }
   if (!(max_stretch >= 1)) e.push_back(fmt::format("max_stretch must be >= 1, got {}", max_stretch));
   if (!(cone_rad > 0 && cone_rad < kPi / 2)) e.push_back(fmt::format("cone_rad must be in (0, pi/2), got {}", cone_rad));
+  if (!(fill_holes_m >= 0 && std::isfinite(fill_holes_m)))
+    e.push_back(fmt::format("fill_holes_m must be finite and >= 0, got {}", fill_holes_m));
   return e;
+}
+
+int FillSmallHoles(TriangleMesh& mesh, double max_diameter_m) {
+  if (!(max_diameter_m > 0)) return 0;
+  const auto loops = geometry::BoundaryLoops(mesh);
+  if (loops.size() < 2) return 0;
+  auto perimeter = [&](const std::vector<int>& l) {
+    double p = 0;
+    for (std::size_t i = 0; i < l.size(); ++i) p += (mesh.vertices[l[(i + 1) % l.size()]] - mesh.vertices[l[i]]).norm();
+    return p;
+  };
+  std::size_t longest = 0;
+  for (std::size_t i = 1; i < loops.size(); ++i)
+    if (perimeter(loops[i]) > perimeter(loops[longest])) longest = i;
+  // The face on each directed edge, to orient a fan triangle against its boundary face.
+  std::map<std::pair<int, int>, int> face_of;
+  for (int f = 0; f < static_cast<int>(mesh.faces.size()); ++f)
+    for (int k = 0; k < 3; ++k) face_of[{mesh.faces[f][k], mesh.faces[f][(k + 1) % 3]}] = f;
+  auto normal = [&](const Vec3& a, const Vec3& b, const Vec3& c) { return Vec3((b - a).cross(c - a)); };
+  const bool has_n = mesh.vertex_normals.size() == mesh.vertices.size();
+  int filled = 0;
+  for (std::size_t li = 0; li < loops.size(); ++li) {
+    const auto& l = loops[li];
+    if (li == longest || l.size() < 3) continue;
+    if (std::set<int>(l.begin(), l.end()).size() != l.size()) continue;  // pinched: a fan would not be manifold
+    double diameter = 0;
+    for (std::size_t i = 0; i < l.size() && diameter <= max_diameter_m; ++i)
+      for (std::size_t j = i + 1; j < l.size(); ++j)
+        diameter = std::max(diameter, (mesh.vertices[l[i]] - mesh.vertices[l[j]]).norm());
+    if (diameter > max_diameter_m) continue;
+    Vec3 c = Vec3::Zero();
+    for (int v : l) c += mesh.vertices[v];
+    c /= static_cast<double>(l.size());
+    std::vector<std::array<int, 3>> fan;
+    bool ok = true;
+    const int centre = static_cast<int>(mesh.vertices.size());
+    for (std::size_t i = 0; i < l.size() && ok; ++i) {
+      int a = l[i], b = l[(i + 1) % l.size()];
+      // The fan triangle runs the boundary edge against its face: (b, a) where the face runs a -> b.
+      auto it = face_of.find({a, b});
+      if (it != face_of.end()) {
+        std::swap(a, b);
+      } else {
+        it = face_of.find({b, a});
+      }
+      if (it == face_of.end()) {
+        ok = false;
+        break;
+      }
+      const auto& F = mesh.faces[it->second];
+      const Vec3 nf = normal(mesh.vertices[F[0]], mesh.vertices[F[1]], mesh.vertices[F[2]]);
+      const Vec3 nt = normal(mesh.vertices[a], mesh.vertices[b], c);
+      // a sliver, or a triangle folded back over its neighbour (more than 90 degrees off)
+      if (nt.norm() <= 1e-6 * (mesh.vertices[a] - mesh.vertices[b]).squaredNorm() || nt.dot(nf) <= 0) ok = false;
+      fan.push_back({a, b, centre});
+    }
+    if (!ok) continue;
+    mesh.vertices.push_back(c);
+    if (has_n) {
+      Vec3 n = Vec3::Zero();
+      for (int v : l) n += mesh.vertex_normals[v];
+      mesh.vertex_normals.push_back(n.norm() > 0 ? Vec3(n.normalized()) : Vec3::UnitZ());
+    }
+    for (const auto& t : fan) mesh.faces.push_back(t);
+    ++filled;
+  }
+  return filled;
 }
 
 namespace {
@@ -1168,11 +1237,19 @@ PreparedSurface PrepareSurface(const TriangleMesh& mesh, const SurfaceOptions& o
     try {
       const std::string rule = OrientMesh(pieces[i], options.orient);
       if (i == 0) s.orientation_rule = rule;
-      const Topology topology = AnalyseTopology(pieces[i]);
-      SWEEP_THROW_UNLESS(topology.non_manifold_edges == 0,
-                         "mesh has {} non-manifold edges (used by more than two faces)", topology.non_manifold_edges);
-      ChartPiece(pieces[i], topology, s.pieces, options, s);
-      if (pieces.size() == 1) s.topology = topology;
+      const Topology truth = AnalyseTopology(pieces[i]);
+      SWEEP_THROW_UNLESS(truth.non_manifold_edges == 0,
+                         "mesh has {} non-manifold edges (used by more than two faces)", truth.non_manifold_edges);
+      // Charted with its small holes closed; the true piece (pieces[i]) keeps them.
+      TriangleMesh closed;
+      const int filled = options.fill_holes_m > 0 && truth.boundary_loops >= 2
+                             ? FillSmallHoles(closed = pieces[i], options.fill_holes_m)
+                             : 0;
+      const TriangleMesh& charted = filled > 0 ? closed : pieces[i];
+      const Topology topology = filled > 0 ? AnalyseTopology(charted) : truth;
+      ChartPiece(charted, topology, s.pieces, options, s);
+      s.filled_holes += filled;
+      if (pieces.size() == 1) s.topology = truth;
     } catch (const Error& e) {
       if (i == 0) throw;  // the largest piece is the surface: its error is the surface's
       // A smaller piece that cannot be charted is left out (model_fraction shows what it held)

@@ -526,6 +526,77 @@ TEST(Prepare, ClosedCylinderSplitsIntoSideAndCaps) {
   EXPECT_EQ(SplitAtFeatureEdges(Tube(0.1, 0.5, 400, 2), 0.7).size(), 1u);
 }
 
+// A 1 x 0.6 m plate meshed at 1 cm (random diagonals, orientation flipped on every other row
+// before orienting) with two square holes: 2 x 2 cm at (0.2, 0.3) and 10 x 10 cm at (0.7, 0.3).
+TriangleMesh PlateWithTwoHoles() {
+  TriangleMesh t;
+  const int nx = 100, ny = 60;
+  for (int j = 0; j <= ny; ++j)
+    for (int i = 0; i <= nx; ++i) t.vertices.emplace_back(0.01 * i, 0.01 * j, 0.002 * std::sin(7.0 * i / nx));
+  std::mt19937 rng(3);
+  for (int j = 0; j < ny; ++j)
+    for (int i = 0; i < nx; ++i) {
+      const double cx = 0.01 * i + 0.005, cy = 0.01 * j + 0.005;
+      if (std::abs(cx - 0.2) < 0.01 && std::abs(cy - 0.3) < 0.01) continue;
+      if (std::abs(cx - 0.7) < 0.05 && std::abs(cy - 0.3) < 0.05) continue;
+      const int a = j * (nx + 1) + i, b = a + 1, c = a + nx + 1, d = c + 1;
+      std::array<int, 3> f1{a, b, d}, f2{a, d, c};
+      if (rng() % 2) f1 = {a, b, c}, f2 = {b, d, c};
+      if (j % 2) std::swap(f1[1], f1[2]), std::swap(f2[1], f2[2]);
+      t.faces.push_back(f1);
+      t.faces.push_back(f2);
+    }
+  return t;
+}
+
+TEST(Prepare, SmallHolesAreChartedClosedAndTheTrueSurfaceKeepsThem) {
+  const TriangleMesh plate = PlateWithTwoHoles();
+  // Off by default: both holes are kept.
+  const PreparedSurface kept = PrepareSurface(plate, SurfaceOptions{});
+  EXPECT_EQ(kept.filled_holes, 0);
+  ASSERT_EQ(kept.charts.size(), 1u);
+  EXPECT_EQ(geometry::BoundaryLoops(kept.charts[0].map.mesh()).size(), 3u);
+  // Up to 3 cm across (the small hole's diagonal is 2.8 cm): the small one is closed, the big one kept.
+  SurfaceOptions so;
+  so.fill_holes_m = 0.03;
+  const PreparedSurface s = PrepareSurface(plate, so);
+  EXPECT_EQ(s.filled_holes, 1);
+  ASSERT_EQ(s.charts.size(), 1u);
+  const TriangleMesh& cm = s.charts[0].map.mesh();
+  const Topology t = AnalyseTopology(cm);
+  EXPECT_EQ(t.boundary_loops, 2);
+  EXPECT_EQ(t.non_manifold_edges, 0);
+  EXPECT_EQ(t.genus, 0);
+  EXPECT_NEAR(MeshArea(cm), 0.6 - 0.01, 1e-4);
+  // The fan is oriented with the plate (one outside: all normals up, as the majority chose).
+  for (const auto& f : cm.faces) {
+    const Vec3 n = (cm.vertices[f[1]] - cm.vertices[f[0]]).cross(cm.vertices[f[2]] - cm.vertices[f[0]]);
+    EXPECT_GT(n.z() * cm.vertex_normals[f[0]].z(), 0);
+  }
+  // The true surface has both holes.
+  EXPECT_EQ(geometry::BoundaryLoops(s.surface).size(), 3u);
+  EXPECT_NEAR(MeshArea(s.surface), 0.6 - 0.0004 - 0.01, 1e-4);
+  // Too small a limit closes nothing; the outer loop is never closed, however small.
+  so.fill_holes_m = 0.02;
+  EXPECT_EQ(PrepareSurface(plate, so).filled_holes, 0);
+  TriangleMesh a = s.surface;  // oriented
+  EXPECT_EQ(FillSmallHoles(a, 10.0), 2);
+  EXPECT_EQ(geometry::BoundaryLoops(a).size(), 1u);
+  EXPECT_EQ(AnalyseTopology(a).non_manifold_edges, 0);
+  // Unoriented (every other row flipped), each fan would face against some of its neighbours:
+  // neither is made.
+  TriangleMesh b = plate;
+  EXPECT_EQ(FillSmallHoles(b, 10.0), 0);
+  // A bad limit is named.
+  so.fill_holes_m = -1;
+  try {
+    PrepareSurface(plate, so);
+    ADD_FAILURE() << "fill_holes_m -1 accepted";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("fill_holes_m"), std::string::npos) << e.what();
+  }
+}
+
 TEST(Prepare, RealMeshes) {
   const std::string dir = std::string(SWEEP_TEST_DATA) + "/meshes";
   ASSERT_TRUE(std::filesystem::exists(dir)) << "test data missing: " << dir;

@@ -170,8 +170,20 @@ struct SurfaceOptions {
   /// regions whose smoothed normals stay within this cone of the region's mean normal, each
   /// split further until it is a disk (always possible: a triangle is one).
   double cone_rad = 1.0471975511965976;  ///< 60 degrees
+  /// Holes (boundary loops other than a piece's longest) whose loop fits in a ball of this
+  /// diameter are closed for charting, each by a fan round its centroid (a scan's pinholes, a
+  /// bolt hole the tool spans): the charts and lanes run across them. The true surface
+  /// (PreparedSurface::surface) keeps them, so coverage is never claimed on a filled hole.
+  /// 0: every hole is kept.
+  double fill_holes_m = 0;
   std::vector<std::string> Validate() const;
 };
+
+/// Closes every hole of `mesh` (oriented, manifold) whose boundary loop has a diameter of at
+/// most `max_diameter_m`, except its longest loop, by a fan from a new vertex at the loop's
+/// centroid; a fan that would fold (a triangle facing against its boundary face, or a degenerate
+/// one) is not made. Returns the number of holes closed.
+int FillSmallHoles(TriangleMesh& mesh, double max_diameter_m);
 
 /// One flattened chart of a surface.
 struct Chart {
@@ -192,6 +204,7 @@ struct PreparedSurface {
   bool split = false;      ///< true when the surface was split at feature edges
   int decomposed_parts = 0;  ///< parts that were no disk and were decomposed into disk charts
   bool speckled = false;   ///< the feature-edge split was speckle (scan noise): decomposed whole
+  int filled_holes = 0;    ///< holes closed for charting (SurfaceOptions::fill_holes_m)
   double dropped_area = 0;   ///< area of degenerate faces no chart holds (m^2)
   /// A closed genus-0 surface of one piece that was split is also cut whole along its seam and
   /// flattened however stretched: a planner may cover it in rings round the seam's end (a
