@@ -231,6 +231,8 @@ namespace {
 
 // The whole path: the charts in OrderCharts' order, joined by routes on the true surface.
 // Between charts of different pieces the tool lifts off (no route on the surface joins them).
+constexpr double kJumpSteps = 2;  // consecutive points of a chart's path farther apart than this x max_step
+
 Combined Combine(const std::vector<coverage::SweepPlan>& plans, const std::vector<int>& pieces, int first,
                  const SurfaceRouter* router, double max_step) {
   Combined c;
@@ -245,6 +247,21 @@ Combined Combine(const std::vector<coverage::SweepPlan>& plans, const std::vecto
     if (lift) pts.front().lift = true;
     if (!c.points.empty() && router && !lift)
       AppendResampled(c.points, router->Route(c.points.back().p, pts.front().p), max_step);
+    if (router) {
+      // A chart's path jumps where its flattening is not one to one (a stretched chart of a
+      // scan: two far parts of the surface side by side in the plane); resampled straight, the
+      // jump would cut through the air (34 mm off a mug's handle). It goes along the surface.
+      std::vector<coverage::PathPoint> joined;
+      for (std::size_t i = 0; i < pts.size(); ++i) {
+        if (i > 0 && !pts[i].lift && (pts[i].p - pts[i - 1].p).norm() > kJumpSteps * max_step) {
+          log::Debug("coverage: a jump of {:.3f} m in chart {}'s path routed along the surface",
+                     (pts[i].p - pts[i - 1].p).norm(), st.chart);
+          for (auto& q : router->Route(pts[i - 1].p, pts[i].p)) joined.push_back(q);
+        }
+        joined.push_back(pts[i]);
+      }
+      pts = std::move(joined);
+    }
     AppendResampled(c.points, pts, max_step);
     // the paper measure's lanes and neighbours (those of the chart's best variant)
     const int off = static_cast<int>(c.lanes3d.size());
@@ -341,7 +358,7 @@ CoveragePath Finish(const std::vector<const geometry::SurfaceMap*>& maps, const 
   }
   const double max_step = so.max_step_fraction * o.width;
   std::optional<SurfaceRouter> router;
-  if (plans.size() > 1) router.emplace(truth);
+  router.emplace(truth);  // joins between charts, and jumps inside a chart's path
   auto combine_all = [&](const std::vector<coverage::SweepPlan>& ps) {
     std::vector<Combined> cs;
     for (int v = 0; v < static_cast<int>(ps[0].variants.size()); ++v) {
