@@ -26,7 +26,7 @@ using internal::Router;
 constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr double kPi = 3.14159265358979323846;
 constexpr double kLaneMargin = 0.02;
-constexpr int kRaggedSides = 6;  // an outline with more sides (35-degree corners) is ragged
+constexpr int kRaggedSides = 6;  // an outline with more sides (35-degree corners, all loops) is ragged
 constexpr int kMaxSpursPerRound = 200;  // the rest are left to the next round (or uncovered)
 
 // How the distance at C is found from A and B across triangle (A, B, C), the triangle laid flat
@@ -679,8 +679,8 @@ std::optional<SweepPlan> PlanGeodesicSweepIfShorter(const SurfaceMap& map, const
     for (std::size_t i = 0; i < tips.size() && i < 2; ++i)
       sources.push_back({fmt::format("geodesic-tip{}", i), {tips[i].second}, Front::kPoint});
   }
-  // On a ragged outline (more than kRaggedSides sides: a scanned chart's boundary) a side or the
-  // rim is marched with the point front too. The plane front is the right model for a smooth
+  // On a ragged outline (more than kRaggedSides sides over all its loops: a scanned chart's
+  // boundary, or a chart with holes) a side or the rim is marched with the point front too. The plane front is the right model for a smooth
   // side (6 % shorter on a steep dome, where the point front's drift needs spurs); on a ragged
   // outline each notch is a point the front bends round, and the point front's lanes are often
   // the shorter (TUM fr1_rpy objects: 2-5 % shorter paths). The measure below judges.

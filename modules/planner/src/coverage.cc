@@ -479,8 +479,9 @@ CoveragePath PlanCoverage(const geometry::TriangleMesh& mesh, const std::string&
   so.orient.viewpoint = o.viewpoint;
   // A hole at most w/2 across is charted closed: the footprint spans it, and lanes cross it
   // instead of splitting round it. Coverage is still judged on the true surface (holes kept).
+  // The paper's pipeline, the baseline, is left as it was.
   constexpr double kFillHolesFraction = 0.5;
-  so.fill_holes_m = kFillHolesFraction * o.width;
+  if (o.flattening != "paper") so.fill_holes_m = kFillHolesFraction * o.width;
   const surface::PreparedSurface s = surface::PrepareSurface(mesh, so);
   if (s.filled_holes > 0) log::Info("{}: {} holes at most {:.3f} m across charted closed", name, s.filled_holes, so.fill_holes_m);
   std::vector<const geometry::SurfaceMap*> maps;

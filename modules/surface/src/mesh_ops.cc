@@ -1100,19 +1100,26 @@ int FillSmallHoles(TriangleMesh& mesh, double max_diameter_m) {
     std::vector<std::array<int, 3>> fan;
     bool ok = true;
     const int centre = static_cast<int>(mesh.vertices.size());
+    int along = 0;  // +1: the loop's faces run with the loop, -1: against it; mixed is refused
     for (std::size_t i = 0; i < l.size() && ok; ++i) {
       int a = l[i], b = l[(i + 1) % l.size()];
-      // The fan triangle runs the boundary edge against its face: (b, a) where the face runs a -> b.
-      auto it = face_of.find({a, b});
-      if (it != face_of.end()) {
-        std::swap(a, b);
-      } else {
-        it = face_of.find({b, a});
-      }
-      if (it == face_of.end()) {
+      // Each edge of the loop (the closing one too) must be a boundary edge, with its one face
+      // on the same side as the others': else the loop is open, or its faces are not
+      // consistently oriented, and a fan would add a third face or a flipped one.
+      const auto fwd = face_of.find({a, b}), bwd = face_of.find({b, a});
+      if ((fwd == face_of.end()) == (bwd == face_of.end())) {
         ok = false;
         break;
       }
+      const int dir = fwd != face_of.end() ? 1 : -1;
+      if (along != 0 && dir != along) {
+        ok = false;
+        break;
+      }
+      along = dir;
+      // The fan triangle runs the boundary edge against its face: (b, a) where the face runs a -> b.
+      const auto it = dir > 0 ? fwd : bwd;
+      if (dir > 0) std::swap(a, b);
       const auto& F = mesh.faces[it->second];
       const Vec3 nf = normal(mesh.vertices[F[0]], mesh.vertices[F[1]], mesh.vertices[F[2]]);
       const Vec3 nt = normal(mesh.vertices[a], mesh.vertices[b], c);
@@ -1242,12 +1249,30 @@ PreparedSurface PrepareSurface(const TriangleMesh& mesh, const SurfaceOptions& o
                          "mesh has {} non-manifold edges (used by more than two faces)", truth.non_manifold_edges);
       // Charted with its small holes closed; the true piece (pieces[i]) keeps them.
       TriangleMesh closed;
-      const int filled = options.fill_holes_m > 0 && truth.boundary_loops >= 2
-                             ? FillSmallHoles(closed = pieces[i], options.fill_holes_m)
-                             : 0;
-      const TriangleMesh& charted = filled > 0 ? closed : pieces[i];
-      const Topology topology = filled > 0 ? AnalyseTopology(charted) : truth;
-      ChartPiece(charted, topology, s.pieces, options, s);
+      int filled = options.fill_holes_m > 0 && truth.boundary_loops >= 2
+                       ? FillSmallHoles(closed = pieces[i], options.fill_holes_m)
+                       : 0;
+      Topology topology = truth;
+      if (filled > 0) {
+        topology = AnalyseTopology(closed);
+        if (topology.non_manifold_edges != 0 || topology.components != truth.components) {
+          log::Warn("surface piece {}: closing {} small holes broke the mesh; charted with its holes", i + 1, filled);
+          filled = 0;
+          topology = truth;
+        }
+      }
+      const std::size_t charts_before = s.charts.size();
+      try {
+        ChartPiece(filled > 0 ? closed : pieces[i], topology, s.pieces, options, s);
+      } catch (const Error& e) {
+        if (filled == 0) throw;
+        // The closed copy is only a help for charting: the true piece is charted instead.
+        log::Warn("surface piece {}: charting with {} small holes closed failed ({}); charted with its holes", i + 1,
+                  filled, e.what());
+        s.charts.erase(s.charts.begin() + static_cast<std::ptrdiff_t>(charts_before), s.charts.end());
+        filled = 0;
+        ChartPiece(pieces[i], truth, s.pieces, options, s);
+      }
       s.filled_holes += filled;
       if (pieces.size() == 1) s.topology = truth;
     } catch (const Error& e) {

@@ -1,5 +1,6 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <limits>
@@ -583,10 +584,31 @@ TEST(Prepare, SmallHolesAreChartedClosedAndTheTrueSurfaceKeepsThem) {
   EXPECT_EQ(FillSmallHoles(a, 10.0), 2);
   EXPECT_EQ(geometry::BoundaryLoops(a).size(), 1u);
   EXPECT_EQ(AnalyseTopology(a).non_manifold_edges, 0);
-  // Unoriented (every other row flipped), each fan would face against some of its neighbours:
-  // neither is made.
+  // Unoriented (every other row flipped): the loops are not consistently faced, and no fan is
+  // made.
   TriangleMesh b = plate;
   EXPECT_EQ(FillSmallHoles(b, 10.0), 0);
+  // One face next to the small hole flipped: that hole's loop is no longer faced from one
+  // side, and it is left open; the big hole is still closed, and no edge gets a third face.
+  TriangleMesh c = s.surface;
+  const auto small_loop = [&] {
+    auto loops = geometry::BoundaryLoops(c);
+    for (const auto& l : loops)
+      if ((c.vertices[l[0]] - Vec3(0.2, 0.3, 0)).head<2>().norm() < 0.02) return l;
+    return std::vector<int>{};
+  }();
+  ASSERT_FALSE(small_loop.empty());
+  for (auto& f : c.faces) {
+    int on = 0;
+    for (int v : f) on += std::count(small_loop.begin(), small_loop.end(), v) ? 1 : 0;
+    if (on == 2) {
+      std::swap(f[1], f[2]);
+      break;
+    }
+  }
+  EXPECT_EQ(FillSmallHoles(c, 10.0), 1);
+  EXPECT_EQ(AnalyseTopology(c).non_manifold_edges, 0);
+  EXPECT_EQ(geometry::BoundaryLoops(c).size(), 2u);
   // A bad limit is named.
   so.fill_holes_m = -1;
   try {

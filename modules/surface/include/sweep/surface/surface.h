@@ -170,8 +170,9 @@ struct SurfaceOptions {
   /// regions whose smoothed normals stay within this cone of the region's mean normal, each
   /// split further until it is a disk (always possible: a triangle is one).
   double cone_rad = 1.0471975511965976;  ///< 60 degrees
-  /// Holes (boundary loops other than a piece's longest) whose loop fits in a ball of this
-  /// diameter are closed for charting, each by a fan round its centroid (a scan's pinholes, a
+  /// Holes (boundary loops other than a piece's longest) whose loop's diameter (the largest
+  /// distance between two of its vertices) is at most this are closed for charting, each by a
+  /// fan round its centroid (a scan's pinholes, a
   /// bolt hole the tool spans): the charts and lanes run across them. The true surface
   /// (PreparedSurface::surface) keeps them, so coverage is never claimed on a filled hole.
   /// 0: every hole is kept.
@@ -182,7 +183,8 @@ struct SurfaceOptions {
 /// Closes every hole of `mesh` (oriented, manifold) whose boundary loop has a diameter of at
 /// most `max_diameter_m`, except its longest loop, by a fan from a new vertex at the loop's
 /// centroid; a fan that would fold (a triangle facing against its boundary face, or a degenerate
-/// one) is not made. Returns the number of holes closed.
+/// one) is not made, nor one on a loop that is pinched, open, or whose faces are not all on one
+/// side (inconsistently oriented). Returns the number of holes closed.
 int FillSmallHoles(TriangleMesh& mesh, double max_diameter_m);
 
 /// One flattened chart of a surface.
