@@ -516,8 +516,7 @@ double FillGaps(const SurfaceMap& map, const MeasureOptions& mo, const SweepOpti
   MeasureOptions m = mo;
   m.keep_uncovered = 2000;
   CoverageReport rep = MeasureCoverage(surface, Positions(v->points), m);
-  double len0 = 0;
-  for (std::size_t i = 1; i < v->points.size(); ++i) len0 += (v->points[i].p - v->points[i - 1].p).norm();
+  const double len0 = PathLength(v->points);
   const double cov0 = rep.coverage;
   const std::size_t unc0 = rep.uncovered.size();
   const double r = o.width_m / 2;
@@ -591,8 +590,7 @@ double FillGaps(const SurfaceMap& map, const MeasureOptions& mo, const SweepOpti
     v->points = std::move(out);
     rep = MeasureCoverage(surface, Positions(v->points), m);
   }
-  v->length_m = 0;
-  for (std::size_t i = 1; i < v->points.size(); ++i) v->length_m += (v->points[i].p - v->points[i - 1].p).norm();
+  v->length_m = PathLength(v->points);
   log::Debug("fill gaps: {:.3f} m at {:.4f} % ({} uncovered samples) -> {:.3f} m at {:.4f} %", len0, 100 * cov0, unc0, v->length_m, 100 * rep.coverage);
   return rep.coverage;
 }
@@ -614,6 +612,12 @@ std::vector<Vec3> Positions(const std::vector<PathPoint>& points) {
   p.reserve(points.size());
   for (const auto& q : points) p.push_back(q.p);
   return p;
+}
+
+double PathLength(const std::vector<PathPoint>& points) {
+  double l = 0;
+  for (std::size_t i = 1; i < points.size(); ++i) l += (points[i].p - points[i - 1].p).norm();
+  return l;
 }
 
 double ChartCoverage(const SurfaceMap& map, const SweepVariant& v, double width_m) {

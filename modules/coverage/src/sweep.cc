@@ -590,7 +590,7 @@ Built FinishPath(const SurfaceMap& map, const std::vector<PathStation>& pts, std
     if (!var.points.empty() && (pp.p - var.points.back().p).norm() < 1e-12) continue;
     var.points.push_back(pp);
   }
-  for (std::size_t i = 1; i < var.points.size(); ++i) var.length_m += (var.points[i].p - var.points[i - 1].p).norm();
+  var.length_m = PathLength(var.points);
   return out;
 }
 

@@ -137,12 +137,6 @@ void AppendResampled(std::vector<coverage::PathPoint>& path, const std::vector<c
   }
 }
 
-double PolylineLength(const std::vector<coverage::PathPoint>& pts) {
-  double l = 0;
-  for (std::size_t i = 1; i < pts.size(); ++i) l += (pts[i].p - pts[i - 1].p).norm();
-  return l;
-}
-
 struct Combined {
   std::string name;
   std::vector<coverage::PathPoint> points;
@@ -233,8 +227,25 @@ namespace {
 // Between charts of different pieces the tool lifts off (no route on the surface joins them).
 constexpr double kJumpSteps = 2;  // consecutive points of a chart's path farther apart than this x max_step
 
+// A chart's path jumps where its flattening is not one to one (a stretched chart of a scan: two
+// far parts of the surface side by side in the plane); resampled straight, the jump would cut
+// through the air (34 mm off a mug's handle). It goes along the surface instead.
+void RouteJumps(coverage::SweepVariant& v, const SurfaceRouter& router, double max_step, std::size_t chart) {
+  std::vector<coverage::PathPoint> joined;
+  const auto& pts = v.points;
+  for (std::size_t i = 0; i < pts.size(); ++i) {
+    if (i > 0 && !pts[i].lift && (pts[i].p - pts[i - 1].p).norm() > kJumpSteps * max_step) {
+      log::Debug("coverage: a jump of {:.3f} m in chart {}'s path routed along the surface",
+                 (pts[i].p - pts[i - 1].p).norm(), chart);
+      for (auto& q : router.Route(pts[i - 1].p, pts[i].p)) joined.push_back(q);
+    }
+    joined.push_back(pts[i]);
+  }
+  v.points = std::move(joined);
+}
+
 Combined Combine(const std::vector<coverage::SweepPlan>& plans, const std::vector<int>& pieces, int first,
-                 const SurfaceRouter* router, double max_step) {
+                 const SurfaceRouter& router, double max_step) {
   Combined c;
   c.name = plans[0].variants[first].name;
   std::size_t prev = 0;
@@ -245,30 +256,14 @@ Combined Combine(const std::vector<coverage::SweepPlan>& plans, const std::vecto
     const bool lift = !c.points.empty() && pieces[prev] != pieces[st.chart];
     prev = st.chart;
     if (lift) pts.front().lift = true;
-    if (!c.points.empty() && router && !lift)
-      AppendResampled(c.points, router->Route(c.points.back().p, pts.front().p), max_step);
-    if (router) {
-      // A chart's path jumps where its flattening is not one to one (a stretched chart of a
-      // scan: two far parts of the surface side by side in the plane); resampled straight, the
-      // jump would cut through the air (34 mm off a mug's handle). It goes along the surface.
-      std::vector<coverage::PathPoint> joined;
-      for (std::size_t i = 0; i < pts.size(); ++i) {
-        if (i > 0 && !pts[i].lift && (pts[i].p - pts[i - 1].p).norm() > kJumpSteps * max_step) {
-          log::Debug("coverage: a jump of {:.3f} m in chart {}'s path routed along the surface",
-                     (pts[i].p - pts[i - 1].p).norm(), st.chart);
-          for (auto& q : router->Route(pts[i - 1].p, pts[i].p)) joined.push_back(q);
-        }
-        joined.push_back(pts[i]);
-      }
-      pts = std::move(joined);
-    }
+    if (!c.points.empty() && !lift) AppendResampled(c.points, router.Route(c.points.back().p, pts.front().p), max_step);
     AppendResampled(c.points, pts, max_step);
     // the paper measure's lanes and neighbours (those of the chart's best variant)
     const int off = static_cast<int>(c.lanes3d.size());
     for (const auto& l : plans[st.chart].lanes3d) c.lanes3d.push_back(l);
     for (const auto& [x, y] : plans[st.chart].adjacent_lanes) c.adjacent.push_back({x + off, y + off});
   }
-  c.length = PolylineLength(c.points);
+  c.length = coverage::PathLength(c.points);
   return c;
 }
 
@@ -357,12 +352,14 @@ CoveragePath Finish(const std::vector<const geometry::SurfaceMap*>& maps, const 
     plans.push_back(geo ? std::move(*geo) : straight.back());
   }
   const double max_step = so.max_step_fraction * o.width;
-  std::optional<SurfaceRouter> router;
-  router.emplace(truth);  // joins between charts, and jumps inside a chart's path
+  const SurfaceRouter router(truth);  // joins between charts, and jumps inside a chart's path
+  for (auto* ps : {&straight, &plans})
+    for (std::size_t i = 0; i < ps->size(); ++i)
+      for (auto& v : (*ps)[i].variants) RouteJumps(v, router, max_step, i);
   auto combine_all = [&](const std::vector<coverage::SweepPlan>& ps) {
     std::vector<Combined> cs;
     for (int v = 0; v < static_cast<int>(ps[0].variants.size()); ++v) {
-      cs.push_back(Combine(ps, pieces, v, router ? &*router : nullptr, max_step));
+      cs.push_back(Combine(ps, pieces, v, router, max_step));
     }
     std::stable_sort(cs.begin(), cs.end(), [](const Combined& a, const Combined& b) { return a.length < b.length; });
     return cs;
@@ -380,7 +377,7 @@ CoveragePath Finish(const std::vector<const geometry::SurfaceMap*>& maps, const 
     std::vector<coverage::PathPoint> spaced;  // the moved points keep the waypoint spacing
     AppendResampled(spaced, c.points, max_step);
     c.points = std::move(spaced);
-    c.length = PolylineLength(c.points);
+    c.length = coverage::PathLength(c.points);
   }
   std::stable_sort(combos.begin(), combos.end(), [](const Combined& a, const Combined& b) { return a.length < b.length; });
   const int kept = std::min(static_cast<int>(combos.size()), so.max_variants);

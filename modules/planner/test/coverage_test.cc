@@ -489,17 +489,24 @@ TEST(CoveragePlan, DoublyCurvedSphereCap) {
 // A hole the footprint spans (a scan's pinhole, 2 cm across for w = 6 cm) is charted closed:
 // the lanes cross it, the sweep stays one cell, and the coverage is judged on the plate with
 // its hole.
-TEST(CoveragePlan, APinholeIsSweptAcrossAndJudgedWithItsHole) {
-  TriangleMesh plate;
-  const int nx = 60, ny = 40;
+// An nx x ny grid of quads, each split along its diagonal (i, j) - (i + 1, j + 1); vertex (i, j)
+// at at(i, j).
+template <typename At>
+TriangleMesh QuadGrid(int nx, int ny, At at) {
+  TriangleMesh t;
   for (int j = 0; j <= ny; ++j)
-    for (int i = 0; i <= nx; ++i) plate.vertices.emplace_back(0.01 * i, 0.01 * j, 0);
+    for (int i = 0; i <= nx; ++i) t.vertices.push_back(at(i, j));
   for (int j = 0; j < ny; ++j)
     for (int i = 0; i < nx; ++i) {
       const int a = j * (nx + 1) + i, b = a + 1, c = a + nx + 1, d = c + 1;
-      plate.faces.push_back({a, b, d});
-      plate.faces.push_back({a, d, c});
+      t.faces.push_back({a, b, d});
+      t.faces.push_back({a, d, c});
     }
+  return t;
+}
+
+TEST(CoveragePlan, APinholeIsSweptAcrossAndJudgedWithItsHole) {
+  const TriangleMesh plate = QuadGrid(60, 40, [](int i, int j) { return Vec3(0.01 * i, 0.01 * j, 0); });
   CoverageOptions o;
   o.width = 0.06;
   // The hole: the cells round the grid vertex nearest to where the whole plate's path passes
@@ -546,19 +553,10 @@ TEST(CoveragePlan, APinholeIsSweptAcrossAndJudgedWithItsHole) {
 // A square patch |x|, |y| <= h of the sphere of radius 0.5 (h = 0.35: near vertical at the
 // corners), an n x n grid in x and y: its triangles stretch up to 5:1 on the steep parts.
 TriangleMesh SpherePatch(double h, int n) {
-  TriangleMesh t;
-  for (int j = 0; j <= n; ++j)
-    for (int i = 0; i <= n; ++i) {
-      const double x = (2.0 * i / n - 1) * h, y = (2.0 * j / n - 1) * h;
-      t.vertices.emplace_back(x, y, std::sqrt(0.25 - x * x - y * y));
-    }
-  for (int j = 0; j < n; ++j)
-    for (int i = 0; i < n; ++i) {
-      const int a = j * (n + 1) + i, b = a + 1, c = a + n + 1, d = c + 1;
-      t.faces.push_back({a, b, d});
-      t.faces.push_back({a, d, c});
-    }
-  return t;
+  return QuadGrid(n, n, [&](int i, int j) {
+    const double x = (2.0 * i / n - 1) * h, y = (2.0 * j / n - 1) * h;
+    return Vec3(x, y, std::sqrt(0.25 - x * x - y * y));
+  });
 }
 
 // Lanes from a side of a steep dome, one spacing apart on the surface: the distance from a side

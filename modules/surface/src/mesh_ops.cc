@@ -1070,14 +1070,11 @@ int FillSmallHoles(TriangleMesh& mesh, double max_diameter_m) {
   if (!(max_diameter_m > 0)) return 0;
   const auto loops = geometry::BoundaryLoops(mesh);
   if (loops.size() < 2) return 0;
-  auto perimeter = [&](const std::vector<int>& l) {
-    double p = 0;
-    for (std::size_t i = 0; i < l.size(); ++i) p += (mesh.vertices[l[(i + 1) % l.size()]] - mesh.vertices[l[i]]).norm();
-    return p;
-  };
-  std::size_t longest = 0;
-  for (std::size_t i = 1; i < loops.size(); ++i)
-    if (perimeter(loops[i]) > perimeter(loops[longest])) longest = i;
+  std::vector<double> perimeter(loops.size(), 0);
+  for (std::size_t li = 0; li < loops.size(); ++li)
+    for (std::size_t i = 0; i < loops[li].size(); ++i)
+      perimeter[li] += (mesh.vertices[loops[li][(i + 1) % loops[li].size()]] - mesh.vertices[loops[li][i]]).norm();
+  const auto longest = static_cast<std::size_t>(std::max_element(perimeter.begin(), perimeter.end()) - perimeter.begin());
   // The face on each directed edge, to orient a fan triangle against its boundary face.
   std::map<std::pair<int, int>, int> face_of;
   for (int f = 0; f < static_cast<int>(mesh.faces.size()); ++f)

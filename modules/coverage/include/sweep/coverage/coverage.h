@@ -122,6 +122,8 @@ struct MeasureOptions {
 MeasureOptions ChartCheckOptions(double width_m);
 /// The positions of a path's points: the polyline MeasureCoverage takes.
 std::vector<Vec3> Positions(const std::vector<PathPoint>& points);
+/// The length of the polyline through a path's points (m).
+double PathLength(const std::vector<PathPoint>& points);
 /// A candidate's coverage of its chart, as candidates are compared: MeasureCoverage on the
 /// chart's mesh with ChartCheckOptions(width_m).
 double ChartCoverage(const geometry::SurfaceMap& map, const SweepVariant& v, double width_m);
