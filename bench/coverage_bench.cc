@@ -4,7 +4,8 @@
 // valve hole / hedge (a box, all sides) / doubly curved patch; the paper's Fig. 5 (coverage vs
 // sensor width, flat); a 50k-triangle patch for time; and surfaces it was not tuned on (cone
 // frustum, half cylinder with a hole, torus elbow, closed torus, noisy torus, noisy capped
-// cylinder). Anchors: paper 99.6 % flat, 96.0 % cylinder.
+// cylinder, a scanned mug: a capped cylinder with a handle, genus 1). Anchors: paper 99.6 %
+// flat, 96.0 % cylinder.
 // Usage: coverage_bench [OUT.json]
 
 #include <cctype>
@@ -21,6 +22,7 @@
 #include "sweep/geometry/surface_map.h"
 #include "sweep/planner/coverage.h"
 #include "sweep/planner/json_util.h"
+#include "scanned_mug.h"  // modules/planner/test
 
 namespace {
 
@@ -214,7 +216,8 @@ int main(int argc, char** argv) {
                              {"torus elbow", TorusSection(), "-", 0.98},
                              {"closed torus", ClosedTorus(0), "-", 0.98},
                              {"noisy torus", ClosedTorus(0.002), "-", 0.98},
-                             {"noisy capped cyl", NoisyCappedCylinder(), "-", 0.98}};
+                             {"noisy capped cyl", NoisyCappedCylinder(), "-", 0.98},
+                             {"scanned mug", sweep::planner::test_shapes::ScannedMug(), "-", 0.98}};
   // SWEEP_BENCH_MESHES=DIR writes each surface as DIR/<name>.ply, to look at one with
   // `sweep-plan coverage` (its charts, lanes and log) outside the bench.
   if (const char* dir = std::getenv("SWEEP_BENCH_MESHES")) {

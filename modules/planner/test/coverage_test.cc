@@ -23,6 +23,7 @@
 #include "sweep/geometry/surface_map.h"
 #include "sweep/planner/coverage.h"
 #include "sweep/surface/surface.h"
+#include "scanned_mug.h"
 
 namespace sweep::planner {
 namespace {
@@ -625,49 +626,8 @@ TEST(CoveragePlan, HandlesNeverBlockAPlan) {
   EXPECT_TRUE(WellFormed(c.path, c.diag.surface));
 }
 
-// A mug: a closed cylinder (r = 0.15, h = 0.5) with a handle (a torus of radii 0.1 and 0.025
-// in the x-z plane, centred on the side), scanned with 1.5 mm noise every 5 mm and meshed as a
-// TSDF would be (the zero level set of the oriented points' signed distance, 1 cm grid): a
-// noisy closed surface of genus 1.
-TriangleMesh ScannedMug() {
-  const double r = 0.15, h = 0.5, R = 0.1, rr = 0.025, step = 0.005;
-  const Vec3 tc(r, 0, h / 2);
-  auto in_torus = [&](const Vec3& p) {
-    const Vec3 q = p - tc;
-    return std::hypot(std::hypot(q.x(), q.z()) - R, q.y()) < rr;
-  };
-  auto in_cylinder = [&](const Vec3& p) { return std::hypot(p.x(), p.y()) < r && p.z() > 0 && p.z() < h; };
-  std::mt19937 rng(7);
-  std::normal_distribution<double> noise(0, 0.0015);
-  surface::PointCloud cloud;
-  auto add = [&](const Vec3& p, const Vec3& n) {
-    cloud.points.push_back(p + noise(rng) * n);
-    cloud.normals.push_back(n);
-  };
-  for (double z = step / 2; z < h; z += step)
-    for (int i = 0, n = static_cast<int>(2 * kPi * r / step); i < n; ++i) {
-      const double a = 2 * kPi * i / n;
-      const Vec3 nn(std::cos(a), std::sin(a), 0), p = r * nn + Vec3(0, 0, z);
-      if (!in_torus(p)) add(p, nn);
-    }
-  for (double rho = step / 2; rho < r; rho += step)
-    for (int i = 0, n = std::max(1, static_cast<int>(2 * kPi * rho / step)); i < n; ++i) {
-      const double a = 2 * kPi * i / n;
-      add(Vec3(rho * std::cos(a), rho * std::sin(a), 0), Vec3(0, 0, -1));
-      add(Vec3(rho * std::cos(a), rho * std::sin(a), h), Vec3(0, 0, 1));
-    }
-  for (int i = 0, n = static_cast<int>(2 * kPi * R / step); i < n; ++i)
-    for (int j = 0, m = static_cast<int>(2 * kPi * rr / step); j < m; ++j) {
-      const double a = 2 * kPi * i / n, b = 2 * kPi * j / m;
-      const Vec3 ring(std::cos(a), 0, std::sin(a));
-      const Vec3 nn = std::cos(b) * ring + std::sin(b) * Vec3::UnitY(), p = tc + R * ring + rr * nn;
-      if (!in_cylinder(p)) add(p, nn);
-    }
-  return surface::MeshOrientedPoints(cloud, 0.01);
-}
-
 TEST(CoveragePlan, AScannedMugWithAHandleIsCovered) {
-  const TriangleMesh mug = ScannedMug();
+  const TriangleMesh mug = test_shapes::ScannedMug();
   const surface::Topology t = surface::AnalyseTopology(mug);
   ASSERT_EQ(t.components, 1);
   ASSERT_EQ(t.boundary_loops, 0);
@@ -677,18 +637,17 @@ TEST(CoveragePlan, AScannedMugWithAHandleIsCovered) {
   const Case c = RunMesh(mug, "scanned-mug", o, 0.003);
   EXPECT_GE(c.ind.coverage, 0.98);
   EXPECT_GE(c.path.coverage, 0.98);
-  // Near the surface everywhere: a stretched chart's path jumped 9 cm across the handle's
-  // opening, 34 mm off the surface, before jumps of more than 2 steps were routed along it.
-  // A shorter chord across a fold of a chart can still leave the surface by a few mm (4.9 mm
-  // in the sanitizer build, whose floating point picks other charts' plans): not yet fixed,
-  // so the bound here is w/4, not WellFormed's 1e-6.
+  // On the surface everywhere: split into charts, a path jumped 9 cm across the handle's
+  // opening, 34 mm off the surface, before jumps of more than 2 steps were routed along it,
+  // and a shorter chord across a fold between two lanes still left it by 4.9 mm.
   const geometry::MeshDistanceTree tree(c.diag.surface);
   double worst = 0;
   for (const auto& w : c.path.waypoints) worst = std::max(worst, tree.Distance(w.p).distance);
-  EXPECT_LE(worst, o.width / 4);
-  // 1.87 x A/w in 14 charts (the goal for curved surfaces, 1.25, is not met on it; a bound
-  // against getting worse).
-  EXPECT_LE(c.path.length_ratio, 2.0);
+  EXPECT_LE(worst, 1e-3);
+  // Split by normal cones it was 14 charts and 1.87 x A/w; cut whole along its loop system
+  // (round and along the handle) it is one chart swept by geodesic lanes, 1.18 x A/w.
+  EXPECT_EQ(c.path.charts, 1);
+  EXPECT_LE(c.path.length_ratio, 1.25);
 }
 
 TEST(CoveragePlan, ClosedCapsuleIsCoveredRingByRing) {

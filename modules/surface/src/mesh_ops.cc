@@ -1300,9 +1300,11 @@ PreparedSurface PrepareSurface(const TriangleMesh& mesh, const SurfaceOptions& o
               s.clean.dropped_components + static_cast<int>(pieces.size()) - s.pieces, s.charts.size());
   }
   // (Up to 200000 faces: a speckled scan of millions is not flattened a second time.)
-  if (s.split && s.pieces == 1 && pieces.size() == 1 && s.topology.kind == "closed" &&
+  const bool closed_with_handles = s.topology.genus > 0 && s.topology.boundary_loops == 0;
+  if (s.split && s.pieces == 1 && pieces.size() == 1 && (s.topology.kind == "closed" || closed_with_handles) &&
       options.flatten.method != "paper" && s.surface.faces.size() <= 200000) {
     try {
+
       // Cut between the surface's two ends along its principal axis (a capsule's cap centres:
       // rings round one end are then cut once, by the seam, and close round the other end).
       const auto& v = s.surface.vertices;
@@ -1334,7 +1336,10 @@ PreparedSurface PrepareSurface(const TriangleMesh& mesh, const SurfaceOptions& o
       };
       Chart whole;
       whole.topology = s.topology;
-      const CutResult cut = CutToDiskImpl(s.surface, std::make_pair(end(lo), end(hi)));
+      // With handles: cut along its loop system (round and along each handle), then into one
+      // disk; the ends are for a genus-0 surface's seam.
+      const CutResult cut =
+          closed_with_handles ? CutToDisk(s.surface) : CutToDiskImpl(s.surface, std::make_pair(end(lo), end(hi)));
       whole.seams = static_cast<int>(cut.seams.size());
       whole.map = Flatten(cut.mesh, options.flatten, &whole.flatten);
       s.whole = std::move(whole);
