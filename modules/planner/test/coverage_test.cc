@@ -716,7 +716,7 @@ TEST(CoveragePlan, RealMeshes) {
   ASSERT_TRUE(std::filesystem::exists(dir)) << "test data missing: " << dir;
   // name, minimum coverage (developable / curved)
   for (auto [name, goal] : {std::pair{"cylinder.stl", 0.995}, std::pair{"wavy_mesh_with_hole.ply", 0.98},
-                            std::pair{"tube.obj", 0.98}}) {
+                            std::pair{"tube.obj", 0.98}, std::pair{"plate_holes.STL", 0.995}}) {
     SCOPED_TRACE(name);
     const TriangleMesh mesh = geometry::LoadMesh(dir + "/" + name);
     Eigen::AlignedBox3d box;
@@ -828,6 +828,53 @@ TEST(CoveragePlan, ACloudOfPureNoiseGetsAPlanOrAClearError) {
   } catch (const sweep::Error& e) {
     std::printf("[ noise ] refused: %s\n", e.what());
     EXPECT_FALSE(std::string(e.what()).empty());
+  }
+}
+
+TEST(CoveragePlan, AMeshOfPureNoiseGetsAPlanOrAClearError) {
+  // 150 triangles with random corners in a 0.3 m cube (a triangle soup, the mesh a broken
+  // exporter or a failed reconstruction writes): crossing, non-manifold, no surface. Either a
+  // plan that covers what it planned, or a sweep::Error that says the input is bad; never a
+  // crash, another exception or an empty success.
+  TriangleMesh soup;
+  std::uint64_t st = 5;
+  auto rnd = [&] {
+    st = st * 6364136223846793005ull + 1442695040888963407ull;
+    return static_cast<double>(st >> 11) / static_cast<double>(1ull << 53);
+  };
+  for (int i = 0; i < 150; ++i) {
+    for (int k = 0; k < 3; ++k) soup.vertices.emplace_back(0.3 * rnd(), 0.3 * rnd(), 0.3 * rnd());
+    soup.faces.push_back({3 * i, 3 * i + 1, 3 * i + 2});
+  }
+  // ... and the same corners shared between faces at random (non-manifold edges and fans).
+  TriangleMesh tangled = soup;
+  tangled.faces.clear();
+  for (int i = 0; i < 150; ++i) {
+    const int n = static_cast<int>(soup.vertices.size()) / 8;
+    int a = static_cast<int>(rnd() * n), b = static_cast<int>(rnd() * n), c = static_cast<int>(rnd() * n);
+    if (a == b || b == c || a == c) continue;
+    tangled.faces.push_back({a, b, c});
+  }
+  CoverageOptions o;
+  o.width = 0.05;
+  // Every sample of the measure lies near tens of passes here (the charts cross each other):
+  // fewer samples keep the test short.
+  o.samples_per_m2 = 5e4;
+  for (const auto* m : {&soup, &tangled}) {
+    const std::string name = m == &soup ? "soup" : "tangled";
+    try {
+      const CoveragePath cp = PlanCoverage(*m, name, o);
+      std::printf("[ %s ] coverage %.4f charts %d waypoints %zu\n", name.c_str(), cp.coverage, cp.charts,
+                  cp.waypoints.size());
+      EXPECT_FALSE(cp.waypoints.empty()) << name;
+      EXPECT_GT(cp.area, 0) << name;
+      EXPECT_GE(cp.coverage, 0.0) << name;
+      EXPECT_LE(cp.coverage, 1.0) << name;
+    } catch (const sweep::Error& e) {
+      std::printf("[ %s ] refused: %s\n", name.c_str(), e.what());
+      EXPECT_EQ(e.status(), Status::kInvalidArgument) << name << ": " << e.what();
+      EXPECT_FALSE(std::string(e.what()).empty());
+    }
   }
 }
 
