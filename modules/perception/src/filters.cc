@@ -58,10 +58,35 @@ std::vector<int> RadiusInliers(const PointCloud& cloud, double radius_m, int min
   const double r2 = radius_m * radius_m;
   std::vector<char> keep(cloud.size(), 0);
   std::vector<int> nb;
+  // Any two points of one octant of a cell (edge r/2, diagonal 0.87 r) are within r of each
+  // other: an octant of more than min_neighbors points keeps them all without a search (most
+  // of a dense scan's points).
+  const double inv2 = 2.0 / radius_m;
+  std::vector<unsigned char> octant;
   for (std::size_t c = 0; c < grid.num_cells(); ++c) {
-    grid.Neighbors(static_cast<int>(c), &nb);
-    for (int k = grid.start[c]; k < grid.start[c + 1]; ++k) {
+    const auto& cc = grid.coords[c];
+    const int first = grid.start[c], last = grid.start[c + 1];
+    int in_octant[8] = {0, 0, 0, 0, 0, 0, 0, 0};
+    octant.resize(static_cast<std::size_t>(last - first));
+    for (int k = first; k < last; ++k) {
+      const Vec3& p = cloud.points[grid.items[k]];
+      const int ox = std::clamp(static_cast<int>(std::floor(p.x() * inv2)) - 2 * cc.x, 0, 1);
+      const int oy = std::clamp(static_cast<int>(std::floor(p.y() * inv2)) - 2 * cc.y, 0, 1);
+      const int oz = std::clamp(static_cast<int>(std::floor(p.z() * inv2)) - 2 * cc.z, 0, 1);
+      octant[k - first] = static_cast<unsigned char>(ox | oy << 1 | oz << 2);
+      ++in_octant[octant[k - first]];
+    }
+    bool searched = false;
+    for (int k = first; k < last; ++k) {
       const int i = grid.items[k];
+      if (in_octant[octant[k - first]] > min_neighbors) {
+        keep[i] = 1;
+        continue;
+      }
+      if (!searched) {
+        grid.Neighbors(static_cast<int>(c), &nb);
+        searched = true;
+      }
       const Vec3& p = cloud.points[i];
       int count = 0;
       for (int cn : nb) {

@@ -183,6 +183,30 @@ TEST(Filters, VoxelDownsampleOutliersNormalsArea) {
   EXPECT_THROW(VoxelDownsample(c, 1e-9), sweep::Error);  // extent / leaf too large: error, not the input back
 }
 
+TEST(Filters, RadiusInliersAgreeWithBruteForce) {
+  // Dense blobs (kept by the octant shortcut), sparse points around them (searched), on both
+  // sides of the origin (negative cell coordinates), for a few neighbour counts.
+  std::mt19937_64 rng(3);
+  std::normal_distribution<double> blob(0, 0.01);
+  std::uniform_real_distribution<double> wide(-0.4, 0.4);
+  PointCloud c;
+  for (int b = 0; b < 6; ++b) {
+    const Vec3 centre(wide(rng), wide(rng), wide(rng));
+    for (int i = 0; i < 300; ++i) c.points.push_back(centre + Vec3(blob(rng), blob(rng), blob(rng)));
+  }
+  for (int i = 0; i < 2000; ++i) c.points.emplace_back(wide(rng), wide(rng), wide(rng));
+  for (int k : {1, 4, 9}) {
+    const double r = 0.03;
+    std::vector<int> brute;
+    for (std::size_t i = 0; i < c.size(); ++i) {
+      int n = 0;
+      for (std::size_t j = 0; j < c.size(); ++j) n += j != i && (c.points[j] - c.points[i]).squaredNorm() <= r * r;
+      if (n >= k) brute.push_back(static_cast<int>(i));
+    }
+    EXPECT_EQ(RadiusInliers(c, r, k), brute) << "min_neighbors " << k;
+  }
+}
+
 TEST(Clustering, ComponentsBySizeAndAgreesWithPcl) {
   std::mt19937_64 rng(7);
   std::uniform_real_distribution<double> u(-0.05, 0.05);
