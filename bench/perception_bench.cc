@@ -194,9 +194,10 @@ int main(int argc, char** argv) {
     const double t1 = CpuNow();
     const perc::Segmentation seg = perc::SegmentScene(c, big);
     const double t2 = CpuNow();
-    std::printf("%-44s %10.3f s %12s %14s  (cpu; %zu of %zu points, %zu segments; outliers %.3f s)\n",
-                "segment fused synth scene, 5 mm", t2 - t1, "-", "<= 0.35 s", c.size(), raw,
-                seg.segments.size(), t1 - t0);
+    std::printf("%-44s %10.3f s %12s %14s  (cpu, outlier filter included; %zu of %zu points, %zu segments; "
+                "outliers %.3f s, segmentation %.3f s)\n",
+                "filter+segment fused synth scene, 5 mm", t2 - t0, "-", "<= 0.35 s", c.size(), raw,
+                seg.segments.size(), t1 - t0, t2 - t1);
     result["segment_fused"] = {{"points", c.size()}, {"segment_s", t2 - t1}, {"outlier_s", t1 - t0},
                                {"segments", seg.segments.size()}};
   }

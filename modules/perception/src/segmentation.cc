@@ -63,11 +63,13 @@ std::vector<int> EuclideanClusters(const std::vector<Vec3>& points, const std::v
   for (int c = 0; c < cells; ++c) {
     const internal::CellCoord& k = grid.coords[c];
     const int cb = grid.start[c], ce = grid.start[c + 1];
-    for (int dz = -2; dz <= 2; ++dz)
-      for (int dy = -2; dy <= 2; ++dy)
-        for (int dx = -2; dx <= 2; ++dx) {
+    // Each unordered pair of cells once: from the one whose offset to the other is
+    // lexicographically positive (62 of the 124 neighbours).
+    for (int dz = 0; dz <= 2; ++dz)
+      for (int dy = dz == 0 ? 0 : -2; dy <= 2; ++dy)
+        for (int dx = dz == 0 && dy == 0 ? 1 : -2; dx <= 2; ++dx) {
           const int cn = grid.index.Find(internal::CellKey(k.x + dx, k.y + dy, k.z + dz));
-          if (cn <= c) continue;  // each unordered pair of cells once
+          if (cn < 0) continue;
           if (uf.Find(grid.items[cb]) == uf.Find(grid.items[grid.start[cn]])) continue;
           const int nbg = grid.start[cn], ne = grid.start[cn + 1];
           bool joined = false;
