@@ -244,7 +244,15 @@ Expected<Trajectory> PlanTrajectory(const robot::RobotModel& model,
   }
   if (reach && options.reach_map && model.has_planar_base()) onestep.SetReachabilityMap(reach.get());
   std::unique_ptr<motion::SceneClearance> clr;
-  if (options.scene && !options.scene->empty()) {
+  // Without a scene the robot's own bodies are still checked (self-collision): against an
+  // empty field, whose distance is its cap everywhere; no clearance is reported then.
+  const motion::DistanceField no_scene;
+  const bool with_scene = options.scene && !options.scene->empty();
+  if (!with_scene && options.clearance.self_collision && !model.collision_spheres().empty()) {
+    clr = std::make_unique<motion::SceneClearance>(model, no_scene, options.clearance);
+    if (!clr->self()) clr.reset();  // no body pair to check
+  }
+  if (with_scene) {
     clr = std::make_unique<motion::SceneClearance>(model, *options.scene, options.clearance);
     if (clr->checked_spheres().empty()) {
       // Nothing to check (a URDF whose collision elements are all meshes): say so rather than
@@ -263,9 +271,9 @@ Expected<Trajectory> PlanTrajectory(const robot::RobotModel& model,
         return Expected<Trajectory>(Status::kInfeasible,
                                     fmt::format("the start configuration is {}", DescribeCollision(*clr, q)));
     }
-  } else if (options.scene && options.scene->empty()) {
-    log::Warn("the scene has no points: clearance is not checked");
   }
+  if (options.scene && options.scene->empty())
+    log::Warn("the scene has no points: clearance is not checked{}", clr ? " (self-collision is)" : "");
   std::vector<motion::TransitRecord> transits;
   double transit_spent = 0, backoff = 1.0, ik_seconds = 0, transfer_seconds = 0;
   // Lift-off: the configuration with the tool backed off its target along the approach axis
@@ -543,7 +551,7 @@ Expected<Trajectory> PlanTrajectory(const robot::RobotModel& model,
                             model.joint(j).velocity);
     }
     p.limit_violation = v;
-    if (clr) p.clearance = clr->Evaluate(p.q.data(), cws).clearance;
+    if (clr && with_scene) p.clearance = clr->Evaluate(p.q.data(), cws).clearance;
     traj.points.push_back(p);  // a copy: the next point still reads this one
   }
   traj.transits = std::move(transits);

@@ -11,6 +11,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <random>
 
 #include "sweep/core/check.h"
 #include "sweep/geometry/mesh_io.h"
@@ -103,6 +104,27 @@ double DeepestPenetration(const robot::RobotModel& m, const motion::Trajectory& 
   return deepest;
 }
 
+// A second, simpler self-collision checker: the closest approach of any sphere pair of bodies
+// that are not neighbours among the bodies with spheres (the default robot leaves no other
+// pair out); < 0 where two overlap.
+double BruteSelfDistance(const robot::RobotModel& m, const std::vector<double>& q) {
+  const auto& sp = m.collision_spheres();
+  std::vector<int> bodies;
+  for (const auto& s : sp) bodies.push_back(s.body);
+  std::sort(bodies.begin(), bodies.end());
+  bodies.erase(std::unique(bodies.begin(), bodies.end()), bodies.end());
+  auto rank = [&](int b) { return std::lower_bound(bodies.begin(), bodies.end(), b) - bodies.begin(); };
+  robot::KinematicsWorkspace ws(m);
+  robot::ForwardKinematics(m, q.data(), ws);
+  double closest = 1e9;
+  for (const auto& a : sp)
+    for (const auto& b : sp)
+      if (rank(b.body) - rank(a.body) >= 2)
+        closest = std::min(closest, (robot::SphereCenter(m, ws, a) - robot::SphereCenter(m, ws, b)).norm() -
+                                        a.radius - b.radius);
+  return closest;
+}
+
 TEST(TrajectoryScene, WithoutTheSceneTheBaseDrivesThroughTheColumn) {
   const auto& m = Robot();
   const auto pts = Scene();
@@ -111,10 +133,63 @@ TEST(TrajectoryScene, WithoutTheSceneTheBaseDrivesThroughTheColumn) {
   TrajectoryOptions o;
   const auto tr = PlanTrajectory(m, Panels(), o, {});
   ASSERT_TRUE(tr.ok()) << tr.message();
-  EXPECT_TRUE(tr->transits.empty());
-  EXPECT_TRUE(std::isnan(tr->points[0].clearance));
+  // Without a scene only the robot's own bodies are checked (one transfer's straight joint
+  // line here swings the arm through the body and is planned round it), and no point claims
+  // a clearance.
+  EXPECT_FALSE(tr->transits.empty());
+  int straight = 0;
+  for (const auto& t : tr->transits) {
+    EXPECT_TRUE(t.solved) << t.failure;
+    straight += t.planner == "straight";
+  }
+  EXPECT_GE(straight, static_cast<int>(tr->transits.size()) - 2);
+  for (const auto& p : tr->points) {
+    EXPECT_TRUE(std::isnan(p.clearance));
+    EXPECT_GE(BruteSelfDistance(m, p.q), 0.0) << "t " << p.t;
+  }
   EXPECT_GT(DeepestPenetration(m, *tr, pts, c.excepted_links()), 0.05)
       << "the test scene must block the straight transfer, or the next test proves nothing";
+}
+
+TEST(TrajectoryScene, WithoutASceneTheRobotsOwnBodiesAreStillChecked) {
+  const auto& m = Robot();
+  // A start with the arm folded into the robot's own body (found by sampling, judged by the
+  // test's own checker) is refused without a scene too, naming both links.
+  std::mt19937_64 rng(11);
+  std::vector<double> bad;
+  for (int tries = 0; tries < 20000 && bad.empty(); ++tries) {
+    std::vector<double> q(static_cast<std::size_t>(m.num_joints()), 0.0);
+    for (int j = 0; j < m.num_joints(); ++j) {
+      const auto& jt = m.joint(j);
+      const double lo = std::max(jt.lower, -M_PI), hi = std::min(jt.upper, M_PI);
+      q[static_cast<std::size_t>(j)] = j < 3 ? 0.0 : std::uniform_real_distribution<double>(lo, hi)(rng);
+    }
+    if (BruteSelfDistance(m, q) < -0.02) bad = q;
+  }
+  ASSERT_FALSE(bad.empty()) << "no self-colliding configuration found to test with";
+  TrajectoryOptions o;
+  o.q_start = bad;
+  const auto tr = PlanTrajectory(m, Panels(), o, {});
+  ASSERT_FALSE(tr.ok());
+  EXPECT_EQ(tr.status(), Status::kInfeasible);
+  EXPECT_NE(tr.message().find("self-collision"), std::string::npos) << tr.message();
+  // From a free start, no commanded point self-collides.
+  o.q_start.clear();
+  const auto ok = PlanTrajectory(m, Panels(), o, {});
+  ASSERT_TRUE(ok.ok()) << ok.message();
+  int self_colliding = 0;
+  for (const auto& p : ok->points) self_colliding += BruteSelfDistance(m, p.q) < 0;
+  EXPECT_EQ(self_colliding, 0) << "of " << ok->points.size() << " points";
+  // Switched off, nothing is checked (the transfers are joint-space lines, none recorded),
+  // and one of them swings the arm through the body (8 of 175 points, by up to 0.10 m):
+  // what the check above prevents.
+  o.clearance.self_collision = false;
+  const auto off = PlanTrajectory(m, Panels(), o, {});
+  ASSERT_TRUE(off.ok()) << off.message();
+  EXPECT_TRUE(off->transits.empty());
+  int off_colliding = 0;
+  for (const auto& p : off->points) off_colliding += BruteSelfDistance(m, p.q) < 0;
+  EXPECT_GT(off_colliding, 0) << "the unchecked plan must self-collide, or the check above proves little";
 }
 
 TEST(TrajectoryScene, WithTheSceneEveryPointKeepsClearAndTheTransferGoesAround) {
@@ -297,26 +372,8 @@ TEST(TrajectoryScene, TheBaseWalksAroundATankToCoverItAllRound) {
   ASSERT_TRUE(tr.ok()) << tr.message();
   EXPECT_LE(CountUnreached(*tr), static_cast<int>(ring.p.size()) / 100) << DescribeUnreached(*tr);
   std::vector<bool> sector(12, false);
-  // A second, simpler self-collision checker: every sphere pair of bodies that are not
-  // neighbours among the bodies with spheres (the default robot leaves no other pair out).
-  const auto& sp = m.collision_spheres();
-  std::vector<int> bodies;
-  for (const auto& s : sp) bodies.push_back(s.body);
-  std::sort(bodies.begin(), bodies.end());
-  bodies.erase(std::unique(bodies.begin(), bodies.end()), bodies.end());
-  auto rank = [&](int b) { return std::lower_bound(bodies.begin(), bodies.end(), b) - bodies.begin(); };
-  robot::KinematicsWorkspace ws(m);
   int self_colliding = 0;
-  for (const auto& p : tr->points) {
-    robot::ForwardKinematics(m, p.q.data(), ws);
-    double closest = 1e9;
-    for (const auto& a : sp)
-      for (const auto& b : sp)
-        if (rank(b.body) - rank(a.body) >= 2)
-          closest = std::min(closest, (robot::SphereCenter(m, ws, a) - robot::SphereCenter(m, ws, b)).norm() -
-                                          a.radius - b.radius);
-    self_colliding += closest < 0;
-  }
+  for (const auto& p : tr->points) self_colliding += BruteSelfDistance(m, p.q) < 0;
   EXPECT_EQ(self_colliding, 0) << "of " << tr->points.size() << " points";
   for (const auto& p : tr->points) {
     EXPECT_GE(p.clearance, 0.0);
