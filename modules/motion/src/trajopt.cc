@@ -31,6 +31,8 @@ std::vector<std::string> TrajOptConfig::Validate() const {
   if (max_iterations < 1) p.push_back(fmt::format("max_iterations must be >= 1, got {}", max_iterations));
   if (penalty_rounds < 1) p.push_back(fmt::format("penalty_rounds must be >= 1, got {}", penalty_rounds));
   pos(relative_tolerance, "relative_tolerance");
+  nonneg(clearance_weight, "clearance_weight");
+  nonneg(clearance_margin_m, "clearance_margin_m");
   return p;
 }
 
@@ -139,6 +141,29 @@ class Problem {
           add(s * e, &v, &s, 1);
         }
       }
+    // Clearance: R = w sqrt(sum of (margin - d)^2) per point, dR/dq = -w push / sqrt(sum)
+    // (SceneClearance::PushDirection is the sum of (margin - d) J^T grad d).
+    if (p_.clearance && c_.clearance_weight > 0) {
+      const double w = c_.clearance_weight, margin = c_.clearance_margin_m;
+      for (int k = 0; k < N_; ++k) {
+        robot::ForwardKinematics(model_, x.data() + k * n_, ws_);
+        const double pen = p_.clearance->Penalty(ws_, margin);
+        if (!(pen > 0)) continue;
+        const double root = std::sqrt(pen);
+        cost += w * w * pen;
+        if (!asm_) continue;
+        p_.clearance->PushDirection(ws_, margin, push_.data());
+        const int o = k * n_;
+        for (int a = 0; a < n_; ++a) grad_[static_cast<std::size_t>(a)] = -w * push_[static_cast<std::size_t>(a)] / root;
+        for (int a = 0; a < n_; ++a) {
+          if (frozen_[static_cast<std::size_t>(a)]) continue;
+          const double da = grad_[static_cast<std::size_t>(a)];
+          (*g)[o + a] += da * w * root;
+          for (int b = 0; b <= a; ++b)
+            if (!frozen_[static_cast<std::size_t>(b)]) H->Add(o + a, o + b, da * grad_[static_cast<std::size_t>(b)]);
+        }
+      }
+    }
     if (asm_)
       for (int v = 0; v < size(); ++v)
         if (Frozen(v)) H->at(v, v) = 1.0;
@@ -168,6 +193,7 @@ class Problem {
   robot::KinematicsWorkspace ws_;
   int n_, N_, base_ = 0;
   std::vector<bool> frozen_;
+  std::vector<double> push_ = std::vector<double>(robot::kMaxDof), grad_ = std::vector<double>(robot::kMaxDof);
 };
 
 }  // namespace
@@ -258,6 +284,7 @@ TrajOptResult OptimizeTrajectory(const robot::RobotModel& model, const TrajOptPr
     pc.angle_tolerance_rad = config.polish_angle_tolerance_rad;
     pc.max_iterations = 30;
     IkSolver ik(model, pc);
+    if (problem.clearance) ik.SetClearance(problem.clearance, config.clearance_margin_m);
     JointMask all = AllJoints(n);
     if (config.ignore_last_joint && n > 0) all &= ~(1u << (n - 1));
     const JointMask arm = model.has_planar_base() ? all & ~7u : all;

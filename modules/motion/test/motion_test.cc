@@ -1,13 +1,16 @@
 #include <gtest/gtest.h>
 
 #include <chrono>
+#include <cstdio>
 #include <cstdlib>
 #include <limits>
 #include <random>
 
 #include "sweep/core/check.h"
 #include "sweep/motion/banded.h"
+#include "sweep/motion/clearance.h"
 #include "sweep/motion/collision.h"
+#include "sweep/motion/distance_field.h"
 #include "sweep/motion/ik.h"
 #include "sweep/motion/ipopt_ik.h"
 #include "sweep/motion/onestep.h"
@@ -309,6 +312,45 @@ TEST(TrajOpt, CostGradientMatchesFiniteDifferences) {
     const double fd = (TrajOptCost(m, p, c, xp, 1e3) - TrajOptCost(m, p, c, xm, 1e3)) / 2e-6;
     EXPECT_NEAR(fd, g[i], 1e-4 * std::max(1.0, std::abs(fd)) + roundoff) << "variable " << i << " x " << x[i] << " lim " << m.joint(i % n).lower << " " << m.joint(i % n).upper;
   }
+}
+
+TEST(TrajOpt, ClearanceGradientMatchesFiniteDifferences) {
+  // The same problem beside a scene close enough that spheres of the arm and trunk are inside
+  // the clearance margin (the hinge active at some points, not at others).
+  const RobotModel& m = Robot();
+  OneStepPlanner planner(m, Det());
+  const auto path = WallPath(0.95, -0.1, 0.1, 0.8, 0.8, 0.05);
+  const auto pts = planner.Plan(path, Home(m));
+  TrajOptProblem p = ProblemFromOneStep(m, path, pts, 0.3);
+  std::vector<Vec3> scene;
+  for (double y = -0.6; y <= 0.6; y += 0.01)
+    for (double z = 0.0; z <= 1.4; z += 0.01) scene.emplace_back(0.55, y, z);  // a screen the arm reaches through
+  const DistanceField f = DistanceField::FromPoints(scene);
+  const SceneClearance clr(m, f);
+  p.clearance = &clr;
+  const int n = m.num_joints();
+  Eigen::VectorXd x(n * static_cast<int>(p.q.size()));
+  for (std::size_t k = 0; k < p.q.size(); ++k) x.segment(static_cast<int>(k) * n, n) = p.q[k];
+  TrajOptConfig c, off = c;
+  c.clearance_margin_m = 0.15;  // wide, so that several spheres are in it
+  off.clearance_weight = 0;
+  Eigen::VectorXd g;
+  const double cost = TrajOptCost(m, p, c, x, 1e3, &g);
+  ASSERT_GT(cost, TrajOptCost(m, p, off, x, 1e3) + 1e-3) << "the clearance term must be active";
+  const double roundoff = 8 * std::numeric_limits<double>::epsilon() * cost / 1e-6;
+  int bad = 0;
+  for (int i = 0; i < x.size(); ++i) {
+    Eigen::VectorXd xp = x, xm = x;
+    xp[i] += 1e-6;
+    xm[i] -= 1e-6;
+    const double fd = (TrajOptCost(m, p, c, xp, 1e3) - TrajOptCost(m, p, c, xm, 1e3)) / 2e-6;
+    // (The field's gradient jumps across its 2 cm cells: a difference across a cell face can
+    // miss by that jump; allowed for a few variables out of all.)
+    bad += std::abs(fd - g[i]) > 1e-4 * std::max(1.0, std::abs(fd)) + roundoff;
+  }
+  std::printf("[ clearance ] cost %.4g (without %.4g), %d of %ld variables off their finite difference\n", cost,
+              TrajOptCost(m, p, off, x, 1e3), bad, static_cast<long>(x.size()));
+  EXPECT_LE(bad, x.size() / 50) << "of " << x.size() << " variables";
 }
 
 TEST(TrajOpt, SmoothsWithinLimitsAndKeepsTracking) {

@@ -497,8 +497,10 @@ Expected<Trajectory> PlanTrajectory(const robot::RobotModel& model,
       prob.q.push_back(Eigen::Map<const Eigen::VectorXd>(p.point.q.data(), n));
       prob.target.push_back(p.target);
     }
+    prob.clearance = clr.get();  // keeps the scene (and its own bodies) clear, as the IK did
     motion::TrajOptConfig tc;
     tc.ignore_last_joint = options.ignore_last_joint;
+    tc.clearance_margin_m = options.clearance_margin_m;
     const motion::TrajOptResult r = motion::OptimizeTrajectory(model, prob, tc, stop);
     if (r.stopped) return stopped();
     for (std::size_t k = 0; k < plan.size(); ++k) {

@@ -254,6 +254,26 @@ void ExpectTheSamePlanOnABusyMachine(const robot::RobotModel& m, const std::vect
   for (std::size_t i = 0; i < quiet->transits.size(); ++i) EXPECT_EQ(busy->transits[i].planner, quiet->transits[i].planner);
 }
 
+TEST(TrajectoryScene, TrajoptKeepsTheClearanceTheOneStepPlanHad) {
+  // The whole-trajectory optimiser smooths the one-step plan; its clearance hinge keeps every
+  // point out of the scene (checked by the field and by the raw points). Without the hinge
+  // the smoothing pulled the robot 0.12 m into the column.
+  const auto& m = Robot();
+  const auto pts = Scene();
+  TrajectoryOptions o;
+  o.scene = SceneFromPoints(pts);
+  o.mode = "trajopt";
+  const auto tr = PlanTrajectory(m, Panels(), o, {});
+  ASSERT_TRUE(tr.ok()) << tr.message();
+  EXPECT_EQ(CountUnreached(*tr), 0) << DescribeUnreached(*tr);
+  double worst = 1e9;
+  for (const auto& p : tr->points) worst = std::min(worst, p.clearance);
+  EXPECT_GE(worst, 0.0);
+  const motion::SceneClearance c(m, *o.scene);
+  EXPECT_LE(DeepestPenetration(m, *tr, pts, c.excepted_links()), 0.5 * o.scene->voxel());
+  for (const auto& p : tr->points) EXPECT_GE(BruteSelfDistance(m, p.q), 0.0) << "t " << p.t;
+}
+
 TEST(TrajectoryScene, ThePlanIsTheSameOnABusyMachine) {
   // The budgets that bind are counts (IK restarts, collision checks), not seconds, so nothing
   // in the stage may depend on the clock. Two cases: transfers between panels around a column

@@ -4,13 +4,17 @@
 // weighted residuals), second-order smoothness (finite-difference joint accelerations),
 // velocity and base-motion penalties; joint position and velocity limits (g of eq. 14) as
 // penalties with a margin, raised until satisfied, then verified and, if needed, enforced by
-// clamping and retiming. Solved by Levenberg-Marquardt (Gauss-Newton) on the block-banded
+// clamping and retiming. With a scene (TrajOptProblem::clearance), a clearance hinge per point:
+// w (margin - d) over every checked collision sphere closer than the margin to the scene, and
+// over the robot's own body pairs closer than it to each other (one residual per point, the
+// root of their sum of squares, Gauss-Newton on it). Solved by Levenberg-Marquardt (Gauss-Newton) on the block-banded
 // normal equations with our banded Cholesky (banded.h): O(N n^3) per iteration.
 
 #include <optional>
 #include <vector>
 
 #include "sweep/core/cancel.h"
+#include "sweep/motion/clearance.h"
 #include "sweep/motion/ik.h"
 
 namespace sweep::motion {
@@ -33,6 +37,10 @@ struct TrajOptConfig {
   /// by about the remaining error only; <= 0 disables the polish.
   double polish_position_tolerance_m = 1e-4;
   double polish_angle_tolerance_rad = 1.7453292519943295e-3;
+  /// With TrajOptProblem::clearance: the clearance hinge's weight (1/m) and margin (m). The
+  /// polish keeps the margin too (the IK's clearance push and merit).
+  double clearance_weight = 300;
+  double clearance_margin_m = 0.03;
   std::vector<std::string> Validate() const;
 };
 
@@ -42,6 +50,8 @@ struct TrajOptProblem {
   std::vector<double> t;
   std::vector<Eigen::VectorXd> q;
   std::vector<std::optional<ToolTarget>> target;
+  /// The scene and self-collision check (not owned; null: no clearance term).
+  const SceneClearance* clearance = nullptr;
 };
 
 struct TrajOptResult {
