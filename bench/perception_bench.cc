@@ -198,7 +198,8 @@ int main(int argc, char** argv) {
                 "outliers %.3f s, segmentation %.3f s)\n",
                 "filter+segment fused synth scene, 5 mm", t2 - t0, "-", "<= 0.35 s", c.size(), raw,
                 seg.segments.size(), t1 - t0, t2 - t1);
-    result["segment_fused"] = {{"points", c.size()}, {"segment_s", t2 - t1}, {"outlier_s", t1 - t0},
+    result["segment_fused"] = {{"points", c.size()}, {"filter_and_segment_s", t2 - t0}, {"segment_s", t2 - t1},
+                               {"outlier_s", t1 - t0},
                                {"segments", seg.segments.size()}};
   }
   const double rss = PeakRssMb();

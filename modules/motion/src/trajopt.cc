@@ -33,6 +33,7 @@ std::vector<std::string> TrajOptConfig::Validate() const {
   pos(relative_tolerance, "relative_tolerance");
   nonneg(clearance_weight, "clearance_weight");
   nonneg(clearance_margin_m, "clearance_margin_m");
+  nonneg(tool_margin_m, "tool_margin_m");
   return p;
 }
 
@@ -49,7 +50,10 @@ class Problem {
   }
   int size() const { return N_ * n_; }
   int bandwidth() const { return 2 * n_; }
-  bool Frozen(int var) const { return frozen_[static_cast<std::size_t>(var % n_)]; }
+  bool Frozen(int var) const {
+    return frozen_[static_cast<std::size_t>(var % n_)] ||
+           (!p_.fixed.empty() && p_.fixed[static_cast<std::size_t>(var / n_)]);
+  }
 
   /// Cost at x; with H and g non-null also the Gauss-Newton normal equations.
   double Evaluate(const Eigen::VectorXd& x, double wl, BandedSpd* H, Eigen::VectorXd* g) {
@@ -89,10 +93,10 @@ class Problem {
       }
       const int o = k * n_;
       for (int a = 0; a < n_; ++a) {
-        if (frozen_[static_cast<std::size_t>(a)]) continue;
+        if (Frozen(o + a)) continue;
         (*g)[o + a] += Jr.col(a).dot(r);
         for (int b = 0; b <= a; ++b)
-          if (!frozen_[static_cast<std::size_t>(b)]) H->Add(o + a, o + b, Jr.col(a).dot(Jr.col(b)));
+          if (!Frozen(o + b)) H->Add(o + a, o + b, Jr.col(a).dot(Jr.col(b)));
       }
     }
     // Second-order smoothness: finite-difference accelerations on the non-uniform grid.
@@ -141,26 +145,50 @@ class Problem {
           add(s * e, &v, &s, 1);
         }
       }
-    // Clearance: R = w sqrt(sum of (margin - d)^2) per point, dR/dq = -w push / sqrt(sum)
-    // (SceneClearance::PushDirection is the sum of (margin - d) J^T grad d).
+    // Clearance: R = w sqrt(P) per point, P the sum of (margin - d)^2 over the spheres and
+    // body pairs inside the margin (SceneClearance::Penalty) and over the tool's spheres
+    // inside tool_margin away from the waypoints served; dR/dq = -w push / sqrt(P), push the
+    // sum of (margin - d) J^T grad d (SceneClearance::PushDirection, and the tool's here).
     if (p_.clearance && c_.clearance_weight > 0) {
-      const double w = c_.clearance_weight, margin = c_.clearance_margin_m;
+      const SceneClearance& clr = *p_.clearance;
+      const double w = c_.clearance_weight, margin = c_.clearance_margin_m, tm = c_.tool_margin_m;
+      const auto& spheres = model_.collision_spheres();
+      robot::Jacobian J(6, n_);
       for (int k = 0; k < N_; ++k) {
         robot::ForwardKinematics(model_, x.data() + k * n_, ws_);
-        const double pen = p_.clearance->Penalty(ws_, margin);
+        double pen = clr.Penalty(ws_, margin);
+        const std::vector<Vec3>* served = p_.served.empty() ? nullptr : &p_.served[static_cast<std::size_t>(k)];
+        if (asm_) std::fill(tool_push_.begin(), tool_push_.end(), 0.0);
+        for (int i : clr.tool_spheres()) {
+          const auto& sp = spheres[static_cast<std::size_t>(i)];
+          const Vec3 c = robot::SphereCenter(model_, ws_, sp);
+          bool exempt = false;
+          if (served)
+            for (const Vec3& v : *served) exempt |= (c - v).norm() - sp.radius <= clr.tool_exempt_m();
+          if (exempt) continue;
+          Vec3 grad;
+          const double d = clr.field().Distance(c, &grad) - sp.radius;
+          if (d >= tm) continue;
+          pen += (tm - d) * (tm - d);
+          if (!asm_) continue;
+          robot::PointJacobian(model_, ws_, sp.body, c, J);
+          const Eigen::VectorXd gi = J.topRows<3>().transpose() * grad;
+          for (int j = 0; j < n_; ++j) tool_push_[static_cast<std::size_t>(j)] += (tm - d) * gi[j];
+        }
         if (!(pen > 0)) continue;
         const double root = std::sqrt(pen);
         cost += w * w * pen;
         if (!asm_) continue;
-        p_.clearance->PushDirection(ws_, margin, push_.data());
+        clr.PushDirection(ws_, margin, push_.data());
+        for (int j = 0; j < n_; ++j) push_[static_cast<std::size_t>(j)] += tool_push_[static_cast<std::size_t>(j)];
         const int o = k * n_;
         for (int a = 0; a < n_; ++a) grad_[static_cast<std::size_t>(a)] = -w * push_[static_cast<std::size_t>(a)] / root;
         for (int a = 0; a < n_; ++a) {
-          if (frozen_[static_cast<std::size_t>(a)]) continue;
+          if (Frozen(o + a)) continue;
           const double da = grad_[static_cast<std::size_t>(a)];
           (*g)[o + a] += da * w * root;
           for (int b = 0; b <= a; ++b)
-            if (!frozen_[static_cast<std::size_t>(b)]) H->Add(o + a, o + b, da * grad_[static_cast<std::size_t>(b)]);
+            if (!Frozen(o + b)) H->Add(o + a, o + b, da * grad_[static_cast<std::size_t>(b)]);
         }
       }
     }
@@ -193,7 +221,8 @@ class Problem {
   robot::KinematicsWorkspace ws_;
   int n_, N_, base_ = 0;
   std::vector<bool> frozen_;
-  std::vector<double> push_ = std::vector<double>(robot::kMaxDof), grad_ = std::vector<double>(robot::kMaxDof);
+  std::vector<double> push_ = std::vector<double>(robot::kMaxDof), grad_ = std::vector<double>(robot::kMaxDof),
+                      tool_push_ = std::vector<double>(robot::kMaxDof);
 };
 
 }  // namespace
@@ -221,6 +250,10 @@ TrajOptResult OptimizeTrajectory(const robot::RobotModel& model, const TrajOptPr
                      "trajectory problem sizes disagree: {} times, {} configurations, {} targets",
                      problem.t.size(), N, problem.target.size());
   SWEEP_THROW_UNLESS(N >= 1, "trajectory problem has no points");
+  SWEEP_THROW_UNLESS(problem.fixed.empty() || problem.fixed.size() == N, "trajectory problem: {} fixed flags for {} points",
+                     problem.fixed.size(), N);
+  SWEEP_THROW_UNLESS(problem.served.empty() || problem.served.size() == N,
+                     "trajectory problem: {} served lists for {} points", problem.served.size(), N);
   for (std::size_t k = 0; k < N; ++k) {
     SWEEP_THROW_UNLESS(problem.q[k].size() == n && problem.q[k].allFinite(),
                        "trajectory point {}: configuration must have {} finite values", k, n);

@@ -338,19 +338,24 @@ TEST(TrajOpt, ClearanceGradientMatchesFiniteDifferences) {
   const double cost = TrajOptCost(m, p, c, x, 1e3, &g);
   ASSERT_GT(cost, TrajOptCost(m, p, off, x, 1e3) + 1e-3) << "the clearance term must be active";
   const double roundoff = 8 * std::numeric_limits<double>::epsilon() * cost / 1e-6;
-  int bad = 0;
+  Eigen::VectorXd g_off;
+  TrajOptCost(m, p, off, x, 1e3, &g_off);
+  int bad = 0, active = 0;
   for (int i = 0; i < x.size(); ++i) {
+    active += std::abs(g[i] - g_off[i]) > 1e-6;
     Eigen::VectorXd xp = x, xm = x;
     xp[i] += 1e-6;
     xm[i] -= 1e-6;
     const double fd = (TrajOptCost(m, p, c, xp, 1e3) - TrajOptCost(m, p, c, xm, 1e3)) / 2e-6;
     // (The field's gradient jumps across its 2 cm cells: a difference across a cell face can
-    // miss by that jump; allowed for a few variables out of all.)
+    // miss by that jump; allowed for one variable.)
     bad += std::abs(fd - g[i]) > 1e-4 * std::max(1.0, std::abs(fd)) + roundoff;
   }
-  std::printf("[ clearance ] cost %.4g (without %.4g), %d of %ld variables off their finite difference\n", cost,
-              TrajOptCost(m, p, off, x, 1e3), bad, static_cast<long>(x.size()));
-  EXPECT_LE(bad, x.size() / 50) << "of " << x.size() << " variables";
+  std::printf("[ clearance ] cost %.4g (without %.4g), %d of %ld variables off their finite difference, the term "
+              "acting on %d\n",
+              cost, TrajOptCost(m, p, off, x, 1e3), bad, static_cast<long>(x.size()), active);
+  EXPECT_GE(active, 10);
+  EXPECT_LE(bad, 1) << "of " << active << " variables the term acts on";
 }
 
 TEST(TrajOpt, SmoothsWithinLimitsAndKeepsTracking) {

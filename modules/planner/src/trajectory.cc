@@ -243,15 +243,13 @@ Expected<Trajectory> PlanTrajectory(const robot::RobotModel& model,
                std::chrono::duration<double>(std::chrono::steady_clock::now() - t_map).count());
   }
   if (reach && options.reach_map && model.has_planar_base()) onestep.SetReachabilityMap(reach.get());
-  std::unique_ptr<motion::SceneClearance> clr;
   // Without a scene the robot's own bodies are still checked (self-collision): against an
-  // empty field, whose distance is its cap everywhere; no clearance is reported then.
-  const motion::DistanceField no_scene;
-  const bool with_scene = options.scene && !options.scene->empty();
-  if (!with_scene && options.clearance.self_collision && !model.collision_spheres().empty()) {
-    clr = std::make_unique<motion::SceneClearance>(model, no_scene, options.clearance);
-    if (!clr->self()) clr.reset();  // no body pair to check
-  }
+  // empty field, whose distance is its cap (1 km) everywhere; no clearance is reported then.
+  motion::DistanceFieldConfig far;
+  far.max_distance_m = 1000;
+  const motion::DistanceField no_scene = motion::DistanceField::FromPoints({}, far);
+  std::unique_ptr<motion::SceneClearance> clr;
+  bool with_scene = options.scene && !options.scene->empty();
   if (with_scene) {
     clr = std::make_unique<motion::SceneClearance>(model, *options.scene, options.clearance);
     if (clr->checked_spheres().empty()) {
@@ -261,7 +259,12 @@ Expected<Trajectory> PlanTrajectory(const robot::RobotModel& model,
                 "are not converted to spheres yet): clearance is not checked",
                 model.name(), model.skipped_collision_meshes());
       clr.reset();
+      with_scene = false;
     }
+  }
+  if (!clr && options.clearance.self_collision && !model.collision_spheres().empty()) {
+    clr = std::make_unique<motion::SceneClearance>(model, no_scene, options.clearance);
+    if (!clr->self() || clr->self()->num_pairs() == 0) clr.reset();  // no body pair to check
   }
   if (clr) {
     onestep.ik().SetClearance(clr.get(), options.clearance_margin_m);
@@ -498,17 +501,53 @@ Expected<Trajectory> PlanTrajectory(const robot::RobotModel& model,
       prob.target.push_back(p.target);
     }
     prob.clearance = clr.get();  // keeps the scene (and its own bodies) clear, as the IK did
+    // The waypoints a point serves: its own, else (a transfer's point) the reached ones the
+    // transfer leaves and arrives at, as its checks in the one-step plan had them.
+    std::vector<int> before(plan.size(), -1), after(plan.size(), -1);
+    for (std::size_t k = 0; k < plan.size(); ++k)
+      before[k] = plan[k].target ? static_cast<int>(k) : k > 0 ? before[k - 1] : -1;
+    for (std::size_t k = plan.size(); k-- > 0;)
+      after[k] = plan[k].target ? static_cast<int>(k) : k + 1 < plan.size() ? after[k + 1] : -1;
+    prob.served.resize(plan.size());
+    if (with_scene) {  // transfers planned round the scene stay as planned
+      prob.fixed.resize(plan.size());
+      for (std::size_t k = 0; k < plan.size(); ++k) prob.fixed[k] = !plan[k].goal;
+    }
+    for (std::size_t k = 0; k < plan.size(); ++k)
+      for (int i : {before[k], after[k], k > 0 ? before[k - 1] : -1})
+        if (i >= 0) prob.served[k].push_back(plan[static_cast<std::size_t>(i)].target->p_W);
     motion::TrajOptConfig tc;
     tc.ignore_last_joint = options.ignore_last_joint;
     tc.clearance_margin_m = options.clearance_margin_m;
     const motion::TrajOptResult r = motion::OptimizeTrajectory(model, prob, tc, stop);
     if (r.stopped) return stopped();
-    for (std::size_t k = 0; k < plan.size(); ++k) {
-      plan[k].point.t = r.t[k];
-      plan[k].point.q.assign(r.q[k].data(), r.q[k].data() + n);
+    // The hinge is a penalty: the optimised points and the steps between them are checked as
+    // the one-step plan's were (the scene, the tool away from what it serves, the robot's own
+    // bodies); if any fails, the one-step plan is kept. (Without the transfers fixed, the
+    // smoothing cut a transfer's long step through the test column's corner.)
+    int bad = 0;
+    if (clr) {
+      robot::KinematicsWorkspace ws(model);
+      for (std::size_t k = 0; k < plan.size() && bad == 0; ++k) {
+        const std::vector<Vec3>& served = prob.served[k];
+        const double* qk = r.q[k].data();
+        const bool free = clr->AtLeast(qk, ws, 0.0, served.data(), static_cast<int>(served.size())) &&
+                          clr->SelfFree(qk, ws) &&
+                          (k == 0 || motion::StraightLineFree(*clr, r.q[k - 1], r.q[k], 0.0, options.transit.resolution,
+                                                              nullptr, served));
+        bad += !free;
+      }
     }
-    log::Debug("trajopt: {} points, {} iterations, cost {} -> {}, retimed {}", plan.size(),
-               r.iterations, r.initial_cost, r.final_cost, r.retimed);
+    if (bad > 0) {
+      log::Warn("trajopt: the optimised trajectory touches the scene or the robot itself; the one-step plan is kept");
+    } else {
+      for (std::size_t k = 0; k < plan.size(); ++k) {
+        plan[k].point.t = r.t[k];
+        plan[k].point.q.assign(r.q[k].data(), r.q[k].data() + n);
+      }
+    }
+    log::Debug("trajopt: {} points, {} iterations, cost {} -> {}, retimed {}{}", plan.size(), r.iterations,
+               r.initial_cost, r.final_cost, r.retimed, bad > 0 ? ", not kept" : "");
   }
 
   // The project's own errors for every point (docs/formats.md#trajectory).

@@ -272,6 +272,17 @@ TEST(TrajectoryScene, TrajoptKeepsTheClearanceTheOneStepPlanHad) {
   const motion::SceneClearance c(m, *o.scene);
   EXPECT_LE(DeepestPenetration(m, *tr, pts, c.excepted_links()), 0.5 * o.scene->voxel());
   for (const auto& p : tr->points) EXPECT_GE(BruteSelfDistance(m, p.q), 0.0) << "t " << p.t;
+  // ... and it is the optimised plan (not the one-step plan kept because the check failed).
+  o.mode = "onestep";
+  const auto one = PlanTrajectory(m, Panels(), o, {});
+  ASSERT_TRUE(one.ok()) << one.message();
+  ASSERT_EQ(one->points.size(), tr->points.size());
+  int moved = 0;
+  for (std::size_t k = 0; k < tr->points.size(); ++k)
+    moved += (Eigen::Map<const Eigen::VectorXd>(tr->points[k].q.data(), m.num_joints()) -
+              Eigen::Map<const Eigen::VectorXd>(one->points[k].q.data(), m.num_joints()))
+                 .norm() > 1e-6;
+  EXPECT_GT(moved, static_cast<int>(tr->points.size()) / 4);
 }
 
 TEST(TrajectoryScene, ThePlanIsTheSameOnABusyMachine) {

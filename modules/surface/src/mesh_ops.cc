@@ -1304,9 +1304,9 @@ PreparedSurface PrepareSurface(const TriangleMesh& mesh, const SurfaceOptions& o
   if (s.split && s.pieces == 1 && pieces.size() == 1 && (s.topology.kind == "closed" || closed_with_handles) &&
       options.flatten.method != "paper" && s.surface.faces.size() <= 200000) {
     try {
-
-      // Cut between the surface's two ends along its principal axis (a capsule's cap centres:
-      // rings round one end are then cut once, by the seam, and close round the other end).
+      // Genus 0: cut between the surface's two ends along its principal axis (a capsule's cap
+      // centres: rings round one end are then cut once, by the seam, and close round the other
+      // end). With handles the ends are not used (the loop system is the cut).
       const auto& v = s.surface.vertices;
       Vec3 c = Vec3::Zero();
       for (const auto& p : v) c += p;

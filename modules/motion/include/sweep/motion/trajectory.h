@@ -27,7 +27,7 @@ struct TrajectoryPoint {
 /// One transfer between configurations, as planned (docs/formats.md#obstacle-scene).
 struct TransitRecord {
   int point = 0;                ///< index of the trajectory point the transfer arrives at
-  std::string planner;          ///< "straight", "rrtconnect", ... or "joint-line" without a scene
+  std::string planner;          ///< "straight", "rrtconnect", ...
   bool solved = true;           ///< false: no collision-free path; the robot holds instead
   double seconds = 0, length = 0, base_length_m = 0;
   int vertices = 2;

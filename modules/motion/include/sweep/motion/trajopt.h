@@ -4,10 +4,11 @@
 // weighted residuals), second-order smoothness (finite-difference joint accelerations),
 // velocity and base-motion penalties; joint position and velocity limits (g of eq. 14) as
 // penalties with a margin, raised until satisfied, then verified and, if needed, enforced by
-// clamping and retiming. With a scene (TrajOptProblem::clearance), a clearance hinge per point:
-// w (margin - d) over every checked collision sphere closer than the margin to the scene, and
-// over the robot's own body pairs closer than it to each other (one residual per point, the
-// root of their sum of squares, Gauss-Newton on it). Solved by Levenberg-Marquardt (Gauss-Newton) on the block-banded
+// clamping and retiming. With a clearance check (TrajOptProblem::clearance: a scene, or only the
+// robot's own bodies), a clearance hinge per point: w (margin - d) over every checked collision
+// sphere closer than the margin to the scene, over the robot's own body pairs closer than it to
+// each other, and over the tool's spheres away from the waypoints served (one residual per
+// point, the root of their sum of squares, Gauss-Newton on it). Solved by Levenberg-Marquardt (Gauss-Newton) on the block-banded
 // normal equations with our banded Cholesky (banded.h): O(N n^3) per iteration.
 
 #include <optional>
@@ -41,6 +42,7 @@ struct TrajOptConfig {
   /// polish keeps the margin too (the IK's clearance push and merit).
   double clearance_weight = 300;
   double clearance_margin_m = 0.03;
+  double tool_margin_m = 0.01;
   std::vector<std::string> Validate() const;
 };
 
@@ -52,6 +54,13 @@ struct TrajOptProblem {
   std::vector<std::optional<ToolTarget>> target;
   /// The scene and self-collision check (not owned; null: no clearance term).
   const SceneClearance* clearance = nullptr;
+  /// Per point (empty, or N lists): the waypoints it serves, near which the tool may touch the
+  /// scene (SceneClearance::ToolClearance); elsewhere the tool's spheres keep
+  /// TrajOptConfig::tool_margin_m by the same hinge.
+  std::vector<std::vector<geometry::Vec3>> served;
+  /// Per point (empty, or N flags): kept at its initial configuration (a collision-checked
+  /// transfer, whose long steps the point-wise clearance term would not protect).
+  std::vector<bool> fixed;
 };
 
 struct TrajOptResult {
