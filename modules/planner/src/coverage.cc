@@ -119,7 +119,7 @@ void AppendResampled(std::vector<coverage::PathPoint>& path, const std::vector<c
                      double max_step) {
   for (const auto& q : pts) {
     if (!path.empty() && !q.lift) {  // no points in the air across a lift
-      const coverage::PathPoint& last = path.back();
+      const coverage::PathPoint last = path.back();  // a copy: the push_backs below reallocate
       const double d = (q.p - last.p).norm();
       if (d < 1e-12) continue;
       const int k = static_cast<int>(std::ceil(d / max_step - 1e-9));

@@ -267,7 +267,10 @@ Expected<Trajectory> PlanTrajectory(const robot::RobotModel& model,
     if (!clr->self() || clr->self()->num_pairs() == 0) clr.reset();  // no body pair to check
   }
   if (clr) {
-    onestep.ik().SetClearance(clr.get(), options.clearance_margin_m);
+    // Without a scene the IK is not given the check (its merit and push would evaluate the
+    // self-collision pairs at every iteration: 5x the planning time); every solution and
+    // transfer is still checked.
+    if (with_scene) onestep.ik().SetClearance(clr.get(), options.clearance_margin_m);
     if (explicit_start) {
       robot::KinematicsWorkspace ws(model);
       if (clr->Evaluate(q.data(), ws).clearance < 0 || !clr->SelfFree(q.data(), ws))
@@ -283,7 +286,7 @@ Expected<Trajectory> PlanTrajectory(const robot::RobotModel& model,
   // (10 cm, else 5 cm), reached by the arm alone on a free straight line; q itself when none.
   // One solver for the lift-offs and for FollowInSteps before a reconfiguration.
   motion::IkSolver aux(model, cfg.ik);
-  if (clr) aux.SetClearance(clr.get(), options.clearance_margin_m);
+  if (clr && with_scene) aux.SetClearance(clr.get(), options.clearance_margin_m);
   int followed = 0;
   const motion::JointMask arm_only =
       motion::AllJoints(n) & (model.has_planar_base() ? ~7u : ~0u) & (options.ignore_last_joint ? ~(1u << (n - 1)) : ~0u);
