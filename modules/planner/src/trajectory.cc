@@ -243,11 +243,9 @@ Expected<Trajectory> PlanTrajectory(const robot::RobotModel& model,
                std::chrono::duration<double>(std::chrono::steady_clock::now() - t_map).count());
   }
   if (reach && options.reach_map && model.has_planar_base()) onestep.SetReachabilityMap(reach.get());
-  // Without a scene the robot's own bodies are still checked (self-collision): against an
-  // empty field, whose distance is its cap (1 km) everywhere; no clearance is reported then.
-  motion::DistanceFieldConfig far;
-  far.max_distance_m = 1000;
-  const motion::DistanceField no_scene = motion::DistanceField::FromPoints({}, far);
+  // Without a scene nothing is checked, the robot's own bodies included (not yet: given to the
+  // IK, the self-collision pairs made planning 5x slower; without it the IK's solutions were
+  // held in self-collision).
   std::unique_ptr<motion::SceneClearance> clr;
   bool with_scene = options.scene && !options.scene->empty();
   if (with_scene) {
@@ -262,15 +260,9 @@ Expected<Trajectory> PlanTrajectory(const robot::RobotModel& model,
       with_scene = false;
     }
   }
-  if (!clr && options.clearance.self_collision && !model.collision_spheres().empty()) {
-    clr = std::make_unique<motion::SceneClearance>(model, no_scene, options.clearance);
-    if (!clr->self() || clr->self()->num_pairs() == 0) clr.reset();  // no body pair to check
-  }
+
   if (clr) {
-    // Without a scene the IK is not given the check (its merit and push would evaluate the
-    // self-collision pairs at every iteration: 5x the planning time); every solution and
-    // transfer is still checked.
-    if (with_scene) onestep.ik().SetClearance(clr.get(), options.clearance_margin_m);
+    onestep.ik().SetClearance(clr.get(), options.clearance_margin_m);
     if (explicit_start) {
       robot::KinematicsWorkspace ws(model);
       if (clr->Evaluate(q.data(), ws).clearance < 0 || !clr->SelfFree(q.data(), ws))
@@ -279,14 +271,14 @@ Expected<Trajectory> PlanTrajectory(const robot::RobotModel& model,
     }
   }
   if (options.scene && options.scene->empty())
-    log::Warn("the scene has no points: clearance is not checked{}", clr ? " (self-collision is)" : "");
+    log::Warn("the scene has no points: clearance is not checked");
   std::vector<motion::TransitRecord> transits;
   double transit_spent = 0, backoff = 1.0, ik_seconds = 0, transfer_seconds = 0;
   // Lift-off: the configuration with the tool backed off its target along the approach axis
   // (10 cm, else 5 cm), reached by the arm alone on a free straight line; q itself when none.
   // One solver for the lift-offs and for FollowInSteps before a reconfiguration.
   motion::IkSolver aux(model, cfg.ik);
-  if (clr && with_scene) aux.SetClearance(clr.get(), options.clearance_margin_m);
+  if (clr) aux.SetClearance(clr.get(), options.clearance_margin_m);
   int followed = 0;
   const motion::JointMask arm_only =
       motion::AllJoints(n) & (model.has_planar_base() ? ~7u : ~0u) & (options.ignore_last_joint ? ~(1u << (n - 1)) : ~0u);

@@ -39,7 +39,7 @@ struct Trajectory {
   std::vector<std::string> joints;
   double seconds = 0;           ///< planning time
   std::vector<TrajectoryPoint> points;
-  std::vector<TransitRecord> transits;  ///< empty unless collisions were checked (a scene, or self-collision)
+  std::vector<TransitRecord> transits;  ///< empty unless planned with a scene
 };
 
 /// Checks t strictly increasing, no NaN, q size == joints size, positions within limits and

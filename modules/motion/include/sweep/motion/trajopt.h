@@ -4,11 +4,11 @@
 // weighted residuals), second-order smoothness (finite-difference joint accelerations),
 // velocity and base-motion penalties; joint position and velocity limits (g of eq. 14) as
 // penalties with a margin, raised until satisfied, then verified and, if needed, enforced by
-// clamping and retiming. With a clearance check (TrajOptProblem::clearance: a scene, or only the
-// robot's own bodies), a clearance hinge per point: w (margin - d) over every checked collision
-// sphere closer than the margin to the scene, over the robot's own body pairs closer than it to
-// each other, and over the tool's spheres away from the waypoints served (one residual per
-// point, the root of their sum of squares, Gauss-Newton on it). Solved by Levenberg-Marquardt (Gauss-Newton) on the block-banded
+// clamping and retiming. With a scene (TrajOptProblem::clearance), a clearance hinge per
+// point: w (margin - d) over every checked collision sphere closer than the margin to the
+// scene, over the robot's own body pairs closer than it to each other, and over the tool's
+// spheres away from the waypoints served (one residual per point, the root of their sum of
+// squares). Solved by Levenberg-Marquardt (Gauss-Newton) on the block-banded
 // normal equations with our banded Cholesky (banded.h): O(N n^3) per iteration.
 
 #include <optional>

@@ -49,8 +49,8 @@ struct TrajectoryOptions {
   /// The scene the robot must not touch (docs/formats.md#obstacle-scene). With one, every point
   /// carries its clearance, IK keeps clearance_margin_m where the task leaves room, no point
   /// is commanded inside the scene (such a waypoint is held at the last free configuration
-  /// and reported unreached), and transfers are collision-free (OMPL). Null: no scene; the
-  /// robot's own bodies are checked all the same (clearance.self_collision).
+  /// and reported unreached), and transfers are collision-free (OMPL). Null: no scene, nothing
+  /// is checked (the robot's own bodies neither).
   std::shared_ptr<const motion::DistanceField> scene;
   double clearance_margin_m = 0.03;
   motion::ClearanceConfig clearance;          ///< which links may touch the scene
