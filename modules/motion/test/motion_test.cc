@@ -285,12 +285,25 @@ TrajOptProblem ProblemFromOneStep(const RobotModel& m, const std::vector<ToolTar
   return p;
 }
 
-TEST(TrajOpt, CostGradientMatchesFiniteDifferences) {
-  const RobotModel& m = Robot();
+// The one-step plan of a short wall strip as a trajectory problem (the derivative tests').
+TrajOptProblem ShortWallProblem(const RobotModel& m) {
   OneStepPlanner planner(m, Det());
   const auto path = WallPath(0.95, -0.1, 0.1, 0.8, 0.8, 0.05);
-  const auto pts = planner.Plan(path, Home(m));
-  TrajOptProblem p = ProblemFromOneStep(m, path, pts, 0.3);
+  return ProblemFromOneStep(m, path, planner.Plan(path, Home(m)), 0.3);
+}
+
+// The central difference of the cost in variable i (step 1e-6).
+double CentralDifference(const RobotModel& m, const TrajOptProblem& p, const TrajOptConfig& c,
+                         const Eigen::VectorXd& x, int i) {
+  Eigen::VectorXd xp = x, xm = x;
+  xp[i] += 1e-6;
+  xm[i] -= 1e-6;
+  return (TrajOptCost(m, p, c, xp, 1e3) - TrajOptCost(m, p, c, xm, 1e3)) / 2e-6;
+}
+
+TEST(TrajOpt, CostGradientMatchesFiniteDifferences) {
+  const RobotModel& m = Robot();
+  TrajOptProblem p = ShortWallProblem(m);
   p.target[2].reset();  // a transfer point without a target
   std::mt19937 rng(15);
   std::normal_distribution<double> noise(0, 0.05);
@@ -306,10 +319,7 @@ TEST(TrajOpt, CostGradientMatchesFiniteDifferences) {
   // Central differences lose about eps * cost / h to round-off on top of their O(h^2) error.
   const double roundoff = 8 * std::numeric_limits<double>::epsilon() * cost / 1e-6;
   for (int i = 0; i < x.size(); ++i) {
-    Eigen::VectorXd xp = x, xm = x;
-    xp[i] += 1e-6;
-    xm[i] -= 1e-6;
-    const double fd = (TrajOptCost(m, p, c, xp, 1e3) - TrajOptCost(m, p, c, xm, 1e3)) / 2e-6;
+    const double fd = CentralDifference(m, p, c, x, i);
     EXPECT_NEAR(fd, g[i], 1e-4 * std::max(1.0, std::abs(fd)) + roundoff) << "variable " << i << " x " << x[i] << " lim " << m.joint(i % n).lower << " " << m.joint(i % n).upper;
   }
 }
@@ -318,10 +328,7 @@ TEST(TrajOpt, ClearanceGradientMatchesFiniteDifferences) {
   // The same problem beside a scene close enough that spheres of the arm and trunk are inside
   // the clearance margin (the hinge active at some points, not at others).
   const RobotModel& m = Robot();
-  OneStepPlanner planner(m, Det());
-  const auto path = WallPath(0.95, -0.1, 0.1, 0.8, 0.8, 0.05);
-  const auto pts = planner.Plan(path, Home(m));
-  TrajOptProblem p = ProblemFromOneStep(m, path, pts, 0.3);
+  TrajOptProblem p = ShortWallProblem(m);
   std::vector<Vec3> scene;
   for (double y = -0.6; y <= 0.6; y += 0.01)
     for (double z = 0.0; z <= 1.4; z += 0.01) scene.emplace_back(0.55, y, z);  // a screen the arm reaches through
@@ -343,10 +350,7 @@ TEST(TrajOpt, ClearanceGradientMatchesFiniteDifferences) {
   int bad = 0, active = 0;
   for (int i = 0; i < x.size(); ++i) {
     active += std::abs(g[i] - g_off[i]) > 1e-6;
-    Eigen::VectorXd xp = x, xm = x;
-    xp[i] += 1e-6;
-    xm[i] -= 1e-6;
-    const double fd = (TrajOptCost(m, p, c, xp, 1e3) - TrajOptCost(m, p, c, xm, 1e3)) / 2e-6;
+    const double fd = CentralDifference(m, p, c, x, i);
     // (The field's gradient jumps across its 2 cm cells: a difference across a cell face can
     // miss by that jump; allowed for one variable.)
     bad += std::abs(fd - g[i]) > 1e-4 * std::max(1.0, std::abs(fd)) + roundoff;
