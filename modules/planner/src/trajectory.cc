@@ -247,8 +247,7 @@ Expected<Trajectory> PlanTrajectory(const robot::RobotModel& model,
   // IK, the self-collision pairs made planning 5x slower; without it the IK's solutions were
   // held in self-collision).
   std::unique_ptr<motion::SceneClearance> clr;
-  bool with_scene = options.scene && !options.scene->empty();
-  if (with_scene) {
+  if (options.scene && !options.scene->empty()) {
     clr = std::make_unique<motion::SceneClearance>(model, *options.scene, options.clearance);
     if (clr->checked_spheres().empty()) {
       // Nothing to check (a URDF whose collision elements are all meshes): say so rather than
@@ -257,10 +256,8 @@ Expected<Trajectory> PlanTrajectory(const robot::RobotModel& model,
                 "are not converted to spheres yet): clearance is not checked",
                 model.name(), model.skipped_collision_meshes());
       clr.reset();
-      with_scene = false;
     }
   }
-
   if (clr) {
     onestep.ik().SetClearance(clr.get(), options.clearance_margin_m);
     if (explicit_start) {
@@ -269,9 +266,9 @@ Expected<Trajectory> PlanTrajectory(const robot::RobotModel& model,
         return Expected<Trajectory>(Status::kInfeasible,
                                     fmt::format("the start configuration is {}", DescribeCollision(*clr, q)));
     }
-  }
-  if (options.scene && options.scene->empty())
+  } else if (options.scene && options.scene->empty()) {
     log::Warn("the scene has no points: clearance is not checked");
+  }
   std::vector<motion::TransitRecord> transits;
   double transit_spent = 0, backoff = 1.0, ik_seconds = 0, transfer_seconds = 0;
   // Lift-off: the configuration with the tool backed off its target along the approach axis
@@ -495,22 +492,23 @@ Expected<Trajectory> PlanTrajectory(const robot::RobotModel& model,
       prob.q.push_back(Eigen::Map<const Eigen::VectorXd>(p.point.q.data(), n));
       prob.target.push_back(p.target);
     }
-    prob.clearance = clr.get();  // keeps the scene (and its own bodies) clear, as the IK did
-    // The waypoints a point serves: its own, else (a transfer's point) the reached ones the
-    // transfer leaves and arrives at, as its checks in the one-step plan had them.
-    std::vector<int> before(plan.size(), -1), after(plan.size(), -1);
-    for (std::size_t k = 0; k < plan.size(); ++k)
-      before[k] = plan[k].target ? static_cast<int>(k) : k > 0 ? before[k - 1] : -1;
-    for (std::size_t k = plan.size(); k-- > 0;)
-      after[k] = plan[k].target ? static_cast<int>(k) : k + 1 < plan.size() ? after[k + 1] : -1;
-    prob.served.resize(plan.size());
-    if (with_scene) {  // transfers planned round the scene stay as planned
-      prob.fixed.resize(plan.size());
-      for (std::size_t k = 0; k < plan.size(); ++k) prob.fixed[k] = !plan[k].goal;
+    if (clr) {
+      prob.clearance = clr.get();  // keeps the scene clear, as the IK did
+      // The waypoints a point serves: its own, else (a transfer's point) the reached ones the
+      // transfer leaves and arrives at, as its checks in the one-step plan had them.
+      std::vector<int> before(plan.size(), -1), after(plan.size(), -1);
+      for (std::size_t k = 0; k < plan.size(); ++k)
+        before[k] = plan[k].target ? static_cast<int>(k) : k > 0 ? before[k - 1] : -1;
+      for (std::size_t k = plan.size(); k-- > 0;)
+        after[k] = plan[k].target ? static_cast<int>(k) : k + 1 < plan.size() ? after[k + 1] : -1;
+      prob.served.resize(plan.size());
+      prob.fixed.resize(plan.size());  // transfers planned round the scene stay as planned
+      for (std::size_t k = 0; k < plan.size(); ++k) {
+        prob.fixed[k] = !plan[k].goal;
+        for (int i : {before[k], after[k], k > 0 ? before[k - 1] : -1})
+          if (i >= 0) prob.served[k].push_back(plan[static_cast<std::size_t>(i)].target->p_W);
+      }
     }
-    for (std::size_t k = 0; k < plan.size(); ++k)
-      for (int i : {before[k], after[k], k > 0 ? before[k - 1] : -1})
-        if (i >= 0) prob.served[k].push_back(plan[static_cast<std::size_t>(i)].target->p_W);
     motion::TrajOptConfig tc;
     tc.ignore_last_joint = options.ignore_last_joint;
     tc.clearance_margin_m = options.clearance_margin_m;
@@ -520,20 +518,19 @@ Expected<Trajectory> PlanTrajectory(const robot::RobotModel& model,
     // the one-step plan's were (the scene, the tool away from what it serves, the robot's own
     // bodies); if any fails, the one-step plan is kept. (Without the transfers fixed, the
     // smoothing cut a transfer's long step through the test column's corner.)
-    int bad = 0;
+    bool bad = false;
     if (clr) {
       robot::KinematicsWorkspace ws(model);
-      for (std::size_t k = 0; k < plan.size() && bad == 0; ++k) {
+      for (std::size_t k = 0; k < plan.size() && !bad; ++k) {
         const std::vector<Vec3>& served = prob.served[k];
         const double* qk = r.q[k].data();
-        const bool free = clr->AtLeast(qk, ws, 0.0, served.data(), static_cast<int>(served.size())) &&
-                          clr->SelfFree(qk, ws) &&
-                          (k == 0 || motion::StraightLineFree(*clr, r.q[k - 1], r.q[k], 0.0, options.transit.resolution,
-                                                              nullptr, served));
-        bad += !free;
+        bad = !clr->AtLeast(qk, ws, 0.0, served.data(), static_cast<int>(served.size())) ||
+              !clr->SelfFree(qk, ws) ||
+              (k > 0 && !motion::StraightLineFree(*clr, r.q[k - 1], r.q[k], 0.0, options.transit.resolution, nullptr,
+                                                  served));
       }
     }
-    if (bad > 0) {
+    if (bad) {
       log::Warn("trajopt: the optimised trajectory touches the scene or the robot itself; the one-step plan is kept");
     } else {
       for (std::size_t k = 0; k < plan.size(); ++k) {
@@ -542,7 +539,7 @@ Expected<Trajectory> PlanTrajectory(const robot::RobotModel& model,
       }
     }
     log::Debug("trajopt: {} points, {} iterations, cost {} -> {}, retimed {}{}", plan.size(), r.iterations,
-               r.initial_cost, r.final_cost, r.retimed, bad > 0 ? ", not kept" : "");
+               r.initial_cost, r.final_cost, r.retimed, bad ? ", not kept" : "");
   }
 
   // The project's own errors for every point (docs/formats.md#trajectory).
@@ -587,7 +584,7 @@ Expected<Trajectory> PlanTrajectory(const robot::RobotModel& model,
                             model.joint(j).velocity);
     }
     p.limit_violation = v;
-    if (clr && with_scene) p.clearance = clr->Evaluate(p.q.data(), cws).clearance;
+    if (clr) p.clearance = clr->Evaluate(p.q.data(), cws).clearance;
     traj.points.push_back(p);  // a copy: the next point still reads this one
   }
   traj.transits = std::move(transits);
