@@ -49,8 +49,11 @@ function(sweep_add_test)
   target_link_libraries(${T_NAME} PRIVATE ${T_LIBS} GTest::gtest GTest::gtest_main GTest::gmock)
   # Bounds that tests put on time (a time limit honoured, a refusal that must not hang) are
   # multiplied by SWEEP_TIME_SCALE: sanitizers slow the code 2-5x.
+  # A test's ctest TIMEOUT is raised 3x for the same reason (a TIMEOUT property wins over
+  # ctest --timeout, so it must be scaled here).
   if(SWEEP_SANITIZE)
     set(_scale 5)
+    math(EXPR T_TIMEOUT "${T_TIMEOUT} * 3")
   else()
     set(_scale 1)
   endif()

@@ -714,26 +714,39 @@ TEST(CoveragePlan, ClosedCapsuleIsCoveredRingByRing) {
   EXPECT_GE(bp.coverage, 0.995);
 }
 
-TEST(CoveragePlan, RealMeshes) {
+// One case per file: they run in parallel, and a slow one (plate_holes takes half the time) has
+// its own timeout.
+struct RealMesh {
+  const char* file;
+  double goal;  // minimum coverage
+  friend void PrintTo(const RealMesh& m, std::ostream* os) { *os << m.file << " (coverage >= " << m.goal << ")"; }
+};
+class CoverageRealMesh : public ::testing::TestWithParam<RealMesh> {};
+
+TEST_P(CoverageRealMesh, IsCoveredWithAWellFormedPath) {
   const std::string dir = std::string(SWEEP_TEST_DATA) + "/meshes";
   ASSERT_TRUE(std::filesystem::exists(dir)) << "test data missing: " << dir;
-  // name, minimum coverage (developable / curved)
-  for (auto [name, goal] : {std::pair{"cylinder.stl", 0.995}, std::pair{"wavy_mesh_with_hole.ply", 0.98},
-                            std::pair{"tube.obj", 0.98}, std::pair{"plate_holes.STL", 0.995}}) {
-    SCOPED_TRACE(name);
-    const TriangleMesh mesh = geometry::LoadMesh(dir + "/" + name);
-    Eigen::AlignedBox3d box;
-    for (const auto& v : mesh.vertices) box.extend(v);
-    CoverageOptions o;
-    o.width = box.diagonal().norm() / 18;  // the files' units differ
-    o.samples_per_m2 = 4e5 / geometry::MeshArea(mesh);
-    o.max_samples = 400000;
-    const Case c = RunMesh(mesh, name, o, o.width / 8);
-    EXPECT_GE(c.path.coverage, goal);
-    EXPECT_GE(c.ind.coverage, goal);
-    EXPECT_TRUE(WellFormed(c.path, c.diag.surface));
-  }
+  const auto [name, goal] = GetParam();
+  const TriangleMesh mesh = geometry::LoadMesh(dir + "/" + name);
+  Eigen::AlignedBox3d box;
+  for (const auto& v : mesh.vertices) box.extend(v);
+  CoverageOptions o;
+  o.width = box.diagonal().norm() / 18;  // the files' units differ
+  o.samples_per_m2 = 4e5 / geometry::MeshArea(mesh);
+  o.max_samples = 400000;
+  const Case c = RunMesh(mesh, name, o, o.width / 8);
+  EXPECT_GE(c.path.coverage, goal);
+  EXPECT_GE(c.ind.coverage, goal);
+  EXPECT_TRUE(WellFormed(c.path, c.diag.surface));
 }
+
+INSTANTIATE_TEST_SUITE_P(Files, CoverageRealMesh,
+                         ::testing::Values(RealMesh{"cylinder.stl", 0.995}, RealMesh{"wavy_mesh_with_hole.ply", 0.98},
+                                           RealMesh{"tube.obj", 0.98}, RealMesh{"plate_holes.STL", 0.995}),
+                         [](const auto& info) {
+                           std::string n = info.param.file;
+                           return n.substr(0, n.find('.'));
+                         });
 
 TEST(CoveragePlan, BadInputNamesTheProblem) {
   CoverageOptions o;
