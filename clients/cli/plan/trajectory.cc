@@ -41,6 +41,7 @@ struct Args {
   bool body_dofs = false;
   double body_pivot = 0.5;
   bool no_reach_map = false;
+  bool no_base_planner = false;
   double normal_smoothing = 0.05;
   std::string reach_cache = sweep::motion::ReachabilityMap::DefaultCacheDir();
 };
@@ -111,6 +112,9 @@ const bool kRegistered = sweep::cli::Register(50, [](CLI::App& root, const sweep
   sub->add_option("--transit-planner", args->transit_planner, "with --scene: OMPL planner for transfers")
       ->check(CLI::IsMember({"rrtconnect", "rrtstar", "bitstar", "prm"}))
       ->capture_default_str();
+  sub->add_flag("--no-base-planner", args->no_base_planner,
+                "with --scene: plan base moves in the whole joint space like other transfers, not in SE(2) on the "
+                "floor with the arm carried");
   sub->add_option("--transit-checks", args->transit_checks,
                   "with --scene: collision checks per transfer, the budget that binds (0: none), so that the plan "
                   "is the same on a busy machine")
@@ -185,6 +189,7 @@ const bool kRegistered = sweep::cli::Register(50, [](CLI::App& root, const sweep
       o.transit.time_budget_s = args->transit_budget;
       o.transit.max_checks = args->transit_checks;
       o.clearance.contact_links = args->contact_links;
+      o.base_planner = !args->no_base_planner;
     }
     SWEEP_THROW_UNLESS(args->time_limit >= 0, "--time-limit must be >= 0, got {}", args->time_limit);
     sweep::StopCondition stop;

@@ -347,6 +347,113 @@ TEST(Transit, GoesAroundAWallThatBlocksTheStraightLine) {
   for (std::size_t i = 0; i < tr.vertices.size(); ++i) EXPECT_TRUE(again.vertices[i].isApprox(tr.vertices[i]));
 }
 
+// Every state along the pieces of a transit, every sphere but the excepted links', against
+// the raw points (the test's own checker), and every footprint sphere against the raw points
+// in the floor map's band, in the floor plane.
+void ExpectTransitFree(const RobotModel& m, const SceneClearance& c, const std::vector<Vec3>& pts,
+                       const std::vector<Eigen::VectorXd>& vertices, const FloorMap* floor) {
+  CollisionCheckConfig check;
+  check.ignore_links = c.excepted_links();
+  Trajectory t;
+  t.joints = m.joint_names();
+  robot::KinematicsWorkspace ws(m);
+  double worst_foot = 1e9;
+  for (std::size_t i = 1; i < vertices.size(); ++i)
+    for (int s = 0; s <= 100; ++s) {
+      const Eigen::VectorXd q = vertices[i - 1] + (s / 100.0) * (vertices[i] - vertices[i - 1]);
+      TrajectoryPoint p;
+      p.q.assign(q.data(), q.data() + q.size());
+      t.points.push_back(p);
+      if (!floor) continue;
+      robot::ForwardKinematics(m, q.data(), ws);
+      for (int k : floor->footprint_spheres()) {
+        const auto& sp = m.collision_spheres()[static_cast<std::size_t>(k)];
+        const Vec3 cc = robot::SphereCenter(m, ws, sp);
+        for (const auto& o : pts)
+          if (o.z() > 0.05 && o.z() < floor->high_m())
+            worst_foot = std::min(worst_foot, std::hypot(o.x() - cc.x(), o.y() - cc.y()) - sp.radius);
+      }
+    }
+  EXPECT_TRUE(CheckCollisions(m, t, pts, check).empty());
+  if (floor) {
+    EXPECT_GE(worst_foot, -0.01) << "a foot stands in an obstacle on the floor";  // the map's voxel/2
+  }
+}
+
+TEST(Transit, ABaseMoveIsPlannedInSE2AroundAWallWithTheArmCarried) {
+  const RobotModel& m = Robot();
+  std::vector<Vec3> pts;  // the wall of the test above, and the floor it stands on
+  for (double y = -0.6; y <= 0.6; y += 0.01)
+    for (double z = 0; z <= 1.2; z += 0.01) pts.emplace_back(1.0, y, z);
+  for (double x = -1.0; x <= 3.0; x += 0.02)
+    for (double y = -2.0; y <= 2.0; y += 0.02) pts.emplace_back(x, y, 0.0);
+  const DistanceField f = DistanceField::FromPoints(pts, {});
+  const SceneClearance c(m, f);
+  const FloorMap floor(c);
+  EXPECT_GT(floor.footprint_spheres().size(), 0u) << "the legs";
+  EXPECT_GT(floor.obstacle_points(), 0u);
+  EXPECT_LT(floor.obstacle_points(), 121u * 121u) << "the floor itself is no obstacle";
+  Eigen::VectorXd qa = Home(m), qb = Home(m);
+  qb[0] = 2.0;
+  qb[2] = 0.5;  // and turned
+  CollisionFreeTransitConfig cfg;
+  cfg.clearance_m = 0.02;
+  const CollisionFreeTransit tr = PlanBaseTransit(c, &floor, qa, qb, cfg);
+  ASSERT_TRUE(tr.solved) << tr.failure;
+  EXPECT_EQ(tr.planner, "se2-rrtconnect");
+  ASSERT_GE(tr.vertices.size(), 3u);
+  EXPECT_TRUE(tr.vertices.front().isApprox(qa));
+  EXPECT_TRUE(tr.vertices.back().isApprox(qb));
+  for (const auto& v : tr.vertices) EXPECT_TRUE(v.tail(m.num_joints() - 3).isApprox(qa.tail(m.num_joints() - 3)));
+  EXPECT_GT(tr.base_length_m, 2.0);  // round the wall, not through it
+  ExpectTransitFree(m, c, pts, tr.vertices, &floor);
+  const CollisionFreeTransit again = PlanBaseTransit(c, &floor, qa, qb, cfg);
+  ASSERT_EQ(again.vertices.size(), tr.vertices.size());
+  for (std::size_t i = 0; i < tr.vertices.size(); ++i) EXPECT_TRUE(again.vertices[i].isApprox(tr.vertices[i]));
+}
+
+TEST(Transit, TheLegsGoAroundALowObstacleTheJointSpacePlannerWalksThrough) {
+  // A 0.25 m kerb across the way, lower than the trunk: the 3-D check (legs excepted) lets the
+  // legs through it; the floor map's footprints do not.
+  const RobotModel& m = Robot();
+  std::vector<Vec3> pts;
+  for (double x = 0.95; x <= 1.05; x += 0.01)
+    for (double y = -0.7; y <= 0.7; y += 0.01)
+      for (double z = 0.06; z <= 0.25; z += 0.02) pts.emplace_back(x, y, z);
+  const DistanceField f = DistanceField::FromPoints(pts, {});
+  const SceneClearance c(m, f);
+  const FloorMap floor(c);
+  Eigen::VectorXd qa = Home(m), qb = Home(m);
+  qb[0] = 2.0;
+  CollisionFreeTransitConfig cfg;
+  const CollisionFreeTransit joint = PlanCollisionFreeTransit(c, qa, qb, cfg);
+  ASSERT_TRUE(joint.solved) << joint.failure;
+  robot::KinematicsWorkspace ws(m);
+  double worst = 1e9;
+  for (std::size_t i = 1; i < joint.vertices.size(); ++i)
+    for (int s = 0; s <= 100; ++s) {
+      const Eigen::VectorXd q = joint.vertices[i - 1] + (s / 100.0) * (joint.vertices[i] - joint.vertices[i - 1]);
+      robot::ForwardKinematics(m, q.data(), ws);
+      worst = std::min(worst, floor.Clearance(ws));
+    }
+  EXPECT_LT(worst, 0.0) << "the joint-space plan must put a leg in the kerb, or this test proves nothing";
+  const CollisionFreeTransit tr = PlanBaseTransit(c, &floor, qa, qb, cfg);
+  ASSERT_TRUE(tr.solved) << tr.failure;
+  ExpectTransitFree(m, c, pts, tr.vertices, &floor);
+  // With a foot in the kerb at the goal, the SE(2) plan is refused and says why.
+  Eigen::VectorXd in_kerb = qb;
+  for (double x = 0.4; x <= 1.6; x += 0.01) {
+    in_kerb[0] = x;
+    robot::ForwardKinematics(m, in_kerb.data(), ws);
+    if (floor.Clearance(ws) < -0.02 && c.AtLeast(in_kerb.data(), ws, 0.0)) break;
+  }
+  robot::ForwardKinematics(m, in_kerb.data(), ws);
+  ASSERT_LT(floor.Clearance(ws), -0.02) << "no base pose with a foot in the kerb and the rest clear";
+  const CollisionFreeTransit refused = PlanBaseTransit(c, &floor, qa, in_kerb, cfg);
+  EXPECT_FALSE(refused.solved);
+  EXPECT_NE(refused.failure.find("goal configuration is not free"), std::string::npos) << refused.failure;
+}
+
 TEST(Transit, AnImpossibleTransferSpendsTheSameCheckBudgetOnABusyMachine) {
   const RobotModel& m = Robot();
   // The goal stands inside a closed ring wall 1.5 m high: free where it is, but unreachable.

@@ -269,6 +269,15 @@ Expected<Trajectory> PlanTrajectory(const robot::RobotModel& model,
   } else if (options.scene && options.scene->empty()) {
     log::Warn("the scene has no points: clearance is not checked");
   }
+  // Base moves are planned on the floor in SE(2) (the legs' footprints checked against the
+  // scene's obstacles on the floor), when there is a scene and a planar base.
+  std::unique_ptr<motion::FloorMap> floor_map;
+  constexpr double kBaseMoveM = 0.05, kBaseTurnRad = 0.1;
+  if (clr && model.has_planar_base() && options.base_planner) {
+    floor_map = std::make_unique<motion::FloorMap>(*clr);
+    log::Debug("floor map: {} obstacle points up to {:.2f} m, {} footprint spheres", floor_map->obstacle_points(),
+               floor_map->high_m(), floor_map->footprint_spheres().size());
+  }
   std::vector<motion::TransitRecord> transits;
   double transit_spent = 0, backoff = 1.0, ik_seconds = 0, transfer_seconds = 0;
   // Lift-off: the configuration with the tool backed off its target along the approach axis
@@ -303,6 +312,7 @@ Expected<Trajectory> PlanTrajectory(const robot::RobotModel& model,
     if (!clr) return {qa, qb};
     motion::CollisionFreeTransitConfig tc = options.transit;
     // The tool may touch the scene only near the waypoints it leaves and arrives at.
+    if (floor_map) tc.stow = model.MidConfiguration();  // the arm to carry on a base move, besides qa's and qb's
     if (ta) tc.served.push_back(ta->p_W);
     if (tb) tc.served.push_back(tb->p_W);
     // Failures in a row halve the next attempt's budget (down to 1/64): the waypoints after an
@@ -325,7 +335,25 @@ Expected<Trajectory> PlanTrajectory(const robot::RobotModel& model,
       if (model.has_planar_base()) tr.base_length_m = (qb.head<2>() - qa.head<2>()).norm();
     } else {
       const Eigen::VectorXd la = lift_off(qa, ta), lb = lift_off(qb, tb);
-      tr = motion::PlanCollisionFreeTransit(*clr, la, lb, tc, stop);
+      // A base move: planned in SE(2) on the floor with the arm carried, else (not found, an
+      // end's legs in an obstacle, ...) in the whole joint space with what is left of the budget.
+      const bool base_moves = floor_map && ((lb.head<2>() - la.head<2>()).norm() > kBaseMoveM ||
+                                            std::abs(std::remainder(lb[2] - la[2], 2 * M_PI)) > kBaseTurnRad);
+      if (base_moves) {
+        tr = motion::PlanBaseTransit(*clr, floor_map.get(), la, lb, tc, stop);
+        if (!tr.solved) {
+          log::Debug("transfer to point {}: {}; planned in joint space", arrives_at, tr.failure);
+          const double spent = tr.seconds;
+          const int checks = tr.checks;
+          motion::CollisionFreeTransitConfig rest = tc;
+          rest.time_budget_s = std::max(1e-3, tc.time_budget_s - spent);
+          tr = motion::PlanCollisionFreeTransit(*clr, la, lb, rest, stop);
+          tr.seconds += spent;
+          tr.checks += checks;
+        }
+      } else {
+        tr = motion::PlanCollisionFreeTransit(*clr, la, lb, tc, stop);
+      }
       if (tr.solved) {
         if (!la.isApprox(qa)) vertices.push_back(qa);
         vertices.insert(vertices.end(), tr.vertices.begin(), tr.vertices.end());

@@ -162,7 +162,7 @@ TEST(TrajectoryScene, WithTheSceneEveryPointKeepsClearAndTheTransferGoesAround) 
   int planned = 0;
   for (const auto& t : tr->transits) {
     EXPECT_TRUE(t.solved) << t.failure;
-    planned += t.planner == "rrtconnect";
+    planned += t.planner != "straight";
   }
   EXPECT_GE(planned, 1) << "the transfer between the panels needs the planner";
   const auto metrics = motion::ComputeMetrics(*tr, m);

@@ -3,11 +3,13 @@
 // straight lines in joint space, time-scaled by a trapezoidal speed profile at the joints'
 // velocity and acceleration limits (at rest at both ends).
 
+#include <memory>
 #include <string>
 #include <utility>
 #include <vector>
 
 #include "sweep/core/cancel.h"
+#include "sweep/robot/kinematics.h"
 #include "sweep/robot/robot_model.h"
 
 namespace sweep::motion {
@@ -27,6 +29,7 @@ std::vector<std::pair<double, Eigen::VectorXd>> JointTransit(const robot::RobotM
                                                               const TransitConfig& config = {});
 
 class SceneClearance;
+class DistanceField;
 
 /// Collision-free transfers (OMPL, docs/formats.md#obstacle-scene): a joint-space path from qa to qb
 /// whose every configuration, checked every `resolution` along each straight piece, keeps
@@ -46,6 +49,12 @@ struct CollisionFreeTransitConfig {
   /// The waypoints the transfer leaves and arrives at: the tool may touch the scene only near
   /// these (SceneClearance::ToolClearance); empty: the whole tool is checked.
   std::vector<geometry::Vec3> served;
+  /// The base joints (a planar base's x, y, yaw) stay at qa's, which must be qb's: an arm
+  /// moving while the robot stands.
+  bool fix_base = false;
+  /// PlanBaseTransit only: an arm to carry besides qa's and qb's (all joints; the base's are
+  /// ignored), changed to at qa's base and from at qb's; empty: none.
+  Eigen::VectorXd stow;
   std::vector<std::string> Validate() const;
 };
 
@@ -67,6 +76,43 @@ CollisionFreeTransit PlanCollisionFreeTransit(const SceneClearance& clearance,
                                               const Eigen::VectorXd& qa, const Eigen::VectorXd& qb,
                                               const CollisionFreeTransitConfig& config,
                                               const StopCondition& stop = {});
+
+/// The floor round a legged or wheeled base: the scene's points between `low_m` above the
+/// floor (z = 0; the floor itself is below) and the top of the links that stand on it, as a
+/// distance field in the floor plane. The links that stand on the floor (legs, wheels: the
+/// spheres SceneClearance checks neither as the robot nor as the tool) are checked by their
+/// footprints, the circles under their spheres, which the 3-D check leaves out.
+class FloorMap {
+ public:
+  /// Keeps a reference to `clearance` (its scene and model must outlive this).
+  explicit FloorMap(const SceneClearance& clearance, double low_m = 0.05);
+  /// True when every footprint keeps `margin` (m) from the obstacles, after ForwardKinematics(ws).
+  bool Free(const robot::KinematicsWorkspace& ws, double margin = 0.0) const;
+  /// The smallest footprint distance (m; < 0: overlapping), after ForwardKinematics(ws).
+  double Clearance(const robot::KinematicsWorkspace& ws) const;
+  const std::vector<int>& footprint_spheres() const { return contact_; }
+  std::size_t obstacle_points() const;
+  double high_m() const { return high_; }
+
+ private:
+  const SceneClearance& clearance_;
+  std::vector<int> contact_;
+  double high_ = 0;
+  std::shared_ptr<const DistanceField> field_;
+};
+
+/// A base move as a path in SE(2) (x, y, yaw) on the floor with the arm carried: OMPL in SE(2)
+/// (config.planner, seeded, budgets as PlanCollisionFreeTransit's), every state checked in 3-D
+/// (SceneClearance::AtLeast, the served points' tool rule) and, with `floor`, by the
+/// footprints; the arm and body joints change only at the ends, at a fixed base (the straight
+/// line, else PlanCollisionFreeTransit with fix_base): held at qa's values (changed at qb's base), at qb's (changed at qa's base) or at
+/// config.stow's (changed at both), tried in that order, each with a third of the budgets. The path is shortened by greedy shortcuts; the yaw is unwrapped from qa's.
+/// Needs a planar base. `planner` is "se2-" + config.planner. Not solved (never throws for an
+/// unsolvable problem) when an end is not free, neither carried arm works, the budget runs
+/// out, or the yaw would end a full turn from qb's.
+CollisionFreeTransit PlanBaseTransit(const SceneClearance& clearance, const FloorMap* floor,
+                                     const Eigen::VectorXd& qa, const Eigen::VectorXd& qb,
+                                     const CollisionFreeTransitConfig& config, const StopCondition& stop = {});
 
 /// True when every configuration on the straight line qa-qb (at `resolution`) keeps
 /// `clearance_m`; `checks` (optional) counts the evaluations.

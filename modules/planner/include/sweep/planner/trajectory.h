@@ -53,6 +53,9 @@ struct TrajectoryOptions {
   /// is checked (the robot's own bodies neither).
   std::shared_ptr<const motion::DistanceField> scene;
   double clearance_margin_m = 0.03;
+  /// With a scene and a planar base: base moves are planned in SE(2) on the floor with the arm
+  /// carried (motion::PlanBaseTransit), the joint space (transit) where that finds no path.
+  bool base_planner = true;
   motion::ClearanceConfig clearance;          ///< which links may touch the scene
   motion::CollisionFreeTransitConfig transit; ///< planner and budget per transfer
   double transit_budget_s = 30;               ///< all transfers of one call together
