@@ -10,6 +10,7 @@
 #include <filesystem>
 #include <fstream>
 #include <random>
+#include <tuple>
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -201,34 +202,110 @@ int main(int argc, char** argv) {
   }
   std::printf("\nOMPL planners on %zu blocked base transfers of the demo scene (%zu points), 2 s budget each\n",
               pairs.size(), scene.cloud.points.size());
-  std::printf("%-12s %8s %12s %12s %14s %14s\n", "planner", "solved", "median s", "max s", "joint length",
-              "base length m");
+  std::printf("%-16s %8s %12s %12s %14s %14s %12s\n", "planner", "solved", "median s", "max s", "joint length",
+              "base length m", "feet in obst.");
+  // A foot in an obstacle on the floor: a footprint more than 1 cm into the floor map (the
+  // 3-D check leaves the legs out, so the joint-space planners walk them through low things).
+  const motion::FloorMap floor(dc);
+  auto feet_in = [&](const std::vector<Eigen::VectorXd>& v) {
+    for (std::size_t i = 1; i < v.size(); ++i)
+      for (int s = 0; s <= 50; ++s) {
+        const Eigen::VectorXd q = v[i - 1] + (s / 50.0) * (v[i] - v[i - 1]);
+        robot::ForwardKinematics(m, q.data(), ws);
+        if (floor.Clearance(ws) < -0.01) return true;
+      }
+    return false;
+  };
   nlohmann::json planners = nlohmann::json::object();
-  for (const std::string name : {"rrtconnect", "rrtstar", "bitstar", "prm"}) {
+  for (const std::string name : {"rrtconnect", "rrtstar", "bitstar", "prm", "se2-rrtconnect"}) {
     motion::CollisionFreeTransitConfig cfg;
-    cfg.planner = name;
+    const bool se2 = name.rfind("se2-", 0) == 0;
+    cfg.planner = se2 ? name.substr(4) : name;
     cfg.time_budget_s = 2.0;
     cfg.max_checks = 0;  // the planners compared at equal time
-    int solved = 0;
+    int solved = 0, feet = 0;
     std::vector<double> secs, len, blen;
     for (const auto& [a, b] : pairs) {
-      const auto r = motion::PlanCollisionFreeTransit(dc, a, b, cfg);
+      const auto r = se2 ? motion::PlanBaseTransit(dc, &floor, a, b, cfg) : motion::PlanCollisionFreeTransit(dc, a, b, cfg);
       secs.push_back(r.seconds);
       if (!r.solved) continue;
       ++solved;
+      feet += feet_in(r.vertices);
       len.push_back(r.length);
       blen.push_back(r.base_length_m);
     }
-    std::printf("%-12s %5d/%-2zu %12.3f %12.3f %14.3f %14.3f\n", name.c_str(), solved, pairs.size(),
+    std::printf("%-16s %5d/%-2zu %12.3f %12.3f %14.3f %14.3f %12d\n", name.c_str(), solved, pairs.size(),
                 Percentile(secs, 0.5), secs.empty() ? 0.0 : *std::max_element(secs.begin(), secs.end()),
-                Percentile(len, 0.5), Percentile(blen, 0.5));
+                Percentile(len, 0.5), Percentile(blen, 0.5), feet);
     planners[name] = {{"solved", solved},
                       {"transfers", pairs.size()},
                       {"median_s", Percentile(secs, 0.5)},
                       {"median_joint_length", Percentile(len, 0.5)},
-                      {"median_base_length_m", Percentile(blen, 0.5)}};
+                      {"median_base_length_m", Percentile(blen, 0.5)},
+                      {"feet_in_obstacles", feet}};
   }
   out["planners"] = planners;
+
+  // ---- 2b. Low obstacles: pipes on the floor, lower than the trunk --------------------------
+  // The demo scene with three pipes 0.16 m thick lying on the floor: the 3-D check leaves the
+  // legs out, so a joint-space transfer (even the straight line) may walk a leg through one.
+  std::vector<Vec3> low = scene.cloud.points;
+  for (const auto& [x0, y0, len] : {std::tuple{-1.2, 0.6, 1.0}, std::tuple{0.4, 1.2, 1.0}, std::tuple{-0.2, 0.2, 0.8}})
+    for (double t = 0; t <= len; t += 0.01)
+      for (int k = 0; k < 24; ++k) {
+        const double a = k * 2 * M_PI / 24;
+        low.emplace_back(x0 + t, y0 + 0.08 * std::cos(a), 0.08 + 0.08 * std::sin(a));
+      }
+  const motion::DistanceField low_field = motion::DistanceField::FromPoints(low);
+  const motion::SceneClearance lc(m, low_field);
+  const motion::FloorMap low_floor(lc);
+  auto feet_low = [&](const std::vector<Eigen::VectorXd>& v) {
+    for (std::size_t i = 1; i < v.size(); ++i)
+      for (int s = 0; s <= 50; ++s) {
+        const Eigen::VectorXd q = v[i - 1] + (s / 50.0) * (v[i] - v[i - 1]);
+        robot::ForwardKinematics(m, q.data(), ws);
+        if (low_floor.Clearance(ws) < -0.01) return true;
+      }
+    return false;
+  };
+  std::vector<std::pair<Eigen::VectorXd, Eigen::VectorXd>> crossing;  // free ends, a pipe between them
+  for (int tries = 0; tries < 40000 && crossing.size() < 12; ++tries) {
+    Eigen::VectorXd a = Home(m), b = Home(m);
+    a[0] = bx(prng), a[1] = by(prng), a[2] = uyaw(prng);
+    b[0] = bx(prng), b[1] = by(prng), b[2] = uyaw(prng);
+    if ((a.head<2>() - b.head<2>()).norm() < 1.0) continue;
+    robot::ForwardKinematics(m, a.data(), ws);
+    if (!lc.AtLeast(a.data(), ws, 0.0) || !low_floor.Free(ws)) continue;
+    robot::ForwardKinematics(m, b.data(), ws);
+    if (!lc.AtLeast(b.data(), ws, 0.0) || !low_floor.Free(ws)) continue;
+    if (!feet_low({a, b})) continue;
+    crossing.emplace_back(a, b);
+  }
+  std::printf("\nbase transfers across pipes lying on the floor (%zu, demo scene + 3 pipes 0.16 m thick), 2 s each\n",
+              crossing.size());
+  std::printf("%-16s %8s %12s %14s %12s\n", "planner", "solved", "median s", "base length m", "feet in pipe");
+  nlohmann::json lows = nlohmann::json::object();
+  for (const bool se2 : {false, true}) {
+    motion::CollisionFreeTransitConfig cfg;
+    cfg.time_budget_s = 2.0;
+    cfg.max_checks = 0;
+    int solved = 0, feet = 0;
+    std::vector<double> secs, blen;
+    for (const auto& [a, b] : crossing) {
+      const auto r = se2 ? motion::PlanBaseTransit(lc, &low_floor, a, b, cfg) : motion::PlanCollisionFreeTransit(lc, a, b, cfg);
+      secs.push_back(r.seconds);
+      if (!r.solved) continue;
+      ++solved;
+      feet += feet_low(r.vertices);
+      blen.push_back(r.base_length_m);
+    }
+    const char* name = se2 ? "se2-rrtconnect" : "rrtconnect";
+    std::printf("%-16s %5d/%-2zu %12.3f %14.3f %12d\n", name, solved, crossing.size(), Percentile(secs, 0.5),
+                Percentile(blen, 0.5), feet);
+    lows[name] = {{"solved", solved}, {"transfers", crossing.size()}, {"median_s", Percentile(secs, 0.5)},
+                  {"median_base_length_m", Percentile(blen, 0.5)}, {"feet_in_obstacles", feet}};
+  }
+  out["low_obstacles"] = lows;
 
   // ---- 3. The reachability map and base placement -----------------------------------------
   // The legged robot of the demo (body degrees of freedom), its map built here (no cache).
