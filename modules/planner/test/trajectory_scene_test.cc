@@ -17,6 +17,7 @@
 #include "sweep/geometry/mesh_io.h"
 #include "sweep/motion/collision.h"
 #include "sweep/planner/trajectory.h"
+#include "sweep/motion/transit.h"
 #include "sweep/robot/kinematics.h"
 
 namespace sweep::planner {
@@ -177,6 +178,64 @@ TEST(TrajectoryScene, WithTheSceneEveryPointKeepsClearAndTheTransferGoesAround) 
   ASSERT_EQ(back.transits.size(), tr->transits.size());
   EXPECT_EQ(back.transits[0].planner, tr->transits[0].planner);
   EXPECT_DOUBLE_EQ(back.points[3].clearance, tr->points[3].clearance);
+}
+
+// The closest approach (m; < 0: inside) in the floor plane of any foot (the floor map's
+// footprint spheres) to the points of `pts` between 5 cm and the legs' top, by brute force,
+// over every point of the trajectory and 4 steps between.
+double ClosestFootApproach(const robot::RobotModel& m, const motion::Trajectory& tr, const std::vector<Vec3>& pts,
+                           const motion::FloorMap& floor) {
+  std::vector<Vec3> band;
+  for (const auto& p : pts)
+    if (p.z() > 0.05 && p.z() < floor.high_m()) band.push_back(p);
+  robot::KinematicsWorkspace ws(m);
+  double closest = 1e9;
+  std::vector<double> q(tr.points[0].q.size());
+  for (std::size_t k = 1; k < tr.points.size(); ++k)
+    for (int s = 1; s <= 4; ++s) {
+      for (std::size_t j = 0; j < q.size(); ++j)
+        q[j] = tr.points[k - 1].q[j] + s / 4.0 * (tr.points[k].q[j] - tr.points[k - 1].q[j]);
+      robot::ForwardKinematics(m, q.data(), ws);
+      for (int i : floor.footprint_spheres()) {
+        const auto& sp = m.collision_spheres()[static_cast<std::size_t>(i)];
+        const Vec3 c = robot::SphereCenter(m, ws, sp);
+        for (const auto& b : band) closest = std::min(closest, std::hypot(b.x() - c.x(), b.y() - c.y()) - sp.radius);
+      }
+    }
+  return closest;
+}
+
+TEST(TrajectoryScene, TheLegsStepAroundAPipeOnTheFloorBetweenTheSurfaces) {
+  // Scene() and a pipe 0.16 m thick lying on the floor across the way from the left panel to
+  // the right one, lower than the trunk: the 3-D check leaves the legs out of it, the floor
+  // map does not.
+  const auto& m = Robot();
+  auto pts = Scene();
+  for (double x = -0.7; x <= 0.25; x += 0.01)
+    for (int a = 0; a < 24; ++a)
+      pts.emplace_back(x, 0.08 * std::cos(a * 2 * M_PI / 24), 0.08 + 0.08 * std::sin(a * 2 * M_PI / 24));
+  TrajectoryOptions o;
+  o.scene = SceneFromPoints(pts);
+  const motion::SceneClearance c(m, *o.scene, o.clearance);
+  const motion::FloorMap floor(c);
+  const auto with = PlanTrajectory(m, Panels(), o, {});
+  ASSERT_TRUE(with.ok()) << with.message();
+  EXPECT_EQ(CountUnreached(*with), 0) << DescribeUnreached(*with);
+  int se2 = 0;
+  for (const auto& t : with->transits) {
+    EXPECT_TRUE(t.solved) << t.failure;
+    se2 += t.planner.rfind("se2-", 0) == 0;
+  }
+  EXPECT_GE(se2, 1) << "the move between the panels is a base move";
+  const double foot_with = ClosestFootApproach(m, *with, pts, floor);
+  EXPECT_GE(foot_with, -0.01) << "a foot in the pipe";  // the map's voxel/2
+  EXPECT_LE(DeepestPenetration(m, *with, pts, c.excepted_links()), 0.5 * o.scene->voxel());
+  o.base_planner = false;
+  const auto without = PlanTrajectory(m, Panels(), o, {});
+  ASSERT_TRUE(without.ok()) << without.message();
+  const double foot_without = ClosestFootApproach(m, *without, pts, floor);
+  std::printf("closest foot to the pipe: %.3f m with the base planner, %.3f m without\n", foot_with, foot_without);
+  EXPECT_LT(foot_without, -0.02) << "the joint-space transfer must walk a leg through the pipe, or this test proves nothing";
 }
 
 // Plans twice, the second time while other threads keep every core busy, and expects the same
