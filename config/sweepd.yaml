@@ -36,3 +36,5 @@ coverage_floor_clearance_m: 0  # the floor is z = 0: coverage paths on steep sur
                             # high above it (the tool's radius), m; 0: off (scans in a camera frame)
 robot_planar_base: false    # add base_x, base_y, base_yaw to a fixed-base arm URDF (sweep-bridge the same)
 robot_mount_height_m: 0     # with robot_planar_base: the arm's base this high above the floor, m
+trajectory_base_planner: true  # base moves planned in SE(2) on the floor with the arm carried, the
+                            # legs kept off low obstacles; false: in the whole joint space

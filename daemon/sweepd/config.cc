@@ -42,6 +42,7 @@ void Apply(const YAML::Node& n, const std::string& where, SweepdConfig& c,
   r.Read("coverage_floor_clearance_m", c.coverage_floor_clearance_m);
   r.Read("robot_planar_base", c.robot_planar_base);
   r.Read("robot_mount_height_m", c.robot_mount_height_m);
+  r.Read("trajectory_base_planner", c.trajectory_base_planner);
   r.Finish();
   for (auto& p : r.problems()) problems.push_back(std::move(p));
 }
@@ -133,6 +134,7 @@ std::string ToYaml(const SweepdConfig& c) {
   e << YAML::Key << "coverage_floor_clearance_m" << YAML::Value << c.coverage_floor_clearance_m;
   e << YAML::Key << "robot_planar_base" << YAML::Value << c.robot_planar_base;
   e << YAML::Key << "robot_mount_height_m" << YAML::Value << c.robot_mount_height_m;
+  e << YAML::Key << "trajectory_base_planner" << YAML::Value << c.trajectory_base_planner;
   e << YAML::EndMap;
   return e.c_str();
 }

@@ -37,6 +37,9 @@ struct SweepdConfig {
   /// Coverage paths keep this high above the floor z = 0 on steep surfaces (the tool's radius;
   /// planner::CoverageOptions::floor_clearance), stored with each plan; 0: off.
   double coverage_floor_clearance_m = 0.0;
+  /// Base moves of trajectories planned in SE(2) on the floor with the arm carried, the legs'
+  /// footprints checked (planner::TrajectoryOptions::base_planner); false: in the joint space.
+  bool trajectory_base_planner = true;
 
   /// Every problem at once, one line each; empty when valid.
   std::vector<std::string> Validate() const;

@@ -445,6 +445,7 @@ struct Pipeline {
     }();
     planner::TrajectoryOptions o;
     o.scene = PlanScene(inst);
+    o.base_planner = d.config.trajectory_base_planner;
     o.reachability = ReachMap(model, ctx.stop);
     o.q_start = CurrentJoints(model);
     o.mode = a.mode.empty() ? "onestep" : a.mode;

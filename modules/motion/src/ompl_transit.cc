@@ -271,6 +271,18 @@ bool FloorMap::Free(const robot::KinematicsWorkspace& ws, double margin) const {
   return field_->empty() || Clearance(ws) >= margin;
 }
 
+bool FloorMap::LineFree(const Eigen::VectorXd& qa, const Eigen::VectorXd& qb, double resolution) const {
+  if (field_->empty()) return true;
+  robot::KinematicsWorkspace ws(clearance_.model());
+  const int steps = std::max(1, static_cast<int>(std::ceil((qb - qa).cwiseAbs().maxCoeff() / resolution)));
+  for (int s = 0; s <= steps; ++s) {
+    const Eigen::VectorXd q = qa + (static_cast<double>(s) / steps) * (qb - qa);
+    robot::ForwardKinematics(clearance_.model(), q.data(), ws);
+    if (!Free(ws)) return false;
+  }
+  return true;
+}
+
 namespace {
 
 struct Pose2 {
@@ -352,6 +364,23 @@ CollisionFreeTransit PlanBaseTransit(const SceneClearance& clearance, const Floo
                               valid(qa) ? "goal" : "start");
     out.checks = static_cast<int>(checks);
     return finish();
+  }
+  // The straight line in the joint space (all joints at once, as PlanCollisionFreeTransit's
+  // first try), here with the footprints checked too.
+  auto line_free = [&](const Eigen::VectorXd& u, const Eigen::VectorXd& v) {
+    const int steps = std::max(1, static_cast<int>(std::ceil((v - u).cwiseAbs().maxCoeff() / config.resolution)));
+    for (int s = 1; s < steps; ++s)
+      if (!valid(u + (static_cast<double>(s) / steps) * (v - u))) return false;
+    return true;
+  };
+  {
+    if (line_free(qa, qb)) {
+      out.solved = out.straight = true;
+      out.planner = "straight";
+      out.vertices = {qa, qb};
+      out.checks = static_cast<int>(checks);
+      return finish();
+    }
   }
   // The carried arm: qa's (changed at qb's base), qb's (changed at qa's base), or the stow
   // arm (changed at both), each with a share of the budgets.
@@ -479,6 +508,16 @@ CollisionFreeTransit PlanBaseTransit(const SceneClearance& clearance, const Floo
     out.vertices.assign(change_a.begin(), change_a.end() - 1);
     for (const auto& p : kept) out.vertices.push_back(with_base(carry, p));
     out.vertices.insert(out.vertices.end(), change_b.begin() + 1, change_b.end());
+    // Greedy shortcuts over the whole in the joint space: an arm change merges into the base's
+    // motion where the line is free (every vertex is a stop of the time scaling).
+    std::vector<Eigen::VectorXd> whole{out.vertices.front()};
+    for (std::size_t i = 0; i + 1 < out.vertices.size();) {
+      std::size_t j = out.vertices.size() - 1;
+      while (j > i + 1 && !line_free(out.vertices[i], out.vertices[j])) --j;
+      whole.push_back(out.vertices[j]);
+      i = j;
+    }
+    out.vertices = std::move(whole);
     out.solved = true;
     out.failure.clear();
   }

@@ -327,7 +327,10 @@ Expected<Trajectory> PlanTrajectory(const robot::RobotModel& model,
     tc.time_budget_s = std::max(1e-3, std::min(tc.time_budget_s, options.transit_budget_s - transit_spent));
     motion::CollisionFreeTransit tr;
     std::vector<Eigen::VectorXd> vertices;
-    if (motion::StraightLineFree(*clr, qa, qb, tc.clearance_m, tc.resolution, &tr.checks, tc.served)) {
+    // A straight line that moves the base keeps the legs' footprints off the floor's obstacles.
+    const bool base_shifts = floor_map && (qb.head<3>() - qa.head<3>()).cwiseAbs().maxCoeff() > 1e-9;
+    if (motion::StraightLineFree(*clr, qa, qb, tc.clearance_m, tc.resolution, &tr.checks, tc.served) &&
+        (!base_shifts || floor_map->LineFree(qa, qb, tc.resolution))) {
       tr.solved = tr.straight = true;
       tr.planner = "straight";
       vertices = {qa, qb};

@@ -90,6 +90,9 @@ class FloorMap {
   bool Free(const robot::KinematicsWorkspace& ws, double margin = 0.0) const;
   /// The smallest footprint distance (m; < 0: overlapping), after ForwardKinematics(ws).
   double Clearance(const robot::KinematicsWorkspace& ws) const;
+  /// True when every configuration on the straight line qa-qb (every `resolution` of the
+  /// largest joint step) has its footprints free.
+  bool LineFree(const Eigen::VectorXd& qa, const Eigen::VectorXd& qb, double resolution) const;
   const std::vector<int>& footprint_spheres() const { return contact_; }
   std::size_t obstacle_points() const;
   double high_m() const { return high_; }
@@ -101,7 +104,8 @@ class FloorMap {
   std::shared_ptr<const DistanceField> field_;
 };
 
-/// A base move as a path in SE(2) (x, y, yaw) on the floor with the arm carried: OMPL in SE(2)
+/// A base move. First the straight line in the joint space (planner "straight"), every state
+/// checked as below; else a path in SE(2) (x, y, yaw) on the floor with the arm carried: OMPL in SE(2)
 /// (config.planner, seeded, budgets as PlanCollisionFreeTransit's), every state checked in 3-D
 /// (SceneClearance::AtLeast, the served points' tool rule) and, with `floor`, by the
 /// footprints; the arm and body joints change only at the ends, at a fixed base (the straight
