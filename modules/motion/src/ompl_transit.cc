@@ -241,15 +241,19 @@ FloorMap::FloorMap(const SceneClearance& clearance, double low_m) : clearance_(c
     const auto& sp = spheres[static_cast<std::size_t>(i)];
     if (sp.body < 0 || other.count(i)) continue;
     contact_.push_back(i);
-    high_ = std::max(high_, robot::SphereCenter(model, ws, sp).z() + sp.radius);
+    const geometry::Vec3 at = robot::SphereCenter(model, ws, sp);
+    high_ = std::max(high_, at.z() + sp.radius);
+    foot_reach_ = std::max(foot_reach_, at.head<2>().norm() + sp.radius);
   }
+  double widest = 0;
+  for (int i : contact_) widest = std::max(widest, spheres[static_cast<std::size_t>(i)].radius);
   std::vector<geometry::Vec3> band;
   if (!contact_.empty())
     for (const auto& p : clearance.field().points())
       if (p.z() > low_m && p.z() < high_) band.emplace_back(p.x(), p.y(), 0.0);
   DistanceFieldConfig fc;
   fc.voxel_m = std::max(clearance.field().voxel(), 0.01);
-  fc.max_distance_m = 0.3;
+  fc.max_distance_m = widest + 0.3;  // (a footprint's distance is the field's less its radius)
   field_ = std::make_shared<const DistanceField>(DistanceField::FromPoints(band, fc));
 }
 
@@ -268,13 +272,17 @@ double FloorMap::Clearance(const robot::KinematicsWorkspace& ws) const {
 }
 
 bool FloorMap::Free(const robot::KinematicsWorkspace& ws, double margin) const {
-  return field_->empty() || Clearance(ws) >= margin;
+  return field_->empty() || Clearance(ws) >= margin + 0.75 * field_->voxel();
 }
 
 bool FloorMap::LineFree(const Eigen::VectorXd& qa, const Eigen::VectorXd& qb, double resolution) const {
   if (field_->empty()) return true;
   robot::KinematicsWorkspace ws(clearance_.model());
-  const int steps = std::max(1, static_cast<int>(std::ceil((qb - qa).cwiseAbs().maxCoeff() / resolution)));
+  const double joints = (qb - qa).cwiseAbs().maxCoeff();
+  const double feet = clearance_.model().has_planar_base()
+                          ? std::hypot(qb[0] - qa[0], qb[1] - qa[1]) + foot_reach_ * std::abs(qb[2] - qa[2])
+                          : 0.0;
+  const int steps = std::max(1, static_cast<int>(std::ceil(std::max(joints, feet) / resolution)));
   for (int s = 0; s <= steps; ++s) {
     const Eigen::VectorXd q = qa + (static_cast<double>(s) / steps) * (qb - qa);
     robot::ForwardKinematics(clearance_.model(), q.data(), ws);
@@ -337,7 +345,8 @@ CollisionFreeTransit PlanBaseTransit(const SceneClearance& clearance, const Floo
   // How far any sphere can move per unit of base motion: 1 + R per radian of yaw, R the
   // farthest sphere from the base's axis at either carried arm.
   double reach = 0;
-  for (const auto* q : {&qa, &qb}) {
+  for (const auto* q : {&qa, &qb, &config.stow}) {
+    if (q->size() != n) continue;
     Eigen::VectorXd z = *q;
     z.head<3>().setZero();
     robot::ForwardKinematics(model, z.data(), ws);
@@ -360,15 +369,22 @@ CollisionFreeTransit PlanBaseTransit(const SceneClearance& clearance, const Floo
     return finish();
   }
   if (!valid(qa) || !valid(qb)) {
+    robot::KinematicsWorkspace probe(model);
+    const bool start_free = clearance.AtLeast(qa.data(), probe, config.clearance_m, config.served.data(), served_n) &&
+                            (!floor || floor->Free(probe));
     out.failure = fmt::format("the {} configuration is not free (scene, tool rule, self-collision or footprint)",
-                              valid(qa) ? "goal" : "start");
+                              start_free ? "goal" : "start");
     out.checks = static_cast<int>(checks);
     return finish();
   }
   // The straight line in the joint space (all joints at once, as PlanCollisionFreeTransit's
   // first try), here with the footprints checked too.
+  // A joint-space line, checked every `resolution` of a joint's step and of a sphere's motion
+  // by the base (x-y, and yaw at the reach).
   auto line_free = [&](const Eigen::VectorXd& u, const Eigen::VectorXd& v) {
-    const int steps = std::max(1, static_cast<int>(std::ceil((v - u).cwiseAbs().maxCoeff() / config.resolution)));
+    const double moves = std::max((v - u).cwiseAbs().maxCoeff(),
+                                  std::hypot(v[0] - u[0], v[1] - u[1]) + reach * std::abs(v[2] - u[2]));
+    const int steps = std::max(1, static_cast<int>(std::ceil(moves / config.resolution)));
     for (int s = 1; s < steps; ++s)
       if (!valid(u + (static_cast<double>(s) / steps) * (v - u))) return false;
     return true;
@@ -400,7 +416,7 @@ CollisionFreeTransit PlanBaseTransit(const SceneClearance& clearance, const Floo
     // The arm changes at the ends at a fixed base: the straight line, else planned in the joint
     // space with the base held (a share of the budget each).
     auto change = [&](const Eigen::VectorXd& from, const Eigen::VectorXd& to, std::vector<Eigen::VectorXd>* path) {
-      if (from.isApprox(to, 1e-12)) {
+      if (from == to) {
         *path = {from};
         return true;
       }
@@ -409,7 +425,7 @@ CollisionFreeTransit PlanBaseTransit(const SceneClearance& clearance, const Floo
       fixed.stow.resize(0);
       fixed.max_checks = config.max_checks > 0
                              ? std::max<long>(1, static_cast<long>(static_cast<double>(config.max_checks) * share / 4))
-                             : 0;
+                             : 0;  // (the floor plan gets half the share)
       fixed.time_budget_s = config.time_budget_s * share / 4;
       const CollisionFreeTransit arm = PlanCollisionFreeTransit(clearance, from, to, fixed, stop);
       checks += arm.checks;
@@ -474,9 +490,9 @@ CollisionFreeTransit PlanBaseTransit(const SceneClearance& clearance, const Floo
     ss.setPlanner(planner);
     ss.setup();
     const long max_checks =
-        config.max_checks > 0 ? std::max<long>(1, static_cast<long>(static_cast<double>(config.max_checks) * share)) : 0;
+        config.max_checks > 0 ? std::max<long>(1, static_cast<long>(static_cast<double>(config.max_checks) * share / 2)) : 0;
     const auto ptc = ob::plannerOrTerminationCondition(
-        ob::timedPlannerTerminationCondition(config.time_budget_s * share),
+        ob::timedPlannerTerminationCondition(config.time_budget_s * share / 2),
         ob::PlannerTerminationCondition([&stop, &planner_checks, max_checks] {
           return stop.should_stop() || (max_checks > 0 && planner_checks >= max_checks);
         }));
@@ -518,6 +534,8 @@ CollisionFreeTransit PlanBaseTransit(const SceneClearance& clearance, const Floo
       i = j;
     }
     out.vertices = std::move(whole);
+    out.vertices.front() = qa;
+    out.vertices.back() = qb;
     out.solved = true;
     out.failure.clear();
   }

@@ -272,7 +272,6 @@ Expected<Trajectory> PlanTrajectory(const robot::RobotModel& model,
   // Base moves are planned on the floor in SE(2) (the legs' footprints checked against the
   // scene's obstacles on the floor), when there is a scene and a planar base.
   std::unique_ptr<motion::FloorMap> floor_map;
-  constexpr double kBaseMoveM = 0.05, kBaseTurnRad = 0.1;
   if (clr && model.has_planar_base() && options.base_planner) {
     floor_map = std::make_unique<motion::FloorMap>(*clr);
     log::Debug("floor map: {} obstacle points up to {:.2f} m, {} footprint spheres", floor_map->obstacle_points(),
@@ -340,8 +339,7 @@ Expected<Trajectory> PlanTrajectory(const robot::RobotModel& model,
       const Eigen::VectorXd la = lift_off(qa, ta), lb = lift_off(qb, tb);
       // A base move: planned in SE(2) on the floor with the arm carried, else (not found, an
       // end's legs in an obstacle, ...) in the whole joint space with what is left of the budget.
-      const bool base_moves = floor_map && ((lb.head<2>() - la.head<2>()).norm() > kBaseMoveM ||
-                                            std::abs(std::remainder(lb[2] - la[2], 2 * M_PI)) > kBaseTurnRad);
+      const bool base_moves = floor_map && (lb.head<3>() - la.head<3>()).cwiseAbs().maxCoeff() > 1e-9;
       if (base_moves) {
         tr = motion::PlanBaseTransit(*clr, floor_map.get(), la, lb, tc, stop);
         if (!tr.solved) {
@@ -350,6 +348,7 @@ Expected<Trajectory> PlanTrajectory(const robot::RobotModel& model,
           const int checks = tr.checks;
           motion::CollisionFreeTransitConfig rest = tc;
           rest.time_budget_s = std::max(1e-3, tc.time_budget_s - spent);
+          if (tc.max_checks > 0) rest.max_checks = std::max<long>(1, tc.max_checks - checks);
           tr = motion::PlanCollisionFreeTransit(*clr, la, lb, rest, stop);
           tr.seconds += spent;
           tr.checks += checks;

@@ -86,12 +86,13 @@ class FloorMap {
  public:
   /// Keeps a reference to `clearance` (its scene and model must outlive this).
   explicit FloorMap(const SceneClearance& clearance, double low_m = 0.05);
-  /// True when every footprint keeps `margin` (m) from the obstacles, after ForwardKinematics(ws).
+  /// True when every footprint keeps `margin` (m) from the obstacles, after ForwardKinematics(ws),
+  /// with the field's interpolation error (3/4 of a node) as slack on the safe side.
   bool Free(const robot::KinematicsWorkspace& ws, double margin = 0.0) const;
   /// The smallest footprint distance (m; < 0: overlapping), after ForwardKinematics(ws).
   double Clearance(const robot::KinematicsWorkspace& ws) const;
-  /// True when every configuration on the straight line qa-qb (every `resolution` of the
-  /// largest joint step) has its footprints free.
+  /// True when every configuration on the straight line qa-qb (checked every `resolution` of
+  /// a joint's step and of a footprint's motion) has its footprints free.
   bool LineFree(const Eigen::VectorXd& qa, const Eigen::VectorXd& qb, double resolution) const;
   const std::vector<int>& footprint_spheres() const { return contact_; }
   std::size_t obstacle_points() const;
@@ -101,6 +102,7 @@ class FloorMap {
   const SceneClearance& clearance_;
   std::vector<int> contact_;
   double high_ = 0;
+  double foot_reach_ = 0;  // the farthest footprint from the base's axis, m
   std::shared_ptr<const DistanceField> field_;
 };
 
@@ -110,10 +112,11 @@ class FloorMap {
 /// (SceneClearance::AtLeast, the served points' tool rule) and, with `floor`, by the
 /// footprints; the arm and body joints change only at the ends, at a fixed base (the straight
 /// line, else PlanCollisionFreeTransit with fix_base): held at qa's values (changed at qb's base), at qb's (changed at qa's base) or at
-/// config.stow's (changed at both), tried in that order, each with a third of the budgets. The path is shortened by greedy shortcuts; the yaw is unwrapped from qa's.
+/// config.stow's (changed at both), tried in that order, sharing the budgets. The path is
+/// shortened by greedy shortcuts, in (x, y, yaw) and then in the joint space; the yaw is an
+/// interval, not wrapped, so the path ends at qb's yaw.
 /// Needs a planar base. `planner` is "se2-" + config.planner. Not solved (never throws for an
-/// unsolvable problem) when an end is not free, neither carried arm works, the budget runs
-/// out, or the yaw would end a full turn from qb's.
+/// unsolvable problem) when an end is not free, no carried arm works or the budget runs out.
 CollisionFreeTransit PlanBaseTransit(const SceneClearance& clearance, const FloorMap* floor,
                                      const Eigen::VectorXd& qa, const Eigen::VectorXd& qb,
                                      const CollisionFreeTransitConfig& config, const StopCondition& stop = {});
