@@ -403,6 +403,14 @@ CollisionFreeTransit PlanBaseTransit(const SceneClearance& clearance, const Floo
   std::vector<Eigen::VectorXd> carries{qa, qb};
   if (config.stow.size() == n) carries.push_back(config.stow);
   const double share = 1.0 / static_cast<double>(carries.size());
+  // The checks are the budget that binds, shared out; the seconds are an outer bound on the
+  // whole call (what is left of them), shared out only when there is no check budget (so
+  // that the plan does not depend on the machine's speed: a sanitizer build is 10x slower).
+  auto seconds_for = [&](double part) {
+    if (config.max_checks == 0) return config.time_budget_s * part;
+    const double spent = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    return std::max(1e-3, config.time_budget_s - spent);
+  };
   const char* carry_names[] = {"qa's arm", "qb's arm", "the stow arm"};
   std::vector<std::string> why;  // per carried arm, why it did not work
   for (std::size_t attempt = 0; attempt < carries.size() && !out.solved; ++attempt) {
@@ -426,7 +434,7 @@ CollisionFreeTransit PlanBaseTransit(const SceneClearance& clearance, const Floo
       fixed.max_checks = config.max_checks > 0
                              ? std::max<long>(1, static_cast<long>(static_cast<double>(config.max_checks) * share / 4))
                              : 0;  // (the floor plan gets half the share)
-      fixed.time_budget_s = config.time_budget_s * share / 4;
+      fixed.time_budget_s = seconds_for(share / 4);
       const CollisionFreeTransit arm = PlanCollisionFreeTransit(clearance, from, to, fixed, stop);
       checks += arm.checks;
       *path = arm.vertices;
@@ -492,7 +500,7 @@ CollisionFreeTransit PlanBaseTransit(const SceneClearance& clearance, const Floo
     const long max_checks =
         config.max_checks > 0 ? std::max<long>(1, static_cast<long>(static_cast<double>(config.max_checks) * share / 2)) : 0;
     const auto ptc = ob::plannerOrTerminationCondition(
-        ob::timedPlannerTerminationCondition(config.time_budget_s * share / 2),
+        ob::timedPlannerTerminationCondition(seconds_for(share / 2)),
         ob::PlannerTerminationCondition([&stop, &planner_checks, max_checks] {
           return stop.should_stop() || (max_checks > 0 && planner_checks >= max_checks);
         }));

@@ -349,9 +349,18 @@ Expected<Trajectory> PlanTrajectory(const robot::RobotModel& model,
           motion::CollisionFreeTransitConfig rest = tc;
           rest.time_budget_s = std::max(1e-3, tc.time_budget_s - spent);
           if (tc.max_checks > 0) rest.max_checks = std::max<long>(1, tc.max_checks - checks);
+          const std::string floor_failure = tr.failure;
           tr = motion::PlanCollisionFreeTransit(*clr, la, lb, rest, stop);
           tr.seconds += spent;
           tr.checks += checks;
+          // The joint-space planner does not check the footprints: its path is checked
+          // afterwards, and one that puts a foot in an obstacle on the floor is not flown.
+          for (std::size_t i = 1; tr.solved && i < tr.vertices.size(); ++i)
+            if (!floor_map->LineFree(tr.vertices[i - 1], tr.vertices[i], tc.resolution)) {
+              tr.solved = false;
+              tr.failure = fmt::format("the joint-space path puts a foot in an obstacle on the floor (on the floor: {})",
+                                       floor_failure);
+            }
         }
       } else {
         tr = motion::PlanCollisionFreeTransit(*clr, la, lb, tc, stop);
