@@ -566,11 +566,14 @@ Expected<Trajectory> PlanTrajectory(const robot::RobotModel& model,
         bad = !clr->AtLeast(qk, ws, 0.0, served.data(), static_cast<int>(served.size())) ||
               !clr->SelfFree(qk, ws) ||
               (k > 0 && !motion::StraightLineFree(*clr, r.q[k - 1], r.q[k], 0.0, options.transit.resolution, nullptr,
-                                                  served));
+                                                  served)) ||
+              (floor_map && k > 0 && (r.q[k].head<3>() - r.q[k - 1].head<3>()).cwiseAbs().maxCoeff() > 1e-9 &&
+               !floor_map->LineFree(r.q[k - 1], r.q[k], options.transit.resolution));
       }
     }
     if (bad) {
-      log::Warn("trajopt: the optimised trajectory touches the scene or the robot itself; the one-step plan is kept");
+      log::Warn("trajopt: the optimised trajectory touches the scene or the robot itself, or puts a foot in an obstacle "
+                "on the floor; the one-step plan is kept");
     } else {
       for (std::size_t k = 0; k < plan.size(); ++k) {
         plan[k].point.t = r.t[k];
