@@ -207,12 +207,12 @@ int main(int argc, char** argv) {
   // A foot in an obstacle on the floor: a footprint more than 1 cm into the floor map (the
   // 3-D check leaves the legs out, so the joint-space planners walk them through low things).
   const motion::FloorMap floor(dc);
-  auto feet_in = [&](const std::vector<Eigen::VectorXd>& v) {
+  auto feet_in = [&](const motion::FloorMap& map, const std::vector<Eigen::VectorXd>& v) {
     for (std::size_t i = 1; i < v.size(); ++i)
       for (int s = 0; s <= 50; ++s) {
         const Eigen::VectorXd q = v[i - 1] + (s / 50.0) * (v[i] - v[i - 1]);
         robot::ForwardKinematics(m, q.data(), ws);
-        if (floor.Clearance(ws) < -0.01) return true;
+        if (map.Clearance(ws) < -0.01) return true;
       }
     return false;
   };
@@ -230,7 +230,7 @@ int main(int argc, char** argv) {
       secs.push_back(r.seconds);
       if (!r.solved) continue;
       ++solved;
-      feet += feet_in(r.vertices);
+      feet += feet_in(floor, r.vertices);
       len.push_back(r.length);
       blen.push_back(r.base_length_m);
     }
@@ -259,15 +259,6 @@ int main(int argc, char** argv) {
   const motion::DistanceField low_field = motion::DistanceField::FromPoints(low);
   const motion::SceneClearance lc(m, low_field);
   const motion::FloorMap low_floor(lc);
-  auto feet_low = [&](const std::vector<Eigen::VectorXd>& v) {
-    for (std::size_t i = 1; i < v.size(); ++i)
-      for (int s = 0; s <= 50; ++s) {
-        const Eigen::VectorXd q = v[i - 1] + (s / 50.0) * (v[i] - v[i - 1]);
-        robot::ForwardKinematics(m, q.data(), ws);
-        if (low_floor.Clearance(ws) < -0.01) return true;
-      }
-    return false;
-  };
   std::vector<std::pair<Eigen::VectorXd, Eigen::VectorXd>> crossing;  // free ends, a pipe between them
   for (int tries = 0; tries < 40000 && crossing.size() < 12; ++tries) {
     Eigen::VectorXd a = Home(m), b = Home(m);
@@ -278,7 +269,7 @@ int main(int argc, char** argv) {
     if (!lc.AtLeast(a.data(), ws, 0.0) || !low_floor.Free(ws)) continue;
     robot::ForwardKinematics(m, b.data(), ws);
     if (!lc.AtLeast(b.data(), ws, 0.0) || !low_floor.Free(ws)) continue;
-    if (!feet_low({a, b})) continue;
+    if (!feet_in(low_floor, {a, b})) continue;
     crossing.emplace_back(a, b);
   }
   std::printf("\nbase transfers across pipes lying on the floor (%zu, demo scene + 3 pipes 0.16 m thick), 2 s each\n",
@@ -296,7 +287,7 @@ int main(int argc, char** argv) {
       secs.push_back(r.seconds);
       if (!r.solved) continue;
       ++solved;
-      feet += feet_low(r.vertices);
+      feet += feet_in(low_floor, r.vertices);
       blen.push_back(r.base_length_m);
     }
     const char* name = se2 ? "se2-rrtconnect" : "rrtconnect";

@@ -353,16 +353,6 @@ CollisionFreeTransit PlanBaseTransit(const SceneClearance& clearance, const Floo
     for (const auto& sp : model.collision_spheres())
       reach = std::max(reach, robot::SphereCenter(model, ws, sp).head<2>().norm() + sp.radius);
   }
-  auto segment_free = [&](const Eigen::VectorXd& carry, const Pose2& a, const Pose2& b) {
-    const double moves = std::hypot(b.x - a.x, b.y - a.y) + reach * std::abs(b.yaw - a.yaw);
-    const int steps = std::max(1, static_cast<int>(std::ceil(moves / config.resolution)));
-    for (int s = 1; s <= steps; ++s) {
-      const double u = static_cast<double>(s) / steps;
-      if (!valid(with_base(carry, {a.x + u * (b.x - a.x), a.y + u * (b.y - a.y), a.yaw + u * (b.yaw - a.yaw)})))
-        return false;
-    }
-    return true;
-  };
   const Pose2 pa{qa[0], qa[1], qa[2]}, pb{qb[0], qb[1], qb[2]};
   if (config.planner == "prm") {  // its roadmap grows in a second thread: the checks share one workspace
     out.failure = "se2-prm is not offered: PRM checks states from a second thread";
@@ -516,11 +506,12 @@ CollisionFreeTransit PlanBaseTransit(const SceneClearance& clearance, const Floo
     raw.front() = pa;
     raw.back() = pb;
     // Greedy shortcuts, each piece checked at `resolution` of sphere motion.
+    auto piece_free = [&](const Pose2& u, const Pose2& v) { return line_free(with_base(carry, u), with_base(carry, v)); };
     std::vector<Pose2> kept{raw.front()};
     for (std::size_t i = 0; i + 1 < raw.size();) {
       std::size_t j = raw.size() - 1;
-      while (j > i + 1 && !segment_free(carry, raw[i], raw[j])) --j;
-      if (j == i + 1 && !segment_free(carry, raw[i], raw[j])) break;  // (the planner's own piece: checked)
+      while (j > i + 1 && !piece_free(raw[i], raw[j])) --j;
+      if (j == i + 1 && !piece_free(raw[i], raw[j])) break;  // (the planner's own piece: checked)
       kept.push_back(raw[j]);
       i = j;
     }
