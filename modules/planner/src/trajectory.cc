@@ -277,6 +277,10 @@ Expected<Trajectory> PlanTrajectory(const robot::RobotModel& model,
     log::Debug("floor map: {} obstacle points up to {:.2f} m, {} footprint spheres", floor_map->obstacle_points(),
                floor_map->high_m(), floor_map->footprint_spheres().size());
   }
+  // True when the floor map applies to a move from a to b: the base moves.
+  auto base_moves_between = [&floor_map](const Eigen::VectorXd& a, const Eigen::VectorXd& b) {
+    return floor_map && (b.head<3>() - a.head<3>()).cwiseAbs().maxCoeff() > 1e-9;
+  };
   std::vector<motion::TransitRecord> transits;
   double transit_spent = 0, backoff = 1.0, ik_seconds = 0, transfer_seconds = 0;
   // Lift-off: the configuration with the tool backed off its target along the approach axis
@@ -327,7 +331,7 @@ Expected<Trajectory> PlanTrajectory(const robot::RobotModel& model,
     motion::CollisionFreeTransit tr;
     std::vector<Eigen::VectorXd> vertices;
     // A straight line that moves the base keeps the legs' footprints off the floor's obstacles.
-    const bool base_shifts = floor_map && (qb.head<3>() - qa.head<3>()).cwiseAbs().maxCoeff() > 1e-9;
+    const bool base_shifts = base_moves_between(qa, qb);
     if (motion::StraightLineFree(*clr, qa, qb, tc.clearance_m, tc.resolution, &tr.checks, tc.served) &&
         (!base_shifts || floor_map->LineFree(qa, qb, tc.resolution))) {
       tr.solved = tr.straight = true;
@@ -339,7 +343,7 @@ Expected<Trajectory> PlanTrajectory(const robot::RobotModel& model,
       const Eigen::VectorXd la = lift_off(qa, ta), lb = lift_off(qb, tb);
       // A base move: planned in SE(2) on the floor with the arm carried, else (not found, an
       // end's legs in an obstacle, ...) in the whole joint space with what is left of the budget.
-      const bool base_moves = floor_map && (lb.head<3>() - la.head<3>()).cwiseAbs().maxCoeff() > 1e-9;
+      const bool base_moves = base_moves_between(la, lb);
       if (base_moves) {
         tr = motion::PlanBaseTransit(*clr, floor_map.get(), la, lb, tc, stop);
         if (!tr.solved) {
@@ -567,7 +571,7 @@ Expected<Trajectory> PlanTrajectory(const robot::RobotModel& model,
               !clr->SelfFree(qk, ws) ||
               (k > 0 && !motion::StraightLineFree(*clr, r.q[k - 1], r.q[k], 0.0, options.transit.resolution, nullptr,
                                                   served)) ||
-              (floor_map && k > 0 && (r.q[k].head<3>() - r.q[k - 1].head<3>()).cwiseAbs().maxCoeff() > 1e-9 &&
+              (k > 0 && base_moves_between(r.q[k - 1], r.q[k]) &&
                !floor_map->LineFree(r.q[k - 1], r.q[k], options.transit.resolution));
       }
     }
