@@ -58,6 +58,7 @@ const bool kRegistered = sweep::cli::Register(50, [](CLI::App& root, const sweep
       "With --scene the robot keeps clear of everything in the scene (docs/formats.md#obstacle-scene): every "
       "point carries its clearance, transfers are collision-free paths (OMPL), and a waypoint that "
       "could only be reached inside the scene is held at the last free configuration and reported. "
+      "Without --scene only the robot's own bodies are kept apart (waypoints, transfers, the start). "
       "Prints sweep.trajectory.v1 JSON; exit 3 when a waypoint cannot be reached (the JSON still "
       "lists it with reached=false) or the start configuration is in collision.");
   sub->add_option("--robot", args->robot, "robot URDF file")->required();

@@ -12,6 +12,8 @@
 namespace sweep::motion {
 
 using geometry::Vec3;
+// The spheres checked against an empty field (the robot's own bodies alone): none.
+const std::vector<int> kNone;
 
 SceneClearance::SceneClearance(const robot::RobotModel& model, const DistanceField& field,
                                const ClearanceConfig& config)
@@ -56,6 +58,7 @@ bool SceneClearance::SelfFree(const double* q, robot::KinematicsWorkspace& ws) c
 bool SceneClearance::AtLeast(const double* q, robot::KinematicsWorkspace& ws, double threshold) const {
   robot::ForwardKinematics(model_, q, ws);
   if (self_ && !self_->AtLeast(ws, 0.0)) return false;
+  if (field_.empty()) return true;  // the robot's own bodies alone (no scene)
   const auto& spheres = model_.collision_spheres();
   const double slack = field_.voxel();
   for (const auto& b : bounds_) {
@@ -72,6 +75,7 @@ bool SceneClearance::AtLeast(const double* q, robot::KinematicsWorkspace& ws, do
 ClearanceResult SceneClearance::Evaluate(const robot::KinematicsWorkspace& ws) const {
   ClearanceResult r;
   r.clearance = field_.max_distance();
+  if (field_.empty()) return r;
   const auto& spheres = model_.collision_spheres();
   for (int i : checked_) {
     const auto& s = spheres[static_cast<std::size_t>(i)];
@@ -97,7 +101,7 @@ double SceneClearance::PushDirection(const robot::KinematicsWorkspace& ws, doubl
   const auto& spheres = model_.collision_spheres();
   robot::Jacobian J(6, n);
   double deficit = 0;
-  for (int i : checked_) {
+  for (int i : field_.empty() ? kNone : checked_) {
     const auto& s = spheres[static_cast<std::size_t>(i)];
     const Vec3 c = robot::SphereCenter(model_, ws, s);
     Vec3 grad;
@@ -124,6 +128,7 @@ bool SceneClearance::ToolExempt(const Vec3& c, double r, const Vec3* served, int
 
 template <typename F>
 void SceneClearance::ForEachCheckedTool(const robot::KinematicsWorkspace& ws, const Vec3* served, int n, F&& f) const {
+  if (field_.empty()) return;
   const auto& spheres = model_.collision_spheres();
   for (int i : tool_) {
     const auto& s = spheres[static_cast<std::size_t>(i)];
@@ -156,6 +161,7 @@ double SceneClearance::BaseClearance(const robot::KinematicsWorkspace& ws) const
   const auto& spheres = model_.collision_spheres();
   const int base = model_.base_joints();
   double c = field_.max_distance();
+  if (field_.empty()) return c;
   for (int i : checked_) {
     const auto& s = spheres[static_cast<std::size_t>(i)];
     if (s.body >= base) continue;
@@ -167,7 +173,7 @@ double SceneClearance::BaseClearance(const robot::KinematicsWorkspace& ws) const
 double SceneClearance::Penalty(const robot::KinematicsWorkspace& ws, double margin) const {
   const auto& spheres = model_.collision_spheres();
   double pen = 0;
-  for (int i : checked_) {
+  for (int i : field_.empty() ? kNone : checked_) {
     const auto& s = spheres[static_cast<std::size_t>(i)];
     const double d = field_.Distance(robot::SphereCenter(model_, ws, s)) - s.radius;
     if (d < margin) pen += (margin - d) * (margin - d);

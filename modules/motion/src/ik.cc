@@ -78,12 +78,18 @@ IkResult IkSolver::Evaluate(const ToolTarget& target, const double* q) {
   const double c = std::clamp(ws_.X_WE.linear().col(2).dot(target.axis_W), -1.0, 1.0);
   res.ang_err = std::acos(c);
   res.reached = res.pos_err <= config_.position_tolerance_m && res.ang_err <= config_.angle_tolerance_rad;
+  Judge(target, res);
+  return res;
+}
+
+void IkSolver::Judge(const ToolTarget& target, IkResult& res) const {
   if (clearance_) {
     const ClearanceResult c = clearance_->Evaluate(ws_);
     res.clearance = std::min({c.clearance, clearance_->ToolClearance(ws_, &target.p_W, 1), clearance_->SelfDistance(ws_)});
     res.clearance_sphere = c.sphere;
+  } else if (self_check_ && !self_check_->AtLeast(ws_, 0.0)) {
+    res.clearance = self_check_->Evaluate(ws_).distance;
   }
-  return res;
 }
 
 IkResult IkSolver::Solve(const ToolTarget& target, double* q, JointMask active,
@@ -225,10 +231,9 @@ IkResult IkSolver::Solve(const ToolTarget& target, double* q, JointMask active,
   res.iterations = it;
   res.cost = cost;
   res.reached = res.pos_err <= config_.position_tolerance_m && res.ang_err <= config_.angle_tolerance_rad;
-  if (clearance_) {
-    const ClearanceResult c = clearance_->Evaluate(q, ws_);
-    res.clearance = std::min({c.clearance, clearance_->ToolClearance(ws_, &target.p_W, 1), clearance_->SelfDistance(ws_)});
-    res.clearance_sphere = c.sphere;
+  if (clearance_ || self_check_) {
+    robot::ForwardKinematics(model_, q, ws_);
+    Judge(target, res);
   }
   return res;
 }

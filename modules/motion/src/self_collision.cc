@@ -112,11 +112,14 @@ double SelfCollision::PairDistance(const std::vector<Vec3>& c, const Vec3& cente
   const auto& spheres = model_.collision_spheres();
   double best = kFar;
   int skip = -1;  // a sphere of a found too far from b's bounding sphere to matter
+  // With an early stop (AtLeast) a sphere as far from b's bound as the threshold cannot matter
+  // either, however far the closest pair found so far.
+  const double early = stop_below > -kFar ? stop_below : kFar;
   for (const auto& [i, j] : p.spheres) {
     if (i == skip) continue;
     const auto& s = spheres[static_cast<std::size_t>(i)];
     const Vec3& ci = c[static_cast<std::size_t>(i)];
-    if ((ci - center_b).norm() - s.radius - radius_b >= best) {
+    if ((ci - center_b).norm() - s.radius - radius_b >= std::min(best, early)) {
       skip = i;
       continue;
     }

@@ -4,6 +4,7 @@
 #include <random>
 
 #include "sweep/core/check.h"
+#include "sweep/motion/ik.h"
 #include "sweep/motion/self_collision.h"
 #include "sweep/robot/kinematics.h"
 
@@ -76,9 +77,8 @@ TEST(SelfCollision, TheRestPoseIsFreeAndPartsThatAlwaysTouchAreLeftOut) {
   }
 }
 
-TEST(SelfCollision, AFoldedArmOverlapsAndIsNamed) {
-  // Three links in a plane: the third folds back onto the first at 180 degrees.
-  const std::string urdf = R"(<robot name="fold"><link name="base"/>
+// Three links in a plane: the third folds back onto the first at 180 degrees.
+const char* const kFoldUrdf = R"(<robot name="fold"><link name="base"/>
     <link name="l1"><collision><origin xyz="0.25 0 0"/><geometry><box size="0.5 0.05 0.05"/></geometry></collision></link>
     <link name="l2"><collision><origin xyz="0.05 0 0"/><geometry><box size="0.1 0.05 0.05"/></geometry></collision></link>
     <link name="l3"><collision><origin xyz="0.25 0 0"/><geometry><box size="0.5 0.05 0.05"/></geometry></collision></link>
@@ -87,7 +87,9 @@ TEST(SelfCollision, AFoldedArmOverlapsAndIsNamed) {
     <joint name="j2" type="revolute"><parent link="l1"/><child link="l2"/><origin xyz="0.5 0 0"/><axis xyz="0 0 1"/><limit lower="-3.1" upper="3.1" effort="1" velocity="1"/></joint>
     <joint name="j3" type="revolute"><parent link="l2"/><child link="l3"/><origin xyz="0.1 0 0"/><axis xyz="0 0 1"/><limit lower="-3.1" upper="3.1" effort="1" velocity="1"/></joint>
     <joint name="jt" type="fixed"><parent link="l3"/><child link="tip"/><origin xyz="0.5 0 0"/></joint></robot>)";
-  const RobotModel m = RobotModel::FromUrdfString(urdf, {}, "fold.urdf");
+
+TEST(SelfCollision, AFoldedArmOverlapsAndIsNamed) {
+  const RobotModel m = RobotModel::FromUrdfString(kFoldUrdf, {}, "fold.urdf");
   const SelfCollision self(m);
   robot::KinematicsWorkspace ws(m);
   const double straight[3] = {0, 0, 0}, folded[3] = {0, 1.57, 1.57};
@@ -105,6 +107,47 @@ TEST(SelfCollision, AFoldedArmOverlapsAndIsNamed) {
   EXPECT_TRUE(allowed.AtLeast(ws, 0.0));
   c.allowed = {{"l3", "nosuchlink"}};
   EXPECT_THROW(SelfCollision(m, c), Error);
+}
+
+TEST(SelfCollision, TheIkWithASelfCheckNeverReturnsASelfCollidingSolutionAsOk) {
+  // Without a scene (IkSolver::SetSelfCheck): tip targets of random configurations, solved
+  // from random starts; the plain solver returns some folded solutions as ok, the checked one
+  // none, and still reaches most targets.
+  const RobotModel m = RobotModel::FromUrdfString(kFoldUrdf, {}, "fold.urdf");
+  const SelfCollision self(m);
+  IkConfig c;
+  c.axis_weight = 0;  // a planar arm: the tool axis is always z
+  IkSolver plain(m, c), checked(m, c);
+  checked.SetSelfCheck(&self);
+  robot::KinematicsWorkspace ws(m);
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> u(-3.0, 3.0);
+  int plain_folded = 0, checked_folded = 0, checked_ok = 0, judged = 0;
+  for (int k = 0; k < 200; ++k) {
+    const double goal[3] = {u(rng), u(rng), u(rng)};
+    robot::ForwardKinematics(m, goal, ws);
+    const ToolTarget t{ws.X_WE.translation(), ws.X_WE.linear().col(2)};
+    double start[3] = {u(rng), u(rng), u(rng)};
+    double qp[3] = {start[0], start[1], start[2]}, qc[3] = {start[0], start[1], start[2]};
+    const IkResult rp = plain.Solve(t, qp, AllJoints(3));
+    const IkResult rc = checked.SolveWithRestarts(t, qc, AllJoints(3), rng, 0.0, nullptr, 8);
+    robot::ForwardKinematics(m, qp, ws);
+    plain_folded += rp.ok() && !self.AtLeast(ws, 0.0);
+    robot::ForwardKinematics(m, qc, ws);
+    const bool folded = !self.AtLeast(ws, 0.0);
+    checked_folded += rc.ok() && folded;
+    checked_ok += rc.ok();
+    if (rc.reached && folded) {
+      ++judged;  // reached only in collision: judged, with the overlap as its clearance
+      EXPECT_LT(rc.clearance, 0);
+      EXPECT_NEAR(rc.clearance, self.Evaluate(ws).distance, 1e-12);
+    }
+  }
+  std::printf("plain: %d folded solutions ok; checked: %d ok, %d folded ok, %d judged\n", plain_folded, checked_ok,
+              checked_folded, judged);
+  EXPECT_GT(plain_folded, 0) << "the targets must tempt the solver into folding, or this proves nothing";
+  EXPECT_EQ(checked_folded, 0);
+  EXPECT_GT(checked_ok, 100);
 }
 
 }  // namespace

@@ -243,9 +243,6 @@ Expected<Trajectory> PlanTrajectory(const robot::RobotModel& model,
                std::chrono::duration<double>(std::chrono::steady_clock::now() - t_map).count());
   }
   if (reach && options.reach_map && model.has_planar_base()) onestep.SetReachabilityMap(reach.get());
-  // Without a scene nothing is checked, the robot's own bodies included (not yet: given to the
-  // IK, the self-collision pairs made planning 5x slower; without it the IK's solutions were
-  // held in self-collision).
   std::unique_ptr<motion::SceneClearance> clr;
   if (options.scene && !options.scene->empty()) {
     clr = std::make_unique<motion::SceneClearance>(model, *options.scene, options.clearance);
@@ -258,16 +255,29 @@ Expected<Trajectory> PlanTrajectory(const robot::RobotModel& model,
       clr.reset();
     }
   }
+  // Without a scene the robot's own bodies are still kept apart: checked against an empty
+  // field (no floor map, no lift-offs, no clearance reported). The IK judges its results once
+  // per solve instead of in every iteration (in its merit the body pairs made planning 5x slower).
+  const motion::DistanceField no_scene;
+  std::unique_ptr<motion::SceneClearance> selfc;
+  if (!clr && options.clearance.self_collision && !model.collision_spheres().empty()) {
+    selfc = std::make_unique<motion::SceneClearance>(model, no_scene, options.clearance);
+    if (!selfc->self() || selfc->self()->num_pairs() == 0) selfc.reset();
+  }
+  // What every configuration and step is checked against: the scene (the robot's bodies
+  // included), else the robot's bodies alone, else nothing.
+  const motion::SceneClearance* chk = clr ? clr.get() : selfc.get();
   if (clr) {
     onestep.ik().SetClearance(clr.get(), options.clearance_margin_m);
-    if (explicit_start) {
-      robot::KinematicsWorkspace ws(model);
-      if (clr->Evaluate(q.data(), ws).clearance < 0 || !clr->SelfFree(q.data(), ws))
-        return Expected<Trajectory>(Status::kInfeasible,
-                                    fmt::format("the start configuration is {}", DescribeCollision(*clr, q)));
-    }
-  } else if (options.scene && options.scene->empty()) {
-    log::Warn("the scene has no points: clearance is not checked");
+  } else {
+    if (selfc) onestep.ik().SetSelfCheck(selfc->self());
+    if (options.scene && options.scene->empty()) log::Warn("the scene has no points: clearance is not checked");
+  }
+  if (chk && explicit_start) {
+    robot::KinematicsWorkspace ws(model);
+    if (chk->Evaluate(q.data(), ws).clearance < 0 || !chk->SelfFree(q.data(), ws))
+      return Expected<Trajectory>(Status::kInfeasible,
+                                  fmt::format("the start configuration is {}", DescribeCollision(*chk, q)));
   }
   // Base moves are planned on the floor in SE(2) (the legs' footprints checked against the
   // scene's obstacles on the floor), when there is a scene and a planar base.
@@ -288,11 +298,12 @@ Expected<Trajectory> PlanTrajectory(const robot::RobotModel& model,
   // One solver for the lift-offs and for FollowInSteps before a reconfiguration.
   motion::IkSolver aux(model, cfg.ik);
   if (clr) aux.SetClearance(clr.get(), options.clearance_margin_m);
+  else if (selfc) aux.SetSelfCheck(selfc->self());
   int followed = 0;
   const motion::JointMask arm_only =
       motion::AllJoints(n) & (model.has_planar_base() ? ~7u : ~0u) & (options.ignore_last_joint ? ~(1u << (n - 1)) : ~0u);
   auto lift_off = [&](const Eigen::VectorXd& q, const std::optional<motion::ToolTarget>& t) {
-    if (!t) return q;
+    if (!t || !clr) return q;
     robot::KinematicsWorkspace ws(model);
     const double c0 = clr->Evaluate(q.data(), ws).clearance;
     for (double d : {0.10, 0.05}) {
@@ -306,13 +317,14 @@ Expected<Trajectory> PlanTrajectory(const robot::RobotModel& model,
     return q;
   };
   // A transfer from qa (serving target ta, if any) to qb (serving tb): collision-free through
-  // OMPL with a scene, a joint-space line without one. With a scene the straight line is tried
-  // first, then the tool lifts off at both ends and OMPL plans between the lifted
-  // configurations. Returns the vertices, empty when no free path was found (recorded).
+  // OMPL (against the scene, else against the robot's own bodies), a joint-space line when
+  // nothing is checked. The straight line is tried first, then (with a scene) the tool lifts
+  // off at both ends and OMPL plans between the lifted configurations. Returns the vertices,
+  // empty when no free path was found (recorded).
   auto transfer = [&](const Eigen::VectorXd& qa, const std::optional<motion::ToolTarget>& ta,
                       const Eigen::VectorXd& qb, const std::optional<motion::ToolTarget>& tb,
                       std::size_t arrives_at) -> std::vector<Eigen::VectorXd> {
-    if (!clr) return {qa, qb};
+    if (!chk) return {qa, qb};
     motion::CollisionFreeTransitConfig tc = options.transit;
     // The tool may touch the scene only near the waypoints it leaves and arrives at.
     if (floor_map) tc.stow = model.MidConfiguration();  // the arm to carry on a base move, besides qa's and qb's
@@ -332,7 +344,7 @@ Expected<Trajectory> PlanTrajectory(const robot::RobotModel& model,
     std::vector<Eigen::VectorXd> vertices;
     // A straight line that moves the base keeps the legs' footprints off the floor's obstacles.
     const bool base_shifts = base_moves_between(qa, qb);
-    if (motion::StraightLineFree(*clr, qa, qb, tc.clearance_m, tc.resolution, &tr.checks, tc.served) &&
+    if (motion::StraightLineFree(*chk, qa, qb, tc.clearance_m, tc.resolution, &tr.checks, tc.served) &&
         (!base_shifts || floor_map->LineFree(qa, qb, tc.resolution))) {
       tr.solved = tr.straight = true;
       tr.planner = "straight";
@@ -367,7 +379,7 @@ Expected<Trajectory> PlanTrajectory(const robot::RobotModel& model,
             }
         }
       } else {
-        tr = motion::PlanCollisionFreeTransit(*clr, la, lb, tc, stop);
+        tr = motion::PlanCollisionFreeTransit(*chk, la, lb, tc, stop);
       }
       if (tr.solved) {
         if (!la.isApprox(qa)) vertices.push_back(qa);
@@ -423,9 +435,9 @@ Expected<Trajectory> PlanTrajectory(const robot::RobotModel& model,
       ik_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t_ik).count();
       Eigen::VectorXd qk = sk.q;
       std::string blocked;
-      if (clr && have_prev && (!(sk.ik.clearance >= 0) || !clr->SelfFree(qk.data(), self_ws))) {
+      if (chk && have_prev && (!(sk.ik.clearance >= 0) || !chk->SelfFree(qk.data(), self_ws))) {
         // Never commanded inside the scene or into itself: hold the last free configuration.
-        blocked = DescribeCollision(*clr, qk, &targets[s][k].p_W);
+        blocked = DescribeCollision(*chk, qk, &targets[s][k].p_W);
         qk = q_prev;
       }
       bool held = !blocked.empty();
@@ -446,15 +458,15 @@ Expected<Trajectory> PlanTrajectory(const robot::RobotModel& model,
         // last one reached, which is not k-1 after unreached ones) and near k.
         std::vector<Vec3> step_served = {targets[s][k].p_W};
         if (served_prev) step_served.push_back(served_prev->p_W);
-        if (!jump && !first && clr)
-          jump = !motion::StraightLineFree(*clr, q_prev, qk, 0.0, options.transit.resolution, nullptr, step_served);
+        if (!jump && !first && chk)
+          jump = !motion::StraightLineFree(*chk, q_prev, qk, 0.0, options.transit.resolution, nullptr, step_served);
         if (jump && !first && !sk.base_moved && sk.ik.ok() && served_prev) {
           // Before a reconfiguration: follow the path from the previous waypoint in small steps
           // from where the arm is (a warm-started solve of the whole step can swing through the
           // null space); kept when it arrives within a step of the limit and clear.
           Eigen::VectorXd qf;
           if (FollowInSteps(aux, *served_prev, targets[s][k], q_prev, arm_only, options.max_joint_step, qf) &&
-              (!clr || motion::StraightLineFree(*clr, q_prev, qf, 0.0, options.transit.resolution, nullptr,
+              (!chk || motion::StraightLineFree(*chk, q_prev, qf, 0.0, options.transit.resolution, nullptr,
                                                 step_served))) {
             qk = qf;
             qw = qf;
@@ -535,8 +547,8 @@ Expected<Trajectory> PlanTrajectory(const robot::RobotModel& model,
       prob.q.push_back(Eigen::Map<const Eigen::VectorXd>(p.point.q.data(), n));
       prob.target.push_back(p.target);
     }
-    if (clr) {
-      prob.clearance = clr.get();  // keeps the scene clear, as the IK did
+    if (chk) {
+      prob.clearance = chk;  // keeps the scene clear (or the robot's bodies apart), as the IK did
       // The waypoints a point serves: its own, else (a transfer's point) the reached ones the
       // transfer leaves and arrives at, as its checks in the one-step plan had them.
       std::vector<int> before(plan.size(), -1), after(plan.size(), -1);
@@ -562,14 +574,14 @@ Expected<Trajectory> PlanTrajectory(const robot::RobotModel& model,
     // bodies); if any fails, the one-step plan is kept. (Without the transfers fixed, the
     // smoothing cut a transfer's long step through the test column's corner.)
     bool bad = false;
-    if (clr) {
+    if (chk) {
       robot::KinematicsWorkspace ws(model);
       for (std::size_t k = 0; k < plan.size() && !bad; ++k) {
         const std::vector<Vec3>& served = prob.served[k];
         const double* qk = r.q[k].data();
-        bad = !clr->AtLeast(qk, ws, 0.0, served.data(), static_cast<int>(served.size())) ||
-              !clr->SelfFree(qk, ws) ||
-              (k > 0 && !motion::StraightLineFree(*clr, r.q[k - 1], r.q[k], 0.0, options.transit.resolution, nullptr,
+        bad = !chk->AtLeast(qk, ws, 0.0, served.data(), static_cast<int>(served.size())) ||
+              !chk->SelfFree(qk, ws) ||
+              (k > 0 && !motion::StraightLineFree(*chk, r.q[k - 1], r.q[k], 0.0, options.transit.resolution, nullptr,
                                                   served)) ||
               (k > 0 && base_moves_between(r.q[k - 1], r.q[k]) &&
                !floor_map->LineFree(r.q[k - 1], r.q[k], options.transit.resolution));

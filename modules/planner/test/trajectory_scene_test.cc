@@ -134,13 +134,21 @@ TEST(TrajectoryScene, WithoutTheSceneTheBaseDrivesThroughTheColumn) {
   TrajectoryOptions o;
   const auto tr = PlanTrajectory(m, Panels(), o, {});
   ASSERT_TRUE(tr.ok()) << tr.message();
-  EXPECT_TRUE(tr->transits.empty());
   EXPECT_TRUE(std::isnan(tr->points[0].clearance));
-  // Nothing is checked without a scene, the robot's own bodies included (not yet fixed): here
-  // a joint-space transfer swings the arm through the trunk.
+  // The robot's own bodies are kept apart without a scene too (before, a joint-space transfer
+  // here swung the arm through the trunk: 8 of 175 points overlapping by up to 0.10 m).
+  // Checked by brute force over every sphere pair of bodies two or more apart in the chain, at
+  // the points and at 4 steps between each two.
   int self_colliding = 0;
-  for (const auto& p : tr->points) self_colliding += BruteSelfDistance(m, p.q) < 0;
-  std::printf("[ no scene ] %d of %zu points self-collide\n", self_colliding, tr->points.size());
+  for (std::size_t k = 0; k < tr->points.size(); ++k)
+    for (int i = k == 0 ? 4 : 1; i <= 4; ++i) {
+      std::vector<double> q = tr->points[k].q;
+      if (k > 0)
+        for (std::size_t j = 0; j < q.size(); ++j) q[j] = tr->points[k - 1].q[j] + 0.25 * i * (q[j] - tr->points[k - 1].q[j]);
+      self_colliding += BruteSelfDistance(m, q) < 0;
+    }
+  EXPECT_EQ(self_colliding, 0) << "of " << 4 * tr->points.size() - 3 << " configurations";
+  EXPECT_FALSE(tr->transits.empty()) << "the transfer between the panels is checked";
   EXPECT_GT(DeepestPenetration(m, *tr, pts, c.excepted_links()), 0.05)
       << "the test scene must block the straight transfer, or the next test proves nothing";
 }
@@ -414,9 +422,18 @@ TEST(TrajectoryScene, TheBaseWalksAroundATankToCoverItAllRound) {
   ASSERT_TRUE(tr.ok()) << tr.message();
   EXPECT_LE(CountUnreached(*tr), static_cast<int>(ring.p.size()) / 100) << DescribeUnreached(*tr);
   std::vector<bool> sector(12, false);
+  // Checked by brute force over every sphere pair of bodies two or more apart in the chain, at
+  // the points and at 4 steps between each two.
   int self_colliding = 0;
-  for (const auto& p : tr->points) self_colliding += BruteSelfDistance(m, p.q) < 0;
-  EXPECT_EQ(self_colliding, 0) << "of " << tr->points.size() << " points";
+  for (std::size_t k = 0; k < tr->points.size(); ++k)
+    for (int i = k == 0 ? 4 : 1; i <= 4; ++i) {
+      std::vector<double> q = tr->points[k].q;
+      if (k > 0)
+        for (std::size_t j = 0; j < q.size(); ++j) q[j] = tr->points[k - 1].q[j] + 0.25 * i * (q[j] - tr->points[k - 1].q[j]);
+      self_colliding += BruteSelfDistance(m, q) < 0;
+    }
+  EXPECT_EQ(self_colliding, 0) << "of " << 4 * tr->points.size() - 3 << " configurations";
+  EXPECT_FALSE(tr->transits.empty()) << "the transfer between the panels is checked";
   for (const auto& p : tr->points) {
     EXPECT_GE(p.clearance, 0.0);
     const double a = std::atan2(p.q[1] - c.y(), p.q[0] - c.x());

@@ -12,7 +12,10 @@
 #include "sweep/geometry/types.h"
 #include "sweep/robot/kinematics.h"
 
-namespace sweep::motion { class SceneClearance; }
+namespace sweep::motion {
+class SceneClearance;
+class SelfCollision;
+}  // namespace sweep::motion
 
 namespace sweep::motion {
 
@@ -45,10 +48,11 @@ struct IkResult {
   double cost = 0;      ///< weighted squared residual of eq. (10)
   int iterations = 0;
   int restarts = 0;     ///< random restarts used (SolveWithRestarts)
-  /// Smallest clearance to the scene (m) when the solver has one (SetClearance), else +inf.
+  /// Smallest clearance to the scene (m) when the solver has one (SetClearance), else +inf;
+  /// with a self check alone (SetSelfCheck), the overlap (< 0) of a self-colliding result.
   double clearance = std::numeric_limits<double>::infinity();
   int clearance_sphere = -1;  ///< the sphere closest to the scene
-  /// Reached and not inside the scene.
+  /// Reached and not inside the scene (nor inside itself).
   bool ok() const { return reached && clearance >= 0; }
 };
 
@@ -85,6 +89,12 @@ class IkSolver {
   void SetClearance(const SceneClearance* clearance, double margin);
   const SceneClearance* clearance() const { return clearance_; }
   double clearance_margin() const { return margin_; }
+  /// Without a scene: results that would put two of the robot's bodies into each other are
+  /// judged once per solve (not ok(), clearance = the overlap), so that restarts and the
+  /// planner's fallbacks look further; the iterations do not see it (in the merit, the body
+  /// pairs made planning 5x slower). Ignored while a clearance is set (it checks them).
+  /// `self` must outlive the solver's use of it; nullptr: off.
+  void SetSelfCheck(const SelfCollision* self) { self_check_ = self; }
 
   const IkConfig& config() const { return config_; }
   const robot::RobotModel& model() const { return model_; }
@@ -94,7 +104,10 @@ class IkSolver {
   IkConfig config_;
   robot::KinematicsWorkspace ws_;
   const SceneClearance* clearance_ = nullptr;
+  const SelfCollision* self_check_ = nullptr;
   double margin_ = 0;
+  /// The clearance of the result at the configuration of ws_ (SetClearance, SetSelfCheck).
+  void Judge(const ToolTarget& target, IkResult& res) const;
   IkResult Solve(const ToolTarget& target, double* q, JointMask active, const double* q_posture,
                  int max_iterations);
   double Residual(const ToolTarget& t, Eigen::Matrix<double, 6, 1>& r) const;

@@ -49,8 +49,8 @@ struct TrajectoryOptions {
   /// The scene the robot must not touch (docs/formats.md#obstacle-scene). With one, every point
   /// carries its clearance, IK keeps clearance_margin_m where the task leaves room, no point
   /// is commanded inside the scene (such a waypoint is held at the last free configuration
-  /// and reported unreached), and transfers are collision-free (OMPL). Null: no scene, nothing
-  /// is checked (the robot's own bodies neither).
+  /// and reported unreached), and transfers are collision-free (OMPL). Null: no clearance, and
+  /// only the robot's own bodies are kept apart (waypoints, steps, transfers, start).
   std::shared_ptr<const motion::DistanceField> scene;
   double clearance_margin_m = 0.03;
   /// With a scene and a planar base: base moves are planned in SE(2) on the floor with the arm
