@@ -8,6 +8,7 @@
 #include <functional>
 #include <thread>
 
+#include "sweep/bridge/command.h"
 #include "sweep/core/check.h"
 
 namespace sweep::bridge {
@@ -26,27 +27,6 @@ std::string Join(const std::vector<std::string>& v, std::size_t max_items = 12) 
 
 const char* Unit(const robot::Joint& j) {
   return j.type == robot::JointType::kPrismatic ? "m" : "rad";
-}
-
-/// Tangents of a monotone piecewise cubic Hermite interpolant, zero at both ends (the robot starts
-/// and ends at rest): F. N. Fritsch and J. Butland, "A method for constructing local monotone
-/// piecewise cubic interpolants", SIAM J. Sci. Stat. Comput. 5(2), 1984 (the weighted harmonic
-/// mean of the neighbouring slopes, 0 at a local extremum; after Fritsch & Carlson 1980). No
-/// overshoot between waypoints, so waypoints inside the position limits give positions inside.
-void MonotoneTangents(const std::vector<double>& t, const std::vector<double>& q, int n,
-                      std::vector<double>& m) {
-  const std::size_t K = t.size();
-  m.assign(q.size(), 0.0);
-  for (std::size_t k = 1; k + 1 < K; ++k) {
-    const double h0 = t[k] - t[k - 1], h1 = t[k + 1] - t[k];
-    for (int i = 0; i < n; ++i) {
-      const double s0 = (q[k * n + i] - q[(k - 1) * n + i]) / h0;
-      const double s1 = (q[(k + 1) * n + i] - q[k * n + i]) / h1;
-      if (s0 * s1 <= 0) continue;
-      const double w1 = 2 * h1 + h0, w2 = h1 + 2 * h0;
-      m[k * n + i] = (w1 + w2) / (w1 / s0 + w2 / s1);
-    }
-  }
 }
 
 /// A 1 us histogram of durations (allocated once, before the loop).
@@ -172,30 +152,21 @@ ExecutionResult Streamer::Run(const motion::Trajectory& traj, const StreamHooks&
   r.loop.nominal_period_us = period_s * 1e6;
 
   // --- Everything the loop touches is allocated here. ---
-  std::vector<double> T(K), Q(K * nz), M;
+  std::vector<double> T(K), Q(K * nz);
   for (std::size_t k = 0; k < K; ++k) {
     T[k] = traj.points[k].t;
     for (std::size_t i = 0; i < nz; ++i) Q[k * nz + i] = traj.points[k].q[i];
   }
-  MonotoneTangents(T, Q, n, M);
-  Dof lower{}, upper{}, vmax{}, amax{};
-  for (int i = 0; i < n; ++i) {
-    const auto& j = model_.joint(i);
-    lower[i] = j.lower;
-    upper[i] = j.upper;
-    vmax[i] = j.velocity;
-    amax[i] = j.acceleration;
-    if (!options_.limits.empty()) {
-      const auto& l = options_.limits[static_cast<std::size_t>(i)];
-      lower[i] = l.lower;
-      upper[i] = l.upper;
-      vmax[i] = l.velocity;
-      amax[i] = l.acceleration;
+  const MonotoneCubic path(std::move(T), std::move(Q), n);
+  std::vector<JointLimit> lim = options_.limits;
+  if (lim.empty())
+    for (int i = 0; i < n; ++i) {
+      const auto& j = model_.joint(i);
+      lim.push_back(JointLimit{j.name, j.lower, j.upper, j.velocity, j.acceleration});
     }
-  }
   const auto ticks_for = [&](double s) { return static_cast<std::int64_t>(std::ceil(s / dt)); };
   double max_stop_s = 0;
-  for (int i = 0; i < n; ++i) max_stop_s = std::max(max_stop_s, vmax[i] / amax[i]);
+  for (const JointLimit& l : lim) max_stop_s = std::max(max_stop_s, l.velocity / l.acceleration);
   const std::int64_t max_ticks = ticks_for(D) + ticks_for(options_.settle_s) +
                                  ticks_for(max_stop_s) + 8;
   // Performed samples: one at the first tick at or after each 1/record_rate_hz of robot time.
@@ -215,7 +186,7 @@ ExecutionResult Streamer::Run(const motion::Trajectory& traj, const StreamHooks&
   cmd.dt_s = dt;
   Dof q_cmd{}, v_cmd{}, decel{};
   Dof goal{};
-  for (int i = 0; i < n; ++i) goal[i] = Q[(K - 1) * nz + i];
+  for (int i = 0; i < n; ++i) goal[i] = path.position(K - 1, i);
 
   const auto finish_refused = [&](Status code, std::string msg) {
     r.status = ExecutionStatus::kRefused;
@@ -244,7 +215,7 @@ ExecutionResult Streamer::Run(const motion::Trajectory& traj, const StreamHooks&
     int worst = -1;
     double worst_d = 0;
     for (int i = 0; i < n; ++i) {
-      const double d = std::abs(meas.position[i] - Q[i]);
+      const double d = std::abs(meas.position[i] - path.position(0, i));
       if (!(d <= worst_d) || worst < 0) {
         worst = i;
         worst_d = d;
@@ -256,7 +227,7 @@ ExecutionResult Streamer::Run(const motion::Trajectory& traj, const StreamHooks&
           Status::kInvalidArgument,
           fmt::format("start state: {} is at {:.4f} {}, the trajectory starts at {:.4f}: {:.4f} {} "
                       "apart (tolerance {} {})",
-                      j.name, meas.position[worst], Unit(j), Q[static_cast<std::size_t>(worst)],
+                      j.name, meas.position[worst], Unit(j), path.position(0, worst),
                       worst_d, Unit(j), options_.start_tolerance, Unit(j)));
     }
   }
@@ -291,8 +262,8 @@ ExecutionResult Streamer::Run(const motion::Trajectory& traj, const StreamHooks&
       const double v = (cmd.position[i] - q_cmd[i]) / dt;
       cmd.acceleration[i] = (v - v_cmd[i]) / dt;
       cmd.velocity[i] = v;
-      vr = std::max(vr, std::abs(v) / vmax[i]);
-      ar = std::max(ar, std::abs(cmd.acceleration[i]) / amax[i]);
+      vr = std::max(vr, std::abs(v) / lim[static_cast<std::size_t>(i)].velocity);
+      ar = std::max(ar, std::abs(cmd.acceleration[i]) / lim[static_cast<std::size_t>(i)].acceleration);
       q_cmd[i] = cmd.position[i];
       v_cmd[i] = v;
     }
@@ -389,7 +360,9 @@ ExecutionResult Streamer::Run(const motion::Trajectory& traj, const StreamHooks&
     if (hooks.estop && hooks.estop->load(std::memory_order_relaxed)) {
       Dof at{};
       for (int i = 0; i < n; ++i)
-        at[i] = have_state ? std::clamp(meas.position[i], lower[i], upper[i]) : q_cmd[i];
+        at[i] = have_state ? std::clamp(meas.position[i], lim[static_cast<std::size_t>(i)].lower,
+                                        lim[static_cast<std::size_t>(i)].upper)
+                           : q_cmd[i];
       halt(at, ExecutionStatus::kEstopped);
       ++k;
       break;
@@ -422,25 +395,16 @@ ExecutionResult Streamer::Run(const motion::Trajectory& traj, const StreamHooks&
       stop_cause = source_lost ? ExecutionStatus::kSourceLost : ExecutionStatus::kCancelled;
       r.stop_tick = k;
       r.stop_stamp_ns = SteadyNowNs();
-      double t_stop = 0;
-      for (int i = 0; i < n; ++i) t_stop = std::max(t_stop, std::abs(v_cmd[i]) / amax[i]);
-      for (int i = 0; i < n; ++i) decel[i] = t_stop > 0 ? std::abs(v_cmd[i]) / t_stop : 0.0;
+      StopDecelerations(lim, v_cmd.data(), n, decel.data());
     }
 
     if (stopping) {
       bool at_rest = true;
       for (int i = 0; i < n; ++i) {
-        const double dv = decel[i] * dt;
-        double v = v_cmd[i];
-        v = v > 0 ? std::max(0.0, v - dv) : std::min(0.0, v + dv);
-        if (std::abs(v) < 1e-12) v = 0;
-        at_rest &= v == 0;
-        double q = q_cmd[i] + v * dt;
-        if (q < lower[i] || q > upper[i]) {
-          q = std::clamp(q, lower[i], upper[i]);
-          ++r.clamps.position;
-        }
-        cmd.position[i] = q;
+        const JointCommand c = StopStep(lim[static_cast<std::size_t>(i)], q_cmd[i], v_cmd[i], decel[i], dt);
+        at_rest &= c.v == 0;
+        r.clamps.position += c.position_clamped;
+        cmd.position[i] = c.q;
       }
       if (!command_finite()) {
         halt(q_cmd, ExecutionStatus::kFault);
@@ -457,54 +421,17 @@ ExecutionResult Streamer::Run(const motion::Trajectory& traj, const StreamHooks&
       const double tau = std::min(static_cast<double>(k + 1) * dt, D);
       r.t_reached = tau;
       const double ta = t0 + tau;
-      while (seg + 2 < K && T[seg + 1] <= ta) ++seg;
+      seg = path.Segment(ta, seg);
       const bool settling = static_cast<double>(k + 1) * dt >= D;
       for (int i = 0; i < n; ++i) {
-        double qd, vd;
-        if (K == 1 || settling) {
-          qd = goal[i];
-          vd = 0;
-        } else {
-          const std::size_t a = seg * nz + static_cast<std::size_t>(i), b = a + nz;
-          const double h = T[seg + 1] - T[seg], s = std::clamp((ta - T[seg]) / h, 0.0, 1.0);
-          const double s2 = s * s, s3 = s2 * s;
-          qd = (2 * s3 - 3 * s2 + 1) * Q[a] + (s3 - 2 * s2 + s) * h * M[a] +
-               (-2 * s3 + 3 * s2) * Q[b] + (s3 - s2) * h * M[b];
-          vd = (6 * s2 - 6 * s) / h * Q[a] + (3 * s2 - 4 * s + 1) * M[a] +
-               (-6 * s2 + 6 * s) / h * Q[b] + (3 * s2 - 2 * s) * M[b];
-        }
-        // Limits on every command. The step's velocity v = (q - q_prev) / dt is what is sent.
-        const double e = qd - q_cmd[i];
-        double v = e / dt;
-        // Braking bound: never faster than what still lets the joint meet the target's
-        // velocity with deceleration amax (discrete: sum of the remaining steps' distances).
-        const double vb = amax[i] * (-dt / 2 + std::sqrt(dt * dt / 4 + 2 * std::abs(e) / amax[i])) +
-                          (vd * e > 0 ? std::abs(vd) : 0.0);
-        bool acc_limited = false, vel_limited = false;
-        if (std::abs(v) > vb * (1 + 1e-9)) {
-          v = std::copysign(vb, v);
-          acc_limited = true;
-        }
-        if (std::abs(v) > vmax[i]) {
-          v = std::copysign(vmax[i], v);
-          vel_limited = true;
-        }
-        const double dv = amax[i] * dt;
-        if (v > v_cmd[i] + dv * (1 + 1e-9)) {
-          v = v_cmd[i] + dv;
-          acc_limited = true;
-        } else if (v < v_cmd[i] - dv * (1 + 1e-9)) {
-          v = v_cmd[i] - dv;
-          acc_limited = true;
-        }
-        double q = q_cmd[i] + v * dt;
-        if (q < lower[i] || q > upper[i]) {
-          q = std::clamp(q, lower[i], upper[i]);
-          ++r.clamps.position;
-        }
-        r.clamps.velocity += vel_limited;
-        r.clamps.acceleration += acc_limited;
-        cmd.position[i] = q;
+        double qd = goal[i], vd = 0;
+        if (K > 1 && !settling) path.Sample(seg, ta, i, &qd, &vd);
+        // Limits on every command (command.h). The step's velocity is what is sent.
+        const JointCommand c = LimitStep(lim[static_cast<std::size_t>(i)], q_cmd[i], v_cmd[i], qd, vd, dt);
+        r.clamps.position += c.position_clamped;
+        r.clamps.velocity += c.velocity_limited;
+        r.clamps.acceleration += c.acceleration_limited;
+        cmd.position[i] = c.q;
       }
       if (!command_finite()) {
         halt(q_cmd, ExecutionStatus::kFault);
