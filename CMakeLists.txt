@@ -58,7 +58,7 @@ set(SWEEP_SHARED_DATA "${CMAKE_CURRENT_SOURCE_DIR}/../shared/data" CACHE PATH "E
 add_subdirectory(idl)
 
 # Modules in layer order (docs/design.md#layers). A module folder that does not exist yet is skipped.
-set(SWEEP_MODULES core geometry robot perception surface coverage mission motion planner
+set(SWEEP_MODULES core geometry robot perception surface coverage mission motion contracts planner
                   store transport bridge)
 foreach(m IN LISTS SWEEP_MODULES)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/modules/${m}/CMakeLists.txt)

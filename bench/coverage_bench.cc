@@ -21,7 +21,7 @@
 #include "sweep/geometry/mesh_io.h"
 #include "sweep/geometry/surface_map.h"
 #include "sweep/planner/coverage.h"
-#include "sweep/planner/json_util.h"
+#include "sweep/planner/formats.h"
 #include "scanned_mug.h"  // modules/planner/test
 
 namespace {

@@ -21,7 +21,7 @@
 #include <string>
 #include <vector>
 
-#include "sweep/planner/json_util.h"
+#include "sweep/planner/formats.h"
 #include "sweep/planner/mission.h"
 
 namespace {

@@ -10,6 +10,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "sweep/robot/load.h"
 #include "sweep/motion/ik.h"
 #include "sweep/motion/ipopt_ik.h"
 #include "sweep/motion/trajectory.h"
@@ -55,7 +56,7 @@ sweep::planner::PathInput Wall500(double x0, double half_width, double z_top, do
 
 int main(int argc, char** argv) {
   const std::string urdf = std::string(SWEEP_SOURCE_DIR) + "/config/robots/quadruped_gen3.urdf";
-  const robot::RobotModel m = sweep::planner::LoadRobot(urdf, "", false);
+  const robot::RobotModel m = sweep::robot::LoadRobot(urdf, "", false);
   const int n = m.num_joints();
   nlohmann::json out;
   std::mt19937 rng(1);

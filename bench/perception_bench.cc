@@ -28,7 +28,7 @@
 #include "sweep/perception/segmentation.h"
 #include "sweep/perception/synth.h"
 #include "sweep/perception/tsdf.h"
-#include "sweep/planner/json_util.h"
+#include "sweep/planner/formats.h"
 
 namespace {
 

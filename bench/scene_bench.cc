@@ -15,6 +15,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "sweep/robot/load.h"
 #include "sweep/motion/clearance.h"
 #include "sweep/motion/self_collision.h"
 #include "sweep/motion/collision.h"
@@ -71,7 +72,7 @@ std::vector<Vec3> MillionPoints(std::mt19937& rng) {
 int main(int argc, char** argv) {
   nlohmann::json out = {{"bench", "scene"}};
   const robot::RobotModel m =
-      sweep::planner::LoadRobot(std::string(SWEEP_SOURCE_DIR) + "/config/robots/quadruped_gen3.urdf", "", false);
+      sweep::robot::LoadRobot(std::string(SWEEP_SOURCE_DIR) + "/config/robots/quadruped_gen3.urdf", "", false);
 
   // ---- 1. Distance queries against 1 M points ---------------------------------------------
   std::mt19937 rng(1);

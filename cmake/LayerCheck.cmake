@@ -1,7 +1,7 @@
 cmake_minimum_required(VERSION 3.22)
 # Fails when an #include "sweep/<m>/..." breaks the layering of docs/design.md#layers:
 #   core < geometry < {robot, perception} < {surface, coverage, mission, motion}
-#        < planner < {store, transport, bridge} < {daemon, clients}
+#        < contracts < planner < {store, transport, bridge} < {daemon, clients}
 # A module may include only modules of a lower layer that it lists in DEPS of its
 # CMakeLists.txt (or itself). Run as: cmake -DSOURCE_DIR=... -P LayerCheck.cmake
 set(_layer_core 0)
@@ -12,13 +12,14 @@ set(_layer_surface 3)
 set(_layer_coverage 3)
 set(_layer_mission 3)
 set(_layer_motion 3)
-set(_layer_planner 4)
-set(_layer_store 5)
-set(_layer_transport 5)
-set(_layer_bridge 5)
-set(_layer_idl 5)
-set(_layer_daemon 6)
-set(_layer_clients 6)
+set(_layer_contracts 4)
+set(_layer_planner 5)
+set(_layer_store 6)
+set(_layer_transport 6)
+set(_layer_bridge 6)
+set(_layer_idl 6)
+set(_layer_daemon 7)
+set(_layer_clients 7)
 
 set(_errors "")
 file(GLOB _modules LIST_DIRECTORIES true ${SOURCE_DIR}/modules/*)

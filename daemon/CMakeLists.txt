@@ -16,7 +16,7 @@ sweep_set_warnings(sweepd)
 
 file(GLOB _bridge CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/bridge/*.cc)
 add_executable(sweep-bridge ${_bridge})
-target_link_libraries(sweep-bridge PRIVATE sweep_daemon_common sweep::transport sweep::bridge sweep::planner)
+target_link_libraries(sweep-bridge PRIVATE sweep_daemon_common sweep::transport sweep::bridge sweep::contracts)
 sweep_set_warnings(sweep-bridge)
 
 install(TARGETS sweepd sweep-bridge RUNTIME DESTINATION bin)

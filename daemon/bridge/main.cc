@@ -20,13 +20,14 @@
 #include "estop_latch.h"
 #include "paths.h"
 #include "ros2_backend.h"
+#include "sweep/robot/load.h"
 #include "sweep/bridge/backend.h"
 #include "sweep/bridge/limits.h"
 #include "sweep/bridge/streamer.h"
 #include "sweep/core/check.h"
 #include "sweep/core/log.h"
 #include "sweep/core/version.h"
-#include "sweep/planner/trajectory.h"
+#include "sweep/contracts/trajectory.h"
 #include "sweep/transport/fleet.h"
 #include "sweep/transport/host.h"
 #include "sweep/transport/participant.h"
@@ -35,7 +36,7 @@
 #include "yaml_config.h"
 
 using namespace sweep;
-using planner::Json;
+using contracts::Json;
 
 namespace {
 
@@ -130,12 +131,12 @@ int Run(int argc, char** argv) {
       try {
         robot::BodyDofConfig body;
         body.pivot_height_m = c.robot_body_pivot_height;
-        planner::RobotLoad how;
+        robot::RobotLoad how;
         how.ee = c.robot_ee;
         how.planar_base = c.robot_planar_base;
         how.mount_height_m = c.robot_mount_height_m;
         if (c.robot_body_dofs) how.body = body;
-        model = std::make_unique<robot::RobotModel>(planner::LoadRobot(urdf, how));
+        model = std::make_unique<robot::RobotModel>(robot::LoadRobot(urdf, how));
       } catch (const Error& e) {
         problems.push_back(std::string("robot model: ") + e.what());
       }
@@ -233,7 +234,7 @@ int Run(int argc, char** argv) {
       std::lock_guard<std::mutex> lk(exec_mu);
       current = a.execution;
     }
-    const auto traj = planner::TrajectoryFromJson(planner::ParseJson(a.trajectory_json, "trajectory"));
+    const auto traj = contracts::TrajectoryFromJson(contracts::ParseJson(a.trajectory_json, "trajectory"));
     bridge::Streamer streamer(*model, *backend_impl, c.streamer);
     bridge::StreamHooks hooks;
     hooks.cancel = ctx.stop.cancel;

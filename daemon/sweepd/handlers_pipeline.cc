@@ -15,6 +15,7 @@
 
 #include "daemon.h"
 #include "paths.h"
+#include "sweep/robot/load.h"
 #include "sweep/core/check.h"
 #include "sweep/core/ids.h"
 #include "sweep/core/log.h"
@@ -128,12 +129,12 @@ struct Pipeline {
       SWEEP_THROW_UNLESS(!urdf.empty(), "no robot_urdf configured and no default robot installed");
       robot::BodyDofConfig body;
       body.pivot_height_m = d.config.robot_body_pivot_height;
-      planner::RobotLoad how;
+      robot::RobotLoad how;
       how.ee = d.config.robot_ee;
       how.planar_base = d.config.robot_planar_base;
       how.mount_height_m = d.config.robot_mount_height_m;
       if (d.config.robot_body_dofs) how.body = body;
-      robot = std::make_shared<robot::RobotModel>(planner::LoadRobot(urdf, how));
+      robot = std::make_shared<robot::RobotModel>(robot::LoadRobot(urdf, how));
       log::Info("robot model {} from {}: {} joints, end effector {}", robot->name(), urdf,
                 robot->num_joints(), robot->ee_link());
     } catch (const std::exception& e) {

@@ -3,12 +3,13 @@
 // limits, the ros2 backend's joints), then the limits resolved as the streamer gets them.
 #include "config.h"
 #include "fuzz_util.h"
+#include "sweep/robot/load.h"
 #include "sweep/planner/trajectory.h"
 
 namespace {
 const sweep::robot::RobotModel& Robot() {
   static const sweep::robot::RobotModel m =
-      sweep::planner::LoadRobot(SWEEP_FUZZ_SOURCE_DIR "/config/robots/quadruped_gen3.urdf", "", false);
+      sweep::robot::LoadRobot(SWEEP_FUZZ_SOURCE_DIR "/config/robots/quadruped_gen3.urdf", "", false);
   return m;
 }
 }  // namespace

@@ -10,7 +10,7 @@
 
 #include "fuzz_util.h"
 #include "sweep/planner/coverage.h"
-#include "sweep/planner/json_util.h"
+#include "sweep/planner/formats.h"
 #include "sweep/planner/mission.h"
 #include "sweep/planner/perception.h"
 #include "sweep/planner/trajectory.h"

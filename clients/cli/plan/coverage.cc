@@ -12,7 +12,7 @@
 #include "sweep/core/check.h"
 #include "sweep/geometry/mesh_io.h"
 #include "sweep/planner/coverage.h"
-#include "sweep/planner/json_util.h"
+#include "sweep/planner/formats.h"
 
 namespace {
 

@@ -5,7 +5,7 @@
 
 #include "command.h"
 #include "sweep/core/log.h"
-#include "sweep/planner/json_util.h"
+#include "sweep/planner/formats.h"
 #include "sweep/planner/mission.h"
 
 namespace {

@@ -4,7 +4,7 @@
 #include "command.h"
 #include "sweep/core/check.h"
 #include "sweep/geometry/cloud_io.h"
-#include "sweep/planner/json_util.h"
+#include "sweep/planner/formats.h"
 #include "sweep/planner/perception.h"
 
 namespace {

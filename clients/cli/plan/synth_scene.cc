@@ -3,7 +3,7 @@
 
 #include "command.h"
 #include "sweep/perception/synth.h"
-#include "sweep/planner/json_util.h"
+#include "sweep/planner/formats.h"
 
 namespace {
 struct Args {

@@ -7,9 +7,10 @@
 #include <vector>
 
 #include "command.h"
+#include "sweep/robot/load.h"
 #include "sweep/core/check.h"
 #include "sweep/core/status.h"
-#include "sweep/planner/json_util.h"
+#include "sweep/planner/formats.h"
 #include "sweep/planner/mission.h"
 #include "sweep/planner/mission_paths.h"
 #include "sweep/planner/trajectory.h"
@@ -138,12 +139,12 @@ const bool kRegistered = sweep::cli::Register(50, [](CLI::App& root, const sweep
     (void)g;
     sweep::robot::BodyDofConfig body;
     body.pivot_height_m = args->body_pivot;
-    sweep::planner::RobotLoad how;
+    sweep::robot::RobotLoad how;
     how.ee = args->ee;
     how.planar_base = args->planar_base;
     how.mount_height_m = args->mount_height;
     if (args->body_dofs) how.body = body;
-    const sweep::robot::RobotModel model = sweep::planner::LoadRobot(args->robot, how);
+    const sweep::robot::RobotModel model = sweep::robot::LoadRobot(args->robot, how);
     std::vector<sweep::planner::PathInput> paths;
     SWEEP_THROW_UNLESS(!args->paths.empty() || !args->plan.empty(),
                        "no paths to follow: give --path FILE (repeat for several surfaces), or --plan RESULT with "

@@ -13,6 +13,7 @@
 #include <fstream>
 #include <random>
 
+#include "sweep/robot/load.h"
 #include "sweep/core/check.h"
 #include "sweep/geometry/mesh_io.h"
 #include "sweep/motion/collision.h"
@@ -28,7 +29,7 @@ using geometry::Vec3;
 const std::string kDefault = std::string(SWEEP_SOURCE_DIR) + "/config/robots/quadruped_gen3.urdf";
 
 const robot::RobotModel& Robot() {
-  static const robot::RobotModel m = LoadRobot(kDefault, "", false);
+  static const robot::RobotModel m = robot::LoadRobot(kDefault, "", false);
   return m;
 }
 
@@ -368,10 +369,10 @@ TEST(TrajectoryScene, AfterUnreachedWaypointsTheTransferLeavesFromTheLastReached
     std::ofstream o(probe);
     o << xml;
   }
-  RobotLoad how;
+  robot::RobotLoad how;
   how.planar_base = true;
   how.mount_height_m = 0.4;
-  const robot::RobotModel m = LoadRobot(probe, how);
+  const robot::RobotModel m = robot::LoadRobot(probe, how);
   EXPECT_EQ(m.ee_link(), "probe_tip");
   TrajectoryOptions o;
   o.scene = SceneFromPoints(SceneWithABlock());
@@ -496,7 +497,7 @@ TEST(TrajectoryBody, ALeggedBodyReachesTheLowAndHighLanesThePlanarBaseCannot) {
   // the top (issue 11's demo finding); crouching, rising and pitching reach more of them.
   const auto planar = Robot();
   robot::BodyDofConfig body;
-  const robot::RobotModel legged = LoadRobot(kDefault, "", false, &body);
+  const robot::RobotModel legged = robot::LoadRobot(kDefault, "", false, &body);
   ASSERT_EQ(legged.num_joints(), 12);
   const PathInput tall = Panel("tall", 1.0, -0.3, 0.3, 0.1, 1.8);
   TrajectoryOptions o;

@@ -13,6 +13,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include "sweep/robot/load.h"
 #include "sweep/core/check.h"
 #include "sweep/motion/trajectory.h"
 #include "sweep/planner/trajectory.h"
@@ -29,7 +30,7 @@ const std::string kVendor = std::string(SWEEP_TEST_DATA) +
                             "GEN3-6DOF_NO-VISION_URDF_ARM_V01.urdf";
 
 const robot::RobotModel& Robot() {
-  static const robot::RobotModel m = LoadRobot(kDefault, "", false);
+  static const robot::RobotModel m = robot::LoadRobot(kDefault, "", false);
   return m;
 }
 
@@ -376,7 +377,7 @@ TEST(Json, TrajectoryHasTheContractFieldsAndRoundTrips) {
 
 TEST(LoadRobot, PlanarBaseInFrontOfAFixedArm) {
   ASSERT_TRUE(std::filesystem::exists(kVendor)) << "test data missing: " << kVendor;
-  const robot::RobotModel m = LoadRobot(kVendor, "end_effector_link", true);
+  const robot::RobotModel m = robot::LoadRobot(kVendor, "end_effector_link", true);
   ASSERT_EQ(m.num_joints(), 9);
   EXPECT_EQ(m.joint_names()[0], "base_x");
   EXPECT_EQ(m.joint_names()[1], "base_y");
@@ -388,8 +389,8 @@ TEST(LoadRobot, PlanarBaseInFrontOfAFixedArm) {
   ASSERT_TRUE(tr.ok());
   EXPECT_TRUE(FollowsWithinLimits(m, *tr, {wall}));
   // The default URDF already names its base joints: --planar-base keeps them.
-  EXPECT_EQ(LoadRobot(kDefault, "", true).num_joints(), 9);
-  EXPECT_THROW(LoadRobot(kDefault, "no_such_link", false), Error);
+  EXPECT_EQ(robot::LoadRobot(kDefault, "", true).num_joints(), 9);
+  EXPECT_THROW(robot::LoadRobot(kDefault, "no_such_link", false), Error);
 }
 
 // The CLI end to end, when sweep-plan has been built next to this test.

@@ -11,6 +11,7 @@
 #include "sweep/core/check.h"
 #include "sweep/geometry/mesh_io.h"
 #include "sweep/robot/kinematics.h"
+#include "sweep/robot/load.h"
 #include "sweep/robot/robot_model.h"
 
 namespace sweep::robot {
@@ -541,6 +542,47 @@ TEST(RobotModel, CollisionSpheresAreBoundedBeforeTheyAreMade) {
   const RobotModel ok = RobotModel::FromUrdfString(robot(small, "0.3 0 0"), {}, "ok.urdf");
   EXPECT_GT(ok.collision_spheres().size(), 0u);
   EXPECT_LT(ok.collision_spheres().size(), 20u);
+}
+
+TEST(LoadRobot, AddsThePlanarBaseMountAndBodyJointsAndRefusesWhatDoesNotFitNamingTheUrdf) {
+  ASSERT_TRUE(std::filesystem::exists(kVendor)) << "test data missing: " << kVendor;
+  RobotLoad how;
+  how.ee = "end_effector_link";
+  how.planar_base = true;
+  how.mount_height_m = 0.25;
+  const RobotModel mounted = LoadRobot(kVendor, how);
+  ASSERT_EQ(mounted.num_joints(), 9);
+  EXPECT_EQ(mounted.joint_names()[2], "base_yaw");
+  EXPECT_EQ(mounted.ee_link(), "end_effector_link");
+  // The mount raises the arm: the tool 0.25 m higher than on the floor, same joints.
+  how.mount_height_m = 0;
+  const RobotModel floor = LoadRobot(kVendor, how);
+  KinematicsWorkspace a(mounted), b(floor);
+  const Eigen::VectorXd q = floor.MidConfiguration();
+  ForwardKinematics(mounted, q.data(), a);
+  ForwardKinematics(floor, q.data(), b);
+  EXPECT_NEAR(a.X_WE.translation().z() - b.X_WE.translation().z(), 0.25, 1e-12);
+  how.body = BodyDofConfig{};
+  EXPECT_EQ(LoadRobot(kVendor, how).num_joints(), 12) << "base_z, base_pitch, base_roll after the planar base";
+  auto refusal = [](const std::string& urdf, const RobotLoad& h) {
+    try {
+      (void)LoadRobot(urdf, h);
+    } catch (const Error& e) {
+      return std::string(e.what());
+    }
+    return std::string("accepted");
+  };
+  RobotLoad bad;
+  bad.mount_height_m = 0.3;  // without a planar base added
+  EXPECT_NE(refusal(kVendor, bad).find(kVendor + ": a mount height (0.3 m) needs a planar base added"),
+            std::string::npos);
+  bad = {};
+  bad.body = BodyDofConfig{};
+  EXPECT_NE(refusal(kVendor, bad).find("body degrees of freedom need a planar base"), std::string::npos);
+  bad = {};
+  bad.planar_base = true;
+  bad.mount_height_m = 0.3;  // the default URDF names its own base joints
+  EXPECT_NE(refusal(kDefault, bad).find("applies only to a planar base that sweep adds"), std::string::npos);
 }
 
 }  // namespace

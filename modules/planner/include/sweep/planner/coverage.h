@@ -10,7 +10,7 @@
 #include "sweep/coverage/coverage.h"
 #include "sweep/geometry/surface_map.h"
 #include "sweep/geometry/types.h"
-#include "sweep/planner/json_util.h"
+#include "sweep/planner/formats.h"
 
 namespace sweep::planner {
 

@@ -14,7 +14,7 @@
 #include "sweep/core/cancel.h"
 #include "sweep/core/expected.h"
 #include "sweep/geometry/types.h"
-#include "sweep/planner/json_util.h"
+#include "sweep/planner/formats.h"
 
 namespace sweep::planner {
 

@@ -12,7 +12,7 @@
 #include "sweep/perception/config.h"
 #include "sweep/perception/scan.h"
 #include "sweep/perception/selection.h"
-#include "sweep/planner/json_util.h"
+#include "sweep/planner/formats.h"
 
 namespace sweep::planner {
 

@@ -18,7 +18,8 @@
 #include "sweep/motion/reachability.h"
 #include "sweep/motion/trajectory.h"
 #include "sweep/motion/transit.h"
-#include "sweep/planner/json_util.h"
+#include "sweep/contracts/trajectory.h"
+#include "sweep/planner/formats.h"
 #include "sweep/robot/robot_model.h"
 
 namespace sweep::planner {
@@ -93,25 +94,6 @@ Expected<motion::Trajectory> PlanTrajectory(const robot::RobotModel& model,
                                             const StopCondition& stop,
                                             const std::function<void(double)>& progress = {});
 
-/// How a URDF becomes the whole-body model (sweepd's and sweep-bridge's robot_* keys,
-/// sweep-plan trajectory's flags).
-struct RobotLoad {
-  std::string ee;                  ///< end-effector link; empty: probe_tip, else the deepest leaf
-  bool planar_base = false;        ///< add base_x, base_y, base_yaw unless the URDF has them
-  double mount_height_m = 0;       ///< with an added planar base: the URDF's root this high above it
-  std::optional<robot::BodyDofConfig> body;  ///< add base_z, base_pitch, base_roll (needs a planar base)
-};
-/// Throws naming the URDF when the options do not fit it (body DoFs without a planar base, a
-/// mount height without an added planar base).
-robot::RobotModel LoadRobot(const std::string& urdf_path, const RobotLoad& how);
-/// Reads a URDF; `ee` empty picks the default (probe_tip, else the deepest leaf). With
-/// `planar_base` the base joints are added unless the URDF already has them.
-robot::RobotModel LoadRobot(const std::string& urdf_path, const std::string& ee, bool planar_base);
-/// The same, and with `body_dofs` the body's height, pitch and roll are added after the planar
-/// base (docs/formats.md#trajectory); throws when the robot has no planar base.
-robot::RobotModel LoadRobot(const std::string& urdf_path, const std::string& ee, bool planar_base,
-                            const robot::BodyDofConfig* body_dofs);
-
 /// Points every `spacing` (m) or closer over the triangles of `mesh` (vertices included).
 std::vector<geometry::Vec3> SampleMeshSurface(const geometry::TriangleMesh& mesh, double spacing);
 
@@ -125,10 +107,9 @@ std::shared_ptr<const motion::DistanceField> LoadScene(const std::string& path,
 std::shared_ptr<const motion::DistanceField> SceneFromPoints(const std::vector<geometry::Vec3>& points,
                                                              const motion::DistanceFieldConfig& config = {});
 
-/// sweep.trajectory.v1 (docs/formats.md#trajectory).
-Json ToJson(const motion::Trajectory& trajectory);
-/// Parses sweep.trajectory.v1; throws sweep::Error naming the bad field.
-motion::Trajectory TrajectoryFromJson(const Json& j);
+/// sweep.trajectory.v1 (docs/formats.md#trajectory), from contracts.
+using contracts::ToJson;
+using contracts::TrajectoryFromJson;
 /// Reads a sweep.path.v1 document (docs/formats.md#path); throws naming the bad field.
 PathInput PathInputFromJson(const Json& path_v1);
 

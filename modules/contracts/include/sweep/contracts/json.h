@@ -1,6 +1,7 @@
 #pragma once
-// Small helpers for the JSON formats of docs/formats.md: reading fields with errors that name
-// the field (and the file), writing Eigen vectors as arrays.
+// The JSON of the formats in docs/formats.md (sweep.*.v1): reading fields with errors that name
+// the field (and the file), writing Eigen vectors as arrays. The readers and writers of each
+// format use these; planner re-exports them for the formats it still holds.
 
 #include <nlohmann/json.hpp>
 
@@ -10,7 +11,7 @@
 
 #include "sweep/geometry/types.h"
 
-namespace sweep::planner {
+namespace sweep::contracts {
 
 using Json = nlohmann::json;
 
@@ -44,4 +45,4 @@ bool HasFormat(const Json& obj, std::string_view format);
 /// One-line compact dump (for --json) or indented (human files).
 std::string Dump(const Json& j, bool pretty = false);
 
-}  // namespace sweep::planner
+}  // namespace sweep::contracts

@@ -1,4 +1,4 @@
-#include "sweep/planner/json_util.h"
+#include "sweep/contracts/json.h"
 
 #include <cmath>
 #include <fstream>
@@ -6,7 +6,7 @@
 
 #include "sweep/core/check.h"
 
-namespace sweep::planner {
+namespace sweep::contracts {
 
 Json LoadJsonFile(const std::string& path) {
   std::ifstream in(path);
@@ -107,4 +107,4 @@ std::string StringField(const Json& obj, std::string_view key, std::string_view 
 
 std::string Dump(const Json& j, bool pretty) { return pretty ? j.dump(2) : j.dump(); }
 
-}  // namespace sweep::planner
+}  // namespace sweep::contracts
