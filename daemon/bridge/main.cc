@@ -27,6 +27,7 @@
 #include "sweep/core/check.h"
 #include "sweep/core/log.h"
 #include "sweep/core/version.h"
+#include "sweep/contracts/execution.h"
 #include "sweep/contracts/trajectory.h"
 #include "sweep/transport/fleet.h"
 #include "sweep/transport/host.h"
@@ -40,31 +41,34 @@ using contracts::Json;
 
 namespace {
 
-Json ResultJson(const std::string& execution, const std::string& backend, const bridge::ExecutionResult& r) {
-  Json samples = Json::array();
-  const std::size_t n = r.joints.size();
-  for (const auto& s : r.samples)
-    samples.push_back({{"t", s.t}, {"q", std::vector<double>(s.q.begin(), s.q.begin() + static_cast<std::ptrdiff_t>(n))},
-                       {"tracking_error", s.tracking_error}});
-  return {{"execution", execution},
-          {"status", bridge::ToString(r.status)},
-          {"message", r.message},
-          {"backend", backend},
-          {"joints", r.joints},
-          {"duration_s", r.duration_s},
-          {"t_reached", r.t_reached},
-          {"max_tracking_error", r.max_tracking_error},
-          {"final_error", r.final_error},
-          {"max_command_velocity_ratio", r.max_command_velocity_ratio},
-          {"max_command_acceleration_ratio", r.max_command_acceleration_ratio},
-          {"clamps", {{"position", r.clamps.position}, {"velocity", r.clamps.velocity}, {"acceleration", r.clamps.acceleration}}},
-          {"stop", {{"tick", r.stop_tick}, {"stamp_ns", r.stop_stamp_ns}, {"start_stamp_ns", r.start_stamp_ns},
-                    {"ticks", r.ticks}}},
-          {"loop", {{"ticks", r.loop.ticks}, {"nominal_period_us", r.loop.nominal_period_us},
-                    {"period_median_us", r.loop.period_median_us}, {"period_p99_us", r.loop.period_p99_us},
-                    {"period_max_us", r.loop.period_max_us}, {"jitter_p99_us", r.loop.jitter_p99_us},
-                    {"jitter_max_us", r.loop.jitter_max_us}, {"overruns", r.loop.overruns}}},
-          {"samples", samples}};
+// The typed answer to sweepd (sweep.bridge_result.v1).
+contracts::BridgeResult Result(const std::string& execution, const std::string& backend, const bridge::ExecutionResult& r) {
+  contracts::BridgeResult out;
+  out.execution = execution;
+  out.status = std::string(bridge::ToString(r.status));
+  out.message = r.message;
+  out.backend = backend;
+  out.joints = r.joints;
+  out.duration_s = r.duration_s;
+  out.t_reached = r.t_reached;
+  out.max_tracking_error = r.max_tracking_error;
+  out.final_error = r.final_error;
+  out.max_command_velocity_ratio = r.max_command_velocity_ratio;
+  out.max_command_acceleration_ratio = r.max_command_acceleration_ratio;
+  out.clamps = {r.clamps.position, r.clamps.velocity, r.clamps.acceleration};
+  out.stop = {r.stop_tick, r.stop_stamp_ns, r.start_stamp_ns, r.ticks};
+  out.loop.ticks = r.loop.ticks;
+  out.loop.nominal_period_us = r.loop.nominal_period_us;
+  out.loop.period_median_us = r.loop.period_median_us;
+  out.loop.period_p99_us = r.loop.period_p99_us;
+  out.loop.period_max_us = r.loop.period_max_us;
+  out.loop.jitter_p99_us = r.loop.jitter_p99_us;
+  out.loop.jitter_max_us = r.loop.jitter_max_us;
+  out.loop.overruns = r.loop.overruns;
+  const auto n = static_cast<std::ptrdiff_t>(r.joints.size());
+  out.samples.reserve(r.samples.size());
+  for (const auto& s : r.samples) out.samples.push_back({s.t, std::vector<double>(s.q.begin(), s.q.begin() + n), s.tracking_error});
+  return out;
 }
 
 int Run(int argc, char** argv) {
@@ -264,7 +268,7 @@ int Run(int argc, char** argv) {
                            r.loop.period_p99_us, r.loop.jitter_p99_us,
                            r.stop_stamp_ns ? fmt::format(", stop began at monotonic {} ns", r.stop_stamp_ns) : ""));
     if (r.status == bridge::ExecutionStatus::kRefused) throw Error(r.code, r.message);
-    return transport::Document{a.execution, ResultJson(a.execution, std::string(backend_impl->name()), r).dump()};
+    return transport::Document{a.execution, contracts::ToJson(Result(a.execution, std::string(backend_impl->name()), r)).dump()};
   });
   host.Start();
 

@@ -24,11 +24,10 @@
 #include "sweep/planner/mission.h"
 #include "sweep/planner/mission_paths.h"
 #include "sweep/planner/perception.h"
+#include "sweep/planner/execution.h"
 #include "sweep/planner/trajectory.h"
 #include "sweep/robot/kinematics.h"
 #include "sweep/surface/surface.h"
-#include "sweep/coverage/coverage.h"
-#include "sweep/geometry/polygon.h"
 #include "sweep/transport/bundle.h"
 #include "sweep/transport/client.h"
 #include "sweep/transport/robot_io.h"
@@ -532,85 +531,27 @@ struct Pipeline {
               traj.points.empty() ? 0.0 : traj.points.back().t);
     auto r = bridge.BridgeExecute({id, titem.doc}, o);
     if (!r) throw Error(r.failure().status, "sweep-bridge: " + r.failure().message);
-    const Json res = planner::ParseJson(r->json, "bridge result");
-
-    // Performed end-effector path by our forward kinematics, per surface planned vs performed.
-    auto fk = [&](const std::vector<double>& q) { return ToolPosition(model, q); };
-    std::vector<std::pair<double, geometry::Vec3>> performed;
-    for (const auto& smp : res.at("samples")) performed.emplace_back(smp.at("t").get<double>(), fk(smp.at("q").get<std::vector<double>>()));
+    const contracts::BridgeResult res = contracts::BridgeResultFromJson(planner::ParseJson(r->json, "bridge result"));
+    std::optional<planner::MissionInstance> inst;
+    if (!plan_id.empty() && d.store->Get("plan", plan_id))
+      inst = planner::MissionInstanceFromJson(planner::ParseJson(ReadBlob(d, "plan", plan_id), "plan instance"), "");
+    const planner::ExecutionComparison cmp = planner::CompareExecution(model, traj, res.samples, inst ? &*inst : nullptr);
     Json cov = Json::array();
-    if (!plan_id.empty() && d.store->Get("plan", plan_id)) {
-      const auto inst = planner::MissionInstanceFromJson(planner::ParseJson(ReadBlob(d, "plan", plan_id), "plan instance"), "");
-      for (const auto& sf : inst.surfaces) {
-        std::vector<geometry::Vec3> planned_path, performed_path;
-        // The tool leaves the surface between pieces: both paths are broken there (a lift's
-        // transfer, from the waypoint before it to the one after, is no footprint).
-        std::vector<std::size_t> lifts, performed_lifts;
-        std::vector<std::pair<double, double>> lift_spans;
-        bool lifted = false;
-        double last_waypoint_t = 0;
-        double t0 = 1e300, t1 = -1e300;
-        for (const auto& p : traj.points) {
-          if (p.surface != sf.id) continue;
-          if (p.waypoint < 0) {
-            lifted |= p.why == "lift";
-            continue;
-          }
-          if (lifted && !planned_path.empty()) {
-            lifts.push_back(planned_path.size());
-            lift_spans.emplace_back(last_waypoint_t, p.t);
-          }
-          lifted = false;
-          last_waypoint_t = p.t;
-          planned_path.push_back(fk(p.q));
-          t0 = std::min(t0, p.t);
-          t1 = std::max(t1, p.t);
-        }
-        if (planned_path.empty()) continue;
-        auto within = [&](double a, double b) {  // a lift span overlaps (a, b)
-          return std::any_of(lift_spans.begin(), lift_spans.end(),
-                             [&](const auto& sp) { return sp.first < b && a < sp.second; });
-        };
-        double prev_t = 0;
-        for (const auto& [t, x] : performed) {
-          if (t < t0 || t > t1) continue;
-          if (within(t, t)) continue;  // inside a lift
-          if (!performed_path.empty() && within(prev_t, t)) performed_lifts.push_back(performed_path.size());
-          performed_path.push_back(x);
-          prev_t = t;
-        }
-        const auto mesh = sf.is_mesh ? sf.mesh : geometry::TriangulatePolygon3(sf.polygon, sf.id);
-        coverage::MeasureOptions mo;
-        mo.width_m = inst.sensor_width;
-        mo.samples_per_m2 = 2e5;
-        coverage::MeasureOptions planned_mo = mo;
-        planned_mo.lifts = lifts;
-        const auto rp = coverage::MeasureCoverage(mesh, planned_path, planned_mo);
-        coverage::MeasureOptions performed_mo = mo;
-        performed_mo.lifts = performed_lifts;
-        const double performed_cov =
-            performed_path.size() >= 2 ? coverage::MeasureCoverage(mesh, performed_path, performed_mo).coverage : 0.0;
-        cov.push_back({{"surface", sf.id}, {"planned", rp.coverage}, {"performed", performed_cov},
-                       {"planned_max_gap", rp.max_gap_m}});
-      }
-    }
-    Json doc = {{"execution", id}, {"status", res.value("status", "")}, {"message", res.value("message", "")},
+    for (const auto& sf : cmp.surfaces)
+      cov.push_back({{"surface", sf.surface}, {"planned", sf.planned}, {"performed", sf.performed},
+                     {"planned_max_gap", sf.planned_max_gap}});
+    Json doc = {{"execution", id}, {"status", res.status}, {"message", res.message},
                 {"trajectory", a.trajectory}, {"plan", plan_id}, {"coverage", cov},
-                {"duration_s", res.value("duration_s", 0.0)}, {"max_tracking_error", res.value("max_tracking_error", 0.0)},
-                {"clamps", res.value("clamps", Json::object())}, {"loop", res.value("loop", Json::object())},
-                {"stop", res.value("stop", Json::object())}, {"backend", res.value("backend", "")},
-                {"final_error", res.value("final_error", 0.0)},
-                {"performed_samples", performed.size()}};
-    if (!performed.empty()) doc["end_effector"] = planner::ToJson(performed.back().second);
+                {"duration_s", res.duration_s}, {"max_tracking_error", res.max_tracking_error},
+                {"clamps", contracts::ToJson(res.clamps)}, {"loop", contracts::ToJson(res.loop)},
+                {"stop", contracts::ToJson(res.stop)}, {"backend", res.backend},
+                {"final_error", res.final_error},
+                {"performed_samples", cmp.performed_samples}};
+    if (cmp.end_effector) doc["end_effector"] = planner::ToJson(*cmp.end_effector);
     // Planned and performed tool paths (W, m; performed decimated to 20 Hz) for the report.
     Json planned_xyz = Json::array(), performed_xyz = Json::array();
-    for (const auto& p : traj.points) planned_xyz.push_back(planner::ToJson(fk(p.q)));
-    double last_t = -1;
-    for (const auto& [t, x] : performed)
-      if (t - last_t >= 0.05) {
-        performed_xyz.push_back(planner::ToJson(x));
-        last_t = t;
-      }
+    for (const auto& x : cmp.planned_path) planned_xyz.push_back(planner::ToJson(x));
+    for (const auto& x : cmp.performed_path) performed_xyz.push_back(planner::ToJson(x));
     doc["planned_path"] = planned_xyz;
     doc["performed_path"] = performed_xyz;
     store::Item it;

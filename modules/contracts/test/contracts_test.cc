@@ -6,6 +6,7 @@
 #include <limits>
 #include <string>
 
+#include "sweep/contracts/execution.h"
 #include "sweep/contracts/json.h"
 #include "sweep/contracts/trajectory.h"
 #include "sweep/core/check.h"
@@ -156,6 +157,72 @@ TEST(JsonFields, NumbersAndIntegersAreCheckedAndNamed) {
   EXPECT_TRUE(Member(Json(3), "a").is_null());
   EXPECT_FALSE(HasFormat(j, "sweep.path.v1"));
   EXPECT_NE(message([] { ParseJson("[1e999]", "big"); }).find("big: not valid JSON"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace sweep::contracts
+
+namespace sweep::contracts {
+namespace {
+
+TEST(BridgeResultDocument, RoundTripsAndRefusesSamplesOfOtherJoints) {
+  BridgeResult r;
+  r.execution = "exec-1";
+  r.status = "cancelled";
+  r.message = "cancel: decelerated to rest";
+  r.backend = "ros2";
+  r.joints = {"a", "b"};
+  r.duration_s = 12.5;
+  r.t_reached = 3.25;
+  r.max_tracking_error = 0.002;
+  r.final_error = 0.001;
+  r.max_command_velocity_ratio = 0.9;
+  r.max_command_acceleration_ratio = 1.0;
+  r.clamps = {1, 2, 3};
+  r.stop = {1625, 123456789012, 123000000000, 1700};
+  r.loop.ticks = 1700;
+  r.loop.nominal_period_us = 2000;
+  r.loop.period_median_us = 2000.5;
+  r.loop.period_p99_us = 2201;
+  r.loop.period_max_us = 2900;
+  r.loop.jitter_p99_us = 201;
+  r.loop.jitter_max_us = 900;
+  r.loop.overruns = 4;
+  r.samples = {{0.0, {0.0, 1.0}, 0.0}, {0.01, {0.001, 0.999}, 1e-4}};
+  const Json j = ToJson(r);
+  EXPECT_EQ(j["format"], "sweep.bridge_result.v1");
+  const BridgeResult b = BridgeResultFromJson(ParseJson(Dump(j), "round trip"));
+  EXPECT_EQ(Dump(ToJson(b)), Dump(j)) << "every field read back";
+  EXPECT_EQ(b.stop.stamp_ns, 123456789012);
+  ASSERT_EQ(b.samples.size(), 2u);
+  EXPECT_EQ(b.samples[1].q, r.samples[1].q);
+  // Without "format" (a bridge of an earlier stop): read the same.
+  Json old = j;
+  old.erase("format");
+  EXPECT_EQ(Dump(ToJson(BridgeResultFromJson(old))), Dump(j));
+  auto refusal = [](const Json& doc) {
+    try {
+      (void)BridgeResultFromJson(doc);
+    } catch (const Error& e) {
+      return std::string(e.what());
+    }
+    return std::string("accepted");
+  };
+  Json bad = j;
+  bad["samples"][1]["q"] = {0.1, 0.2, 0.3};
+  EXPECT_NE(refusal(bad).find("bridge result.samples[1].q must be an array of 2 numbers"), std::string::npos);
+  bad = j;
+  bad["format"] = "sweep.bridge_result.v2";
+  EXPECT_NE(refusal(bad).find("sweep.bridge_result.v1, got 'sweep.bridge_result.v2'"), std::string::npos);
+  bad = j;
+  bad.erase("loop");
+  EXPECT_NE(refusal(bad).find("bridge result.loop must be an object"), std::string::npos);
+  bad = j;
+  bad["clamps"]["velocity"] = -1;
+  EXPECT_NE(refusal(bad).find("clamps.velocity"), std::string::npos);
+  bad = j;
+  bad.erase("status");
+  EXPECT_NE(refusal(bad).find("status"), std::string::npos);
 }
 
 }  // namespace
