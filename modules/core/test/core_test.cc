@@ -119,5 +119,18 @@ TEST(Deadline, ExpiresAndCancelIsShared) {
   EXPECT_TRUE(t.cancelled());
 }
 
+TEST(StopCondition, TheReasonIsCancelledWhenCancelledEvenPastTheDeadline) {
+  StopCondition s;
+  EXPECT_FALSE(s.should_stop());
+  s.deadline = Deadline::In(-1);
+  EXPECT_TRUE(s.should_stop());
+  EXPECT_EQ(s.reason(), Status::kTimeLimit);
+  s.cancel.Cancel();
+  EXPECT_EQ(s.reason(), Status::kCancelled);
+  StopCondition only_cancelled;
+  only_cancelled.cancel.Cancel();
+  EXPECT_EQ(only_cancelled.reason(), Status::kCancelled);
+}
+
 }  // namespace
 }  // namespace sweep

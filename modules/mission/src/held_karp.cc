@@ -21,7 +21,7 @@ Expected<SolveResult> SolveHeldKarp(const MissionModel& m, const StopCondition& 
       N, cluster_of, [&](int v) { return m.first(v); }, [&](int u, int w) { return m.arc(u, w); },
       [&] { return stop.should_stop(); });
   if (path.stopped)
-    return Expected<SolveResult>(stop.cancel.cancelled() ? Status::kCancelled : Status::kTimeLimit,
+    return Expected<SolveResult>(stop.reason(),
                                  "Held-Karp stopped");
   SWEEP_CHECK(!path.nodes.empty());
   SolveResult r;

@@ -221,7 +221,7 @@ Expected<PaperMilpResult> SolvePaperMilp(const Point3& start, const std::vector<
   r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   const double* x = model.bestSolution();
   if (!x) {
-    return Expected<PaperMilpResult>(stop.cancel.cancelled() ? Status::kCancelled : Status::kTimeLimit,
+    return Expected<PaperMilpResult>(stop.reason(),
                                      fmt::format("paper-milp: no integer solution within {:.3g} s", limit));
   }
   r.order.assign(N, -1);

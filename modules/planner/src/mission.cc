@@ -92,7 +92,7 @@ Expected<MissionResult> PlanExactTransit(const MissionInstance& in, const Missio
   }
   for (int s = 0; s < N; ++s) {
     if (stop.should_stop())
-      return Expected<MissionResult>(stop.cancel.cancelled() ? Status::kCancelled : Status::kTimeLimit,
+      return Expected<MissionResult>(stop.reason(),
                                      "stopped while computing the set distances between surfaces");
     for (int t = s + 1; t < N; ++t) {
       const geometry::ClosestPoints c = trees[s]->Distance(*trees[t]);
@@ -152,7 +152,7 @@ Expected<MissionResult> PlanExactTotal(const MissionInstance& in, const MissionO
   std::vector<Node> nodes;
   for (int s = 0; s < N; ++s) {
     if (stop.should_stop())
-      return Expected<MissionResult>(stop.cancel.cancelled() ? Status::kCancelled : Status::kTimeLimit,
+      return Expected<MissionResult>(stop.reason(),
                                      "stopped while planning the surfaces' coverage path variants");
     const MissionSurface& surf = in.surfaces[s];
     std::vector<PathVariant> vs;

@@ -15,7 +15,7 @@ Expected<std::vector<PathInput>> MissionPaths(const MissionInstance& in, const M
   for (std::size_t i = 0; i < plan.sequence.size(); ++i) {
     const MissionStep& step = plan.sequence[i];
     if (stop.should_stop())
-      return Expected<std::vector<PathInput>>(stop.cancel.cancelled() ? Status::kCancelled : Status::kTimeLimit,
+      return Expected<std::vector<PathInput>>(stop.reason(),
                                               "stopped while planning the plan's coverage paths");
     const auto it = std::find_if(in.surfaces.begin(), in.surfaces.end(),
                                  [&](const MissionSurface& s) { return s.id == step.surface; });

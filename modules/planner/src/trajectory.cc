@@ -224,8 +224,8 @@ Expected<Trajectory> PlanTrajectory(const robot::RobotModel& model,
                        motion::PositionLimitViolation(model, options.q_start));
   }
   auto stopped = [&]() -> Expected<Trajectory> {
-    return stop.cancel.cancelled() ? Expected<Trajectory>(Status::kCancelled, "trajectory planning cancelled")
-                                   : Expected<Trajectory>(Status::kTimeLimit, "trajectory planning hit its deadline");
+    return Expected<Trajectory>(stop.reason(), stop.reason() == Status::kCancelled ? "trajectory planning cancelled"
+                                                                                 : "trajectory planning hit its deadline");
   };
 
   motion::OneStepConfig cfg;

@@ -6,6 +6,8 @@
 #include <cstdint>
 #include <memory>
 
+#include "sweep/core/status.h"
+
 namespace sweep {
 
 /// A shared flag: copies observe the same cancellation.
@@ -57,6 +59,9 @@ struct StopCondition {
   Deadline deadline;
   CancelToken cancel;
   bool should_stop() const { return cancel.cancelled() || deadline.expired(); }
+  /// Why should_stop() said true, as the outcome of the stage it stopped: kCancelled when
+  /// cancelled (a cancel wins over a deadline that passed as well), else kTimeLimit.
+  Status reason() const { return cancel.cancelled() ? Status::kCancelled : Status::kTimeLimit; }
 };
 
 }  // namespace sweep
