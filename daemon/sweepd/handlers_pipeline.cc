@@ -531,7 +531,13 @@ struct Pipeline {
               traj.points.empty() ? 0.0 : traj.points.back().t);
     auto r = bridge.BridgeExecute({id, titem.doc}, o);
     if (!r) throw Error(r.failure().status, "sweep-bridge: " + r.failure().message);
-    const contracts::BridgeResult res = contracts::BridgeResultFromJson(planner::ParseJson(r->json, "bridge result"));
+    contracts::BridgeResult res;
+    try {
+      res = contracts::BridgeResultFromJson(planner::ParseJson(r->json, "bridge result"));
+    } catch (const Error& e) {  // the robot may have moved: say so, this is no bad request
+      SWEEP_THROW(Status::kInternal, "execution {}: sweep-bridge's answer is malformed ({}); the robot may have moved, "
+                  "see sweep-bridge's log", id, e.what());
+    }
     std::optional<planner::MissionInstance> inst;
     if (!plan_id.empty() && d.store->Get("plan", plan_id))
       inst = planner::MissionInstanceFromJson(planner::ParseJson(ReadBlob(d, "plan", plan_id), "plan instance"), "");

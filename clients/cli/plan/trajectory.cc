@@ -111,17 +111,17 @@ const bool kRegistered = sweep::cli::Register(50, [](CLI::App& root, const sweep
       ->capture_default_str();
   sub->add_option("--scene-voxel", args->voxel, "with --scene: node spacing of its distance field, m")
       ->capture_default_str();
-  sub->add_option("--transit-planner", args->transit_planner, "with --scene: OMPL planner for transfers")
+  sub->add_option("--transit-planner", args->transit_planner, "OMPL planner for transfers (with --scene against the scene, else against the robot itself)")
       ->check(CLI::IsMember({"rrtconnect", "rrtstar", "bitstar", "prm"}))
       ->capture_default_str();
   sub->add_flag("--no-base-planner", args->no_base_planner,
                 "with --scene: plan base moves in the whole joint space like other transfers, not in SE(2) on the "
                 "floor with the arm carried");
   sub->add_option("--transit-checks", args->transit_checks,
-                  "with --scene: collision checks per transfer, the budget that binds (0: none), so that the plan "
+                  "collision checks per transfer, the budget that binds (0: none), so that the plan "
                   "is the same on a busy machine")
       ->capture_default_str();
-  sub->add_option("--transit-budget", args->transit_budget, "with --scene: seconds per transfer, an outer bound")
+  sub->add_option("--transit-budget", args->transit_budget, "seconds per transfer, an outer bound")
       ->capture_default_str();
   sub->add_option("--contact-link", args->contact_links,
                   "with --scene: a link allowed to touch the scene (feet, wheels); repeat. Default: "
@@ -181,15 +181,16 @@ const bool kRegistered = sweep::cli::Register(50, [](CLI::App& root, const sweep
     o.reach_map = !args->no_reach_map;
     o.normal_smoothing_m = args->normal_smoothing;
     o.reach_cache_dir = args->reach_cache;
+    // Transfers are planned without a scene too (against the robot's own bodies).
+    o.transit.planner = args->transit_planner;
+    o.transit.time_budget_s = args->transit_budget;
+    o.transit.max_checks = args->transit_checks;
     if (!args->scene.empty()) {
       sweep::motion::DistanceFieldConfig fc;
       SWEEP_THROW_UNLESS(args->voxel > 0, "--scene-voxel must be > 0, got {}", args->voxel);
       fc.voxel_m = args->voxel;
       o.scene = sweep::planner::LoadScene(args->scene, fc);
       o.clearance_margin_m = args->clearance_margin;
-      o.transit.planner = args->transit_planner;
-      o.transit.time_budget_s = args->transit_budget;
-      o.transit.max_checks = args->transit_checks;
       o.clearance.contact_links = args->contact_links;
       o.base_planner = !args->no_base_planner;
     }

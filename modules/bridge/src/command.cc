@@ -76,7 +76,7 @@ double BrakingSpeed(double e, double amax, double dt) {
     p -= 1;
     v = (e / dt + dv * p * (p - 1) / 2) / p;
   }
-  return std::min(v, vc);
+  return std::max(0.0, std::min(v, vc));
 }
 
 }  // namespace

@@ -55,6 +55,16 @@ double NumberField(const Json& obj, std::string_view key, std::string_view where
 }
 
 long long IntField(const Json& obj, std::string_view key, std::string_view where, long long lo, long long hi) {
+  // An integer in the text is compared as one: through a double, stamps in ns above 2^53
+  // (CLOCK_MONOTONIC after 104 days) would be rounded.
+  const Json& m = Member(obj, key);
+  if (m.is_number_integer()) {
+    const bool in_range = m.is_number_unsigned() ? m.get<unsigned long long>() <= static_cast<unsigned long long>(std::max(hi, 0LL)) &&
+                                                       static_cast<long long>(m.get<unsigned long long>()) >= lo
+                                                 : m.get<long long>() >= lo && m.get<long long>() <= hi;
+    SWEEP_THROW_UNLESS(in_range, "{}.{} must be an integer in [{}, {}], got {}", where, key, lo, hi, m.dump());
+    return m.is_number_unsigned() ? static_cast<long long>(m.get<unsigned long long>()) : m.get<long long>();
+  }
   const double v = NumberField(obj, key, where);
   SWEEP_THROW_UNLESS(v == std::floor(v) && v >= static_cast<double>(lo) && v <= static_cast<double>(hi),
                      "{}.{} must be an integer in [{}, {}], got {}", where, key, lo, hi, v);

@@ -146,6 +146,13 @@ TEST(JsonFields, NumbersAndIntegersAreCheckedAndNamed) {
     return std::string("accepted");
   };
   EXPECT_NE(message([&] { IntField(j, "a", "doc", 0, 10); }).find("doc.a"), std::string::npos);
+  const Json big = ParseJson(R"({"u": 18446744073709551615, "i": -5, "e": 9000000000000000001, "f": 2.0})", "t");
+  EXPECT_NE(message([&] { IntField(big, "u", "doc", 0, 9'000'000'000'000'000'000LL); }).find("doc.u"), std::string::npos);
+  EXPECT_NE(message([&] { IntField(big, "e", "doc", 0, 9'000'000'000'000'000'000LL); }).find("doc.e"), std::string::npos)
+      << "one above the bound, which a double would round onto it";
+  EXPECT_NE(message([&] { IntField(big, "i", "doc", 0, 10); }).find("got -5"), std::string::npos);
+  EXPECT_EQ(IntField(big, "i", "doc", -10, 10), -5);
+  EXPECT_EQ(IntField(big, "f", "doc", 0, 10), 2) << "a float-typed whole number is an integer too";
   EXPECT_NE(message([&] { IntField(j, "b", "doc", 0, 2147483647); }).find("doc.b"), std::string::npos)
       << "no silent wrap of 3.4e9 into an int";
   EXPECT_NE(message([&] { NumberField(j, "s", "doc"); }).find("doc.s"), std::string::npos);
@@ -179,7 +186,7 @@ TEST(BridgeResultDocument, RoundTripsAndRefusesSamplesOfOtherJoints) {
   r.max_command_velocity_ratio = 0.9;
   r.max_command_acceleration_ratio = 1.0;
   r.clamps = {1, 2, 3};
-  r.stop = {1625, 123456789012, 123000000000, 1700};
+  r.stop = {1625, 9007199254740993, 123000000000, 1700};  // a stamp above 2^53 ns: 104 days of uptime
   r.loop.ticks = 1700;
   r.loop.nominal_period_us = 2000;
   r.loop.period_median_us = 2000.5;
@@ -193,7 +200,7 @@ TEST(BridgeResultDocument, RoundTripsAndRefusesSamplesOfOtherJoints) {
   EXPECT_EQ(j["format"], "sweep.bridge_result.v1");
   const BridgeResult b = BridgeResultFromJson(ParseJson(Dump(j), "round trip"));
   EXPECT_EQ(Dump(ToJson(b)), Dump(j)) << "every field read back";
-  EXPECT_EQ(b.stop.stamp_ns, 123456789012);
+  EXPECT_EQ(b.stop.stamp_ns, 9007199254740993) << "read as an integer, not through a double";
   ASSERT_EQ(b.samples.size(), 2u);
   EXPECT_EQ(b.samples[1].q, r.samples[1].q);
   // Without "format" (a bridge of an earlier stop): read the same.

@@ -69,6 +69,11 @@ void IkSolver::SetClearance(const SceneClearance* clearance, double margin) {
   margin_ = margin;
 }
 
+void IkSolver::SetSelfCheck(const SelfCollision* self) {
+  SWEEP_THROW_UNLESS(self == nullptr || &self->model() == &model_, "the self-collision check belongs to another robot model");
+  self_check_ = self;
+}
+
 IkResult IkSolver::Evaluate(const ToolTarget& target, const double* q) {
   robot::ForwardKinematics(model_, q, ws_);
   Eigen::Matrix<double, 6, 1> r;

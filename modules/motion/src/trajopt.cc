@@ -317,7 +317,10 @@ TrajOptResult OptimizeTrajectory(const robot::RobotModel& model, const TrajOptPr
     pc.angle_tolerance_rad = config.polish_angle_tolerance_rad;
     pc.max_iterations = 30;
     IkSolver ik(model, pc);
-    if (problem.clearance) ik.SetClearance(problem.clearance, config.clearance_margin_m);
+    // Without a scene (a self-only check against an empty field) the solves are judged, not
+    // steered: in the merit the body pairs cost 5x (ik.h, SetSelfCheck).
+    if (problem.clearance && problem.clearance->field().empty()) ik.SetSelfCheck(problem.clearance->self());
+    else if (problem.clearance) ik.SetClearance(problem.clearance, config.clearance_margin_m);
     JointMask all = AllJoints(n);
     if (config.ignore_last_joint && n > 0) all &= ~(1u << (n - 1));
     const JointMask arm = model.has_planar_base() ? all & ~7u : all;

@@ -80,6 +80,16 @@ TEST(CompareExecution, AnExecutionStoppedHalfWayCoversAboutHalf) {
   EXPECT_FALSE(none.end_effector.has_value());
 }
 
+TEST(CompareExecution, ThePerformedPathIsKeptAtMostEvery20thOfASecond) {
+  const Fixture f;
+  // 65 samples 1/64 s apart (exact in binary): every 4th is kept, 0.0625 s >= 0.05 s apart.
+  std::vector<contracts::BridgeResult::Sample> s;
+  for (int k = 0; k <= 64; ++k) s.push_back({k / 64.0, f.trajectory.points[0].q, 0.0});
+  const auto c = CompareExecution(f.model, f.trajectory, s, nullptr);
+  EXPECT_EQ(c.performed_samples, 65u);
+  EXPECT_EQ(c.performed_path.size(), 17u);
+}
+
 TEST(CompareExecution, WithoutThePlanOnlyThePathsAndSamplesOfTheOtherRobotAreRefused) {
   const Fixture f;
   const auto c = CompareExecution(f.model, f.trajectory, f.Performed(), nullptr);

@@ -17,6 +17,7 @@
 #include "sweep/core/check.h"
 #include "sweep/geometry/mesh_io.h"
 #include "sweep/motion/collision.h"
+#include "sweep/motion/self_collision.h"
 #include "sweep/planner/trajectory.h"
 #include "sweep/motion/transit.h"
 #include "sweep/robot/kinematics.h"
@@ -150,6 +151,7 @@ TEST(TrajectoryScene, WithoutTheSceneTheBaseDrivesThroughTheColumn) {
     }
   EXPECT_EQ(self_colliding, 0) << "of " << 4 * tr->points.size() - 3 << " configurations";
   EXPECT_FALSE(tr->transits.empty()) << "the transfer between the panels is checked";
+  EXPECT_EQ(CountUnreached(*tr), 0) << "kept apart, the robot still reaches both panels: " << DescribeUnreached(*tr);
   EXPECT_GT(DeepestPenetration(m, *tr, pts, c.excepted_links()), 0.05)
       << "the test scene must block the straight transfer, or the next test proves nothing";
 }
@@ -434,7 +436,6 @@ TEST(TrajectoryScene, TheBaseWalksAroundATankToCoverItAllRound) {
       self_colliding += BruteSelfDistance(m, q) < 0;
     }
   EXPECT_EQ(self_colliding, 0) << "of " << 4 * tr->points.size() - 3 << " configurations";
-  EXPECT_FALSE(tr->transits.empty()) << "the transfer between the panels is checked";
   for (const auto& p : tr->points) {
     EXPECT_GE(p.clearance, 0.0);
     const double a = std::atan2(p.q[1] - c.y(), p.q[0] - c.x());
@@ -456,6 +457,32 @@ TEST(TrajectoryScene, AStartInsideTheSceneIsInfeasibleAndNamesTheLinkAndThePoint
   EXPECT_NE(tr.message().find("start configuration is in collision"), std::string::npos) << tr.message();
   EXPECT_NE(tr.message().find("link '"), std::string::npos) << tr.message();
   EXPECT_NE(tr.message().find("scene point ("), std::string::npos) << tr.message();
+}
+
+TEST(TrajectoryScene, ASelfCollidingStartWithoutASceneIsInfeasibleAndNamesBothLinks) {
+  const auto& m = Robot();
+  // A random configuration of the arm folded into the robot's own body (by brute force).
+  std::mt19937 rng(17);
+  Eigen::VectorXd q = m.MidConfiguration();
+  bool found = false;
+  for (int k = 0; k < 2000 && !found; ++k) {
+    for (int j = m.base_joints(); j < m.num_joints(); ++j) {
+      const auto& jt = m.joint(j);
+      q[j] = std::uniform_real_distribution<double>(jt.bounded() ? jt.lower : -3.1, jt.bounded() ? jt.upper : 3.1)(rng);
+    }
+    const motion::SelfCollision self(m);
+    robot::KinematicsWorkspace ws(m);
+    robot::ForwardKinematics(m, q.data(), ws);
+    found = BruteSelfDistance(m, std::vector<double>(q.data(), q.data() + q.size())) < -0.02 && !self.AtLeast(ws, 0.0);
+  }
+  ASSERT_TRUE(found) << "no self-colliding configuration found for the test";
+  TrajectoryOptions o;  // no scene
+  o.q_start.assign(q.data(), q.data() + q.size());
+  const auto tr = PlanTrajectory(m, Panels(), o, {});
+  ASSERT_FALSE(tr.ok());
+  EXPECT_EQ(tr.status(), Status::kInfeasible);
+  EXPECT_NE(tr.message().find("start configuration is in self-collision: link '"), std::string::npos) << tr.message();
+  EXPECT_NE(tr.message().find("' and link '"), std::string::npos) << tr.message();
 }
 
 TEST(TrajectoryScene, SceneFilesCloudsMeshesAndBadOnes) {

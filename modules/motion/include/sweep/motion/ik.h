@@ -94,7 +94,7 @@ class IkSolver {
   /// planner's fallbacks look further; the iterations do not see it (in the merit, the body
   /// pairs made planning 5x slower). Ignored while a clearance is set (it checks them).
   /// `self` must outlive the solver's use of it; nullptr: off.
-  void SetSelfCheck(const SelfCollision* self) { self_check_ = self; }
+  void SetSelfCheck(const SelfCollision* self);
 
   const IkConfig& config() const { return config_; }
   const robot::RobotModel& model() const { return model_; }

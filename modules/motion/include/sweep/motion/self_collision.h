@@ -54,6 +54,7 @@ class SelfCollision {
 
   /// Body pairs checked, and the link pairs left out with the reason (for reports and tests).
   std::size_t num_pairs() const { return pairs_.size(); }
+  const robot::RobotModel& model() const { return model_; }
   const std::vector<std::string>& excluded() const { return excluded_; }
   /// "link 'forearm_link' and link 'body' overlap by 0.012 m".
   std::string Describe(const SelfCollisionResult& r) const;
