@@ -59,8 +59,12 @@ TEST(MonotoneCubic, PassesThroughItsPointsWithoutOvershootAndWithContinuousVeloc
           EXPECT_LE(qs, std::max(a, b) + 1e-12) << "overshoot above, trial " << trial;
           // Monotone: the velocity never points against the segment's direction.
           EXPECT_GE(vs * (b - a), -1e-9) << trial;
-          if (step == 0) EXPECT_NEAR(qs, a, 1e-12);
-          if (step == 40) EXPECT_NEAR(qs, b, 1e-12);
+          if (step == 0) {
+            EXPECT_NEAR(qs, a, 1e-12);
+          }
+          if (step == 40) {
+            EXPECT_NEAR(qs, b, 1e-12);
+          }
           // The velocity is the position's derivative (central difference inside the segment).
           if (step > 0 && step < 40) {
             const double d = 1e-6 * h;
@@ -224,7 +228,9 @@ TEST(StopStep, EveryJointComesToRestOnTheSameTickWithinItsLimitAndNeverReverses)
       first = std::min(first, rest_at[i]);
       last = std::max(last, rest_at[i]);
     }
-    if (last >= 0) EXPECT_LE(last - first, 1) << "the joints did not stop together, trial " << trial;
+    if (last >= 0) {
+      EXPECT_LE(last - first, 1) << "the joints did not stop together, trial " << trial;
+    }
   }
 }
 

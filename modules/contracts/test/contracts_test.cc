@@ -86,8 +86,11 @@ TEST(TrajectoryDocument, EveryFieldRoundTripsThroughText) {
     EXPECT_EQ(b.limit_violation, a.limit_violation);
     EXPECT_EQ(b.reached, a.reached);
     EXPECT_EQ(b.why, a.why);
-    if (std::isnan(a.clearance)) EXPECT_TRUE(std::isnan(b.clearance));
-    else EXPECT_EQ(b.clearance, a.clearance);
+    if (std::isnan(a.clearance)) {
+      EXPECT_TRUE(std::isnan(b.clearance));
+    } else {
+      EXPECT_EQ(b.clearance, a.clearance);
+    }
   }
   ASSERT_EQ(back.transits.size(), 2u);
   for (std::size_t k = 0; k < 2; ++k) {

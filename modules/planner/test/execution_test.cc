@@ -60,7 +60,9 @@ TEST(CompareExecution, PerformedAsPlannedCoversWhatThePlanCovers) {
   ASSERT_EQ(c.planned_path.size(), f.trajectory.points.size());
   // The planned tool positions of the waypoints are on the wall.
   for (std::size_t k = 0; k < c.planned_path.size(); ++k)
-    if (f.trajectory.points[k].waypoint >= 0) EXPECT_NEAR(c.planned_path[k].x(), 0.95, 1e-3) << k;
+    if (f.trajectory.points[k].waypoint >= 0) {
+      EXPECT_NEAR(c.planned_path[k].x(), 0.95, 1e-3) << k;
+    }
   ASSERT_TRUE(c.end_effector.has_value());
   EXPECT_LT((*c.end_effector - c.planned_path.back()).norm(), 1e-9);
   EXPECT_LE(c.performed_path.size(), c.performed_samples);
