@@ -16,7 +16,7 @@ ExecutionComparison CompareExecution(const robot::RobotModel& model, const motio
                                      const std::vector<contracts::BridgeResult::Sample>& samples,
                                      const MissionInstance* instance) {
   const auto n = static_cast<std::size_t>(model.num_joints());
-  auto fk = [&](const std::vector<double>& q) {
+  auto fk = [&](const std::vector<double>& q) -> Vec3 {  // a Vec3, not a view of the temporary pose
     return robot::EndEffectorPose(model, Eigen::Map<const Eigen::VectorXd>(q.data(), static_cast<Eigen::Index>(n)))
         .translation();
   };
