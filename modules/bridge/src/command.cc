@@ -79,6 +79,17 @@ double BrakingSpeed(double e, double amax, double dt) {
   return std::max(0.0, std::min(v, vc));
 }
 
+// The command at q + v dt, clamped into the position limits (flagged).
+JointCommand Moved(const JointLimit& limit, double q, double v, double dt, JointCommand c) {
+  c.v = v;
+  c.q = q + v * dt;
+  if (c.q < limit.lower || c.q > limit.upper) {
+    c.q = std::clamp(c.q, limit.lower, limit.upper);
+    c.position_clamped = true;
+  }
+  return c;
+}
+
 }  // namespace
 
 JointCommand LimitStep(const JointLimit& limit, double q, double v_prev, double qd, double vd, double dt) {
@@ -105,13 +116,7 @@ JointCommand LimitStep(const JointLimit& limit, double q, double v_prev, double 
     v = v_prev - dv;
     c.acceleration_limited = true;
   }
-  c.v = v;
-  c.q = q + v * dt;
-  if (c.q < limit.lower || c.q > limit.upper) {
-    c.q = std::clamp(c.q, limit.lower, limit.upper);
-    c.position_clamped = true;
-  }
-  return c;
+  return Moved(limit, q, v, dt, c);
 }
 
 void StopDecelerations(const std::vector<JointLimit>& limits, const double* v, int n, double* decel) {
@@ -121,17 +126,10 @@ void StopDecelerations(const std::vector<JointLimit>& limits, const double* v, i
 }
 
 JointCommand StopStep(const JointLimit& limit, double q, double v, double decel, double dt) {
-  JointCommand c;
   const double dv = decel * dt;
   v = v > 0 ? std::max(0.0, v - dv) : std::min(0.0, v + dv);
   if (std::abs(v) < 1e-12) v = 0;
-  c.v = v;
-  c.q = q + v * dt;
-  if (c.q < limit.lower || c.q > limit.upper) {
-    c.q = std::clamp(c.q, limit.lower, limit.upper);
-    c.position_clamped = true;
-  }
-  return c;
+  return Moved(limit, q, v, dt, {});
 }
 
 }  // namespace sweep::bridge

@@ -51,14 +51,21 @@ motion::Trajectory Sample() {
   return tr;
 }
 
-std::string Refusal(const std::string& text) {
+// The message of the sweep::Error that f() throws, expected kInvalidArgument (a bad document
+// is the caller's fault); "accepted" when it throws none.
+template <typename F>
+std::string Thrown(F&& f) {
   try {
-    (void)TrajectoryFromJson(ParseJson(text, "test"));
+    f();
   } catch (const Error& e) {
     EXPECT_EQ(e.status(), Status::kInvalidArgument) << e.what();
     return e.what();
   }
   return "accepted";
+}
+
+std::string Refusal(const std::string& text) {
+  return Thrown([&] { (void)TrajectoryFromJson(ParseJson(text, "test")); });
 }
 
 TEST(TrajectoryDocument, EveryFieldRoundTripsThroughText) {
@@ -140,14 +147,7 @@ TEST(JsonFields, NumbersAndIntegersAreCheckedAndNamed) {
   EXPECT_EQ(NumberField(j, "a", "doc"), 1.5);
   EXPECT_EQ(NumberField(j, "missing", "doc", 7.0), 7.0);
   EXPECT_EQ(IntField(j, "c", "doc", 0, 10), 2);
-  auto message = [](auto&& f) {
-    try {
-      f();
-    } catch (const Error& e) {
-      return std::string(e.what());
-    }
-    return std::string("accepted");
-  };
+  auto message = [](auto&& f) { return Thrown(f); };
   EXPECT_NE(message([&] { IntField(j, "a", "doc", 0, 10); }).find("doc.a"), std::string::npos);
   const Json big = ParseJson(R"({"u": 18446744073709551615, "i": -5, "e": 9000000000000000001, "f": 2.0})", "t");
   EXPECT_NE(message([&] { IntField(big, "u", "doc", 0, 9'000'000'000'000'000'000LL); }).find("doc.u"), std::string::npos);
@@ -210,14 +210,7 @@ TEST(BridgeResultDocument, RoundTripsAndRefusesSamplesOfOtherJoints) {
   Json old = j;
   old.erase("format");
   EXPECT_EQ(Dump(ToJson(BridgeResultFromJson(old))), Dump(j));
-  auto refusal = [](const Json& doc) {
-    try {
-      (void)BridgeResultFromJson(doc);
-    } catch (const Error& e) {
-      return std::string(e.what());
-    }
-    return std::string("accepted");
-  };
+  auto refusal = [](const Json& doc) { return Thrown([&] { (void)BridgeResultFromJson(doc); }); };
   Json bad = j;
   bad["samples"][1]["q"] = {0.1, 0.2, 0.3};
   EXPECT_NE(refusal(bad).find("bridge result.samples[1].q must be an array of 2 numbers"), std::string::npos);

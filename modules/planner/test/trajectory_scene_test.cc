@@ -128,6 +128,20 @@ double BruteSelfDistance(const robot::RobotModel& m, const std::vector<double>& 
   return closest;
 }
 
+// Configurations of `tr` in self-collision by BruteSelfDistance: its points and 4 steps between
+// each two (4 n - 3 in all).
+int SelfCollidingConfigurations(const robot::RobotModel& m, const motion::Trajectory& tr) {
+  int self_colliding = 0;
+  for (std::size_t k = 0; k < tr.points.size(); ++k)
+    for (int i = k == 0 ? 4 : 1; i <= 4; ++i) {
+      std::vector<double> q = tr.points[k].q;
+      if (k > 0)
+        for (std::size_t j = 0; j < q.size(); ++j) q[j] = tr.points[k - 1].q[j] + 0.25 * i * (q[j] - tr.points[k - 1].q[j]);
+      self_colliding += BruteSelfDistance(m, q) < 0;
+    }
+  return self_colliding;
+}
+
 TEST(TrajectoryScene, WithoutTheSceneTheBaseDrivesThroughTheColumn) {
   const auto& m = Robot();
   const auto pts = Scene();
@@ -138,17 +152,8 @@ TEST(TrajectoryScene, WithoutTheSceneTheBaseDrivesThroughTheColumn) {
   ASSERT_TRUE(tr.ok()) << tr.message();
   EXPECT_TRUE(std::isnan(tr->points[0].clearance));
   // The robot's own bodies are kept apart without a scene too (before, a joint-space transfer
-  // here swung the arm through the trunk: 8 of 175 points overlapping by up to 0.10 m).
-  // Checked by brute force over every sphere pair of bodies two or more apart in the chain, at
-  // the points and at 4 steps between each two.
-  int self_colliding = 0;
-  for (std::size_t k = 0; k < tr->points.size(); ++k)
-    for (int i = k == 0 ? 4 : 1; i <= 4; ++i) {
-      std::vector<double> q = tr->points[k].q;
-      if (k > 0)
-        for (std::size_t j = 0; j < q.size(); ++j) q[j] = tr->points[k - 1].q[j] + 0.25 * i * (q[j] - tr->points[k - 1].q[j]);
-      self_colliding += BruteSelfDistance(m, q) < 0;
-    }
+  // here swung the arm through the trunk: 34 of 697 configurations overlapping by up to 0.10 m).
+  const int self_colliding = SelfCollidingConfigurations(m, *tr);
   EXPECT_EQ(self_colliding, 0) << "of " << 4 * tr->points.size() - 3 << " configurations";
   EXPECT_FALSE(tr->transits.empty()) << "the transfer between the panels is checked";
   EXPECT_EQ(CountUnreached(*tr), 0) << "kept apart, the robot still reaches both panels: " << DescribeUnreached(*tr);
@@ -425,16 +430,7 @@ TEST(TrajectoryScene, TheBaseWalksAroundATankToCoverItAllRound) {
   ASSERT_TRUE(tr.ok()) << tr.message();
   EXPECT_LE(CountUnreached(*tr), static_cast<int>(ring.p.size()) / 100) << DescribeUnreached(*tr);
   std::vector<bool> sector(12, false);
-  // Checked by brute force over every sphere pair of bodies two or more apart in the chain, at
-  // the points and at 4 steps between each two.
-  int self_colliding = 0;
-  for (std::size_t k = 0; k < tr->points.size(); ++k)
-    for (int i = k == 0 ? 4 : 1; i <= 4; ++i) {
-      std::vector<double> q = tr->points[k].q;
-      if (k > 0)
-        for (std::size_t j = 0; j < q.size(); ++j) q[j] = tr->points[k - 1].q[j] + 0.25 * i * (q[j] - tr->points[k - 1].q[j]);
-      self_colliding += BruteSelfDistance(m, q) < 0;
-    }
+  const int self_colliding = SelfCollidingConfigurations(m, *tr);
   EXPECT_EQ(self_colliding, 0) << "of " << 4 * tr->points.size() - 3 << " configurations";
   for (const auto& p : tr->points) {
     EXPECT_GE(p.clearance, 0.0);
@@ -465,13 +461,13 @@ TEST(TrajectoryScene, ASelfCollidingStartWithoutASceneIsInfeasibleAndNamesBothLi
   std::mt19937 rng(17);
   Eigen::VectorXd q = m.MidConfiguration();
   bool found = false;
+  const motion::SelfCollision self(m);
+  robot::KinematicsWorkspace ws(m);
   for (int k = 0; k < 2000 && !found; ++k) {
     for (int j = m.base_joints(); j < m.num_joints(); ++j) {
       const auto& jt = m.joint(j);
       q[j] = std::uniform_real_distribution<double>(jt.bounded() ? jt.lower : -3.1, jt.bounded() ? jt.upper : 3.1)(rng);
     }
-    const motion::SelfCollision self(m);
-    robot::KinematicsWorkspace ws(m);
     robot::ForwardKinematics(m, q.data(), ws);
     found = BruteSelfDistance(m, std::vector<double>(q.data(), q.data() + q.size())) < -0.02 && !self.AtLeast(ws, 0.0);
   }
